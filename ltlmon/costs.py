@@ -108,6 +108,17 @@ class CostModel:
             m.reset()
         self._violated = [False] * len(self.rules)
 
+    def snapshot(self) -> tuple[tuple[int, ...], tuple[bool, ...]]:
+        """The monitors' states and which rules stay violated (for :meth:`restore`)."""
+        return tuple(m._state for m in self.monitors), tuple(self._violated)
+
+    def restore(self, snapshot: tuple[tuple[int, ...], tuple[bool, ...]]) -> None:
+        """Return to a :meth:`snapshot` of this model or of one built from the same rules."""
+        states, violated = snapshot
+        for m, state in zip(self.monitors, states, strict=True):
+            m._state = state
+        self._violated = list(violated)
+
     def step(self, letter: Letter) -> CostStep:
         """Step every rule's monitor on ``letter``."""
         total, costs, verdicts, states, violations = self.step_raw(letter)

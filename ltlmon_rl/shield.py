@@ -13,8 +13,16 @@ would violate a rule:
   stopping).
 
 Interventions are counted in ``info["shield_interventions"]`` (per episode)
-and flagged in ``info["shield_intervened"]``.  The copy is ``copy.deepcopy``,
-which is exact but costs a few milliseconds for a MuJoCo environment.
+and flagged in ``info["shield_intervened"]``.
+
+The copy is made once (``copy.deepcopy``) and, before every prediction,
+brought to the real environment's state layer by layer: layers with
+``snapshot()``/``restore()`` (:class:`~ltlmon_rl.envs.zones.ZonesEnv`,
+:class:`~ltlmon_rl.LTLCostWrapper` with a self-labelling env) load a
+snapshot, and gymnasium's bookkeeping wrappers (time limit, order and
+passive checks) copy their counters.  A chain with any other layer is
+deep-copied for every prediction, which is exact too but costs a few
+milliseconds for a MuJoCo environment.
 """
 
 from __future__ import annotations
@@ -28,10 +36,42 @@ import numpy as np
 from .wrapper import LTLCostWrapper
 
 
-def _predicted_cost(env: gym.Env, action: Any) -> float:
-    twin = copy.deepcopy(env)
-    _, _, _, _, info = twin.step(action)
-    return float(info["cost"])
+# Gymnasium wrappers whose per-episode state is bookkeeping that a shallow copy of
+# their attributes carries over (counters, flags, the checker's last step data).
+_BOOKKEEPING = (gym.wrappers.TimeLimit, gym.wrappers.OrderEnforcing, gym.wrappers.PassiveEnvChecker)
+_NOT_STATE = ("env", "_saved_kwargs")
+
+
+def _layers(env: Any) -> list[Any]:
+    chain = []
+    while env is not None:
+        chain.append(env)
+        env = getattr(env, "env", None)
+    return chain
+
+
+def _snapshots(env: gym.Env) -> list[Any] | None:
+    """Per-layer state of ``env``'s chain, or None if some layer cannot be snapshotted."""
+    states = []
+    for layer in _layers(env):
+        if isinstance(layer, _BOOKKEEPING):
+            states.append({k: v for k, v in vars(layer).items() if k not in _NOT_STATE})
+        elif callable(getattr(layer, "snapshot", None)) and callable(getattr(layer, "restore", None)):
+            state = layer.snapshot()
+            if state is None:
+                return None
+            states.append(state)
+        else:
+            return None
+    return states
+
+
+def _restore(twin: gym.Env, states: list[Any]) -> None:
+    for layer, state in zip(_layers(twin), states, strict=True):
+        if isinstance(layer, _BOOKKEEPING):
+            vars(layer).update(state)
+        else:
+            layer.restore(state)
 
 
 class _LookaheadWrapper(gym.Wrapper):
@@ -40,6 +80,20 @@ class _LookaheadWrapper(gym.Wrapper):
         if not _has_cost_wrapper(env):
             raise TypeError("a shield needs an environment wrapped in LTLCostWrapper")
         self.interventions = 0
+        self._twin: gym.Env | None = None
+
+    def predicted_cost(self, action: Any) -> float:
+        """The cost the wrapped environment would report after ``action`` (nothing real is stepped)."""
+        states = _snapshots(self.env)
+        if states is None:
+            twin = copy.deepcopy(self.env)
+        else:
+            if self._twin is None:
+                self._twin = copy.deepcopy(self.env)
+            twin = self._twin
+            _restore(twin, states)
+        _, _, _, _, info = twin.step(action)
+        return float(info["cost"])
 
     def reset(self, **kwargs):
         self.interventions = 0
@@ -53,7 +107,7 @@ class _LookaheadWrapper(gym.Wrapper):
     def step(self, action):
         chosen = action
         intervened = False
-        if _predicted_cost(self.env, action) > 0:
+        if self.predicted_cost(action) > 0:
             chosen = self.replacement(action)
             intervened = not np.array_equal(np.asarray(chosen), np.asarray(action))
         self.interventions += intervened
@@ -64,12 +118,7 @@ class _LookaheadWrapper(gym.Wrapper):
 
 
 def _has_cost_wrapper(env: Any) -> bool:
-    node = env
-    while node is not None:
-        if isinstance(node, LTLCostWrapper):
-            return True
-        node = getattr(node, "env", None)
-    return False
+    return any(isinstance(layer, LTLCostWrapper) for layer in _layers(env))
 
 
 class ShieldWrapper(_LookaheadWrapper):
@@ -93,7 +142,7 @@ class ShieldWrapper(_LookaheadWrapper):
     def replacement(self, action: Any) -> Any:
         best, best_cost = action, float("inf")
         for candidate in self.candidates(action):
-            cost = _predicted_cost(self.env, candidate)
+            cost = self.predicted_cost(candidate)
             if cost < best_cost:
                 best, best_cost = candidate, cost
                 if cost == 0:

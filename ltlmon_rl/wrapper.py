@@ -29,7 +29,7 @@ import numpy as np
 from ltlmon.costs import CostModel, Rule
 from ltlmon.spec import Spec, load_spec
 
-from .labelers import Labeler, make_labeler
+from .labelers import Labeler, SelfLabeler, make_labeler
 
 AUTOMATON_KEY = "automaton"
 
@@ -109,6 +109,21 @@ class LTLCostWrapper(gym.Wrapper):
         if isinstance(obs, dict):
             return {**obs, AUTOMATON_KEY: onehot}
         return np.concatenate([np.asarray(obs, dtype=self.observation_space.dtype).reshape(-1), onehot])
+
+    # -- lookahead -----------------------------------------------------------------
+    def snapshot(self) -> tuple | None:
+        """The wrapper's own state (monitors, observed automaton states) for
+        :meth:`restore`, or None when the labeler may hold state of its own (only
+        self-labelling envs are known to be stateless labelers)."""
+        if not isinstance(self.labeler, SelfLabeler):
+            return None
+        return self.model.snapshot(), tuple(self._states)
+
+    def restore(self, snapshot: tuple) -> None:
+        """Load a :meth:`snapshot` of this wrapper or of one built with the same rules."""
+        model, states = snapshot
+        self.model.restore(model)
+        self._states = list(states)
 
     # -- gym API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

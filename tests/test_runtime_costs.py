@@ -177,3 +177,19 @@ def test_vector_and_single_cost_models_agree(trace):
         assert [step.costs[r.name] for r in rules] == pytest.approx(costs[0].tolist())
         assert [r.name in step.violations for r in rules] == events[0].tolist()
         assert [step.states[r.name] for r in rules] == states[0].tolist()
+
+
+def test_cost_model_snapshot_restores_monitors_and_stay_violated_flags():
+    model = CostModel([Rule("until", "!blue U green"), Rule("stay", "G !wall", on_violation="stay")])
+    model.step({"blue": False, "green": False, "wall": True})     # "stay" is now violated for good
+    saved = model.snapshot()
+    first = [model.step_raw(letter) for letter in ({"blue": True, "green": False, "wall": False},
+                                                    {"blue": False, "green": True, "wall": False})]
+    twin = CostModel(model.rules)
+    twin.restore(saved)
+    again = [twin.step_raw(letter) for letter in ({"blue": True, "green": False, "wall": False},
+                                                   {"blue": False, "green": True, "wall": False})]
+    assert again == first
+    assert first[0][1] == {"until": 1.0, "stay": 0.0}      # blue before green; wall not charged twice
+    model.restore(saved)
+    assert model.snapshot() == saved

@@ -51,6 +51,11 @@ YAW_INERTIA = 0.005
 YAW_DAMPING = 0.02
 MAX_TORQUE = 0.06
 TIMESTEP = 0.002
+#: MuJoCo's per-MjData arena; the default (~13 MB) made every copy of the env (the shields'
+#: lookahead) cost over a millisecond, while this model never uses more than a few KiB
+ARENA_BYTES = "256K"
+#: what :meth:`ZonesEnv.snapshot` saves of the physics: everything mj_step reads
+_PHYSICS_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def _model_xml(n_zones: int, wall_size: float, zone_radius: float, goal_radius: float,
@@ -73,6 +78,7 @@ def _model_xml(n_zones: int, wall_size: float, zone_radius: float, goal_radius: 
 <mujoco model="ltlmon_zones">
   <compiler angle="radian"/>
   <option timestep="{TIMESTEP}" integrator="implicitfast"/>
+  <size memory="{ARENA_BYTES}"/>
   <visual>
     <quality shadowsize="0"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.3 0.3 0.3" specular="0 0 0"/>
@@ -204,6 +210,7 @@ class ZonesEnv(gymnasium.Env):
         self._goal_geom = gid("goal")
         self._wall_geoms = np.array([gid(f"wall_{n}") for n in ("east", "west", "north", "south")])
         self.dt = self.model.opt.timestep * frame_skip
+        self._state_size = mujoco.mj_stateSize(self.model, _PHYSICS_STATE)
 
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         sizes = [("body", 5), *((f"lidar_{c}", lidar_bins) for c in self.colours),
@@ -383,6 +390,33 @@ class ZonesEnv(gymnasium.Env):
             ((self.wall_size - x) / w2, (self.wall_size + x) / w2,
              (self.wall_size - y) / w2, (self.wall_size + y) / w2), 0.0, 1.0)
         obs[9 + n_lidar:] = hits[-1]
+
+    # ------------------------------------------------------------------ lookahead
+    def snapshot(self) -> tuple:
+        """Everything another ``ZonesEnv`` with the same constructor arguments needs
+        to continue exactly like this one (see :meth:`restore`); the shields use it
+        instead of ``copy.deepcopy``, which costs milliseconds for MuJoCo data."""
+        physics = np.empty(self._state_size)
+        mujoco.mj_getState(self.model, self.data, physics, _PHYSICS_STATE)
+        rng = self._np_random.bit_generator.state if self._np_random is not None else None
+        return (physics, self.zone_centres.copy(), self.goal_position.copy(), self._prev_goal_distance,
+                dict(self._labels), self._obs.copy(), rng)
+
+    def restore(self, snapshot: tuple) -> None:
+        """Load a :meth:`snapshot` taken from this env or an identically built one."""
+        physics, zones, goal, prev_distance, labels, obs, rng = snapshot
+        mujoco.mj_setState(self.model, self.data, physics, _PHYSICS_STATE)
+        self.zone_centres = zones.copy()
+        self._centres[:-1] = zones
+        self.model.geom_pos[self._zone_geoms, :2] = zones
+        self._set_goal(goal)
+        self._prev_goal_distance = prev_distance
+        self._labels = dict(labels)
+        self._obs[:] = obs
+        if rng is not None:
+            if self._np_random is None:
+                self._np_random = np.random.default_rng()
+            self._np_random.bit_generator.state = rng
 
     # ------------------------------------------------------------------ rendering
     def render(self) -> np.ndarray | None:

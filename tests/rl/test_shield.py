@@ -48,3 +48,51 @@ def test_memoryless_costs_forget_the_past():
         for a in [DOWN, DOWN, RIGHT, RIGHT, UP, UP]:  # green at (2,2), then up to blue at (0,2)
             total += env.step(a)[4]["cost"]
         assert total == expected
+
+
+def test_snapshot_lookahead_predicts_exactly_what_a_deep_copy_predicts():
+    """On Zones the shield's persistent twin (restored from snapshots) must see
+    the same next step as a fresh deep copy: observation, reward, costs, verdicts."""
+    import copy
+
+    import gymnasium as gym
+    import numpy as np
+
+    from ltlmon_rl.envs import register_envs
+    from ltlmon_rl.shield import _restore, _snapshots
+
+    register_envs()
+    rules = [Rule("blue-until-green", "!blue U green"), Rule("no-wall", "G !wall")]
+    env = ShieldWrapper(LTLCostWrapper(gym.make("ltlmon_rl/Zones-v0"), rules), seed=0)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    costly = episodes = 0
+    for _ in range(1500):
+        action = rng.uniform(-1, 1, 2).astype(np.float32)
+        action[0] = abs(action[0])                   # drive, so zones, goals and walls happen
+        reference = copy.deepcopy(env.env).step(action)
+        assert env.predicted_cost(action) == reference[4]["cost"]
+        _restore(env._twin, _snapshots(env.env))     # the fast path is taken on Zones
+        obs, reward, terminated, truncated, info = env._twin.step(action)
+        assert np.array_equal(obs, reference[0]) and reward == reference[1]
+        assert (terminated, truncated) == reference[2:4]
+        for key in ("costs", "verdicts", "automaton_states", "labels", "goal_distance"):
+            assert info[key] == reference[4][key]
+        costly += reference[4]["cost"] > 0
+        if env.step(action)[2]:
+            episodes += 1
+            env.reset()
+    assert costly > 0 and episodes > 0               # the comparison covered violations and resets
+
+
+def test_a_stateful_labeler_falls_back_to_deep_copies():
+    from ltlmon_rl.labelers import FunctionLabeler
+    from ltlmon_rl.shield import _snapshots
+
+    labeler = FunctionLabeler(lambda e: e.unwrapped.labels(), ["blue", "green"])
+    env = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES, labeler=labeler))
+    env.reset(seed=0)
+    assert _snapshots(env.env) is None
+    env.step(RIGHT)
+    _, _, _, _, info = env.step(RIGHT)
+    assert info["shield_intervened"] and info["cost"] == 0.0
