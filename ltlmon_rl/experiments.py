@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .training import METHODS
+from .training import METHODS, RunConfig, rules_of
 
 
 @dataclass
@@ -67,10 +67,15 @@ class Experiment:
     def load(cls, path: str | Path) -> "Experiment":
         data = tomllib.loads(Path(path).read_text())
         methods = [MethodEntry(**m) for m in data.pop("methods")]
+        exp = cls(methods=methods, **data)
         for m in methods:
             if m.method not in METHODS:
                 raise ValueError(f"{path}: method {m.method!r} of {m.label!r} is not one of {', '.join(METHODS)}")
-        return cls(methods=methods, **data)
+            try:  # rule names in limits and drop must exist, before hours of training start
+                rules_of(RunConfig(exp.env, m.method, exp.spec, exp.steps, limits=m.limits, drop_rules=m.drop))
+            except ValueError as error:
+                raise ValueError(f"{path}: {m.label!r}: {error}") from None
+        return exp
 
 
 def run_dir(out: Path, entry: MethodEntry, seed: int) -> Path:

@@ -1,5 +1,7 @@
 """The experiment runner: resumable runs, tables and plots."""
 
+from pathlib import Path
+
 import pytest
 
 pytest.importorskip("stable_baselines3")
@@ -68,6 +70,20 @@ def test_unknown_method_in_a_config(tmp_path):
     path.write_text(CONFIG.replace('method = "ppo-ltl"', 'method = "dqn"'))
     with pytest.raises(ValueError, match="method 'dqn'"):
         Experiment.load(path)
+
+
+def test_unknown_rule_in_a_config(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(CONFIG + '\n[[methods]]\nlabel = "typo"\nmethod = "ppo-ltl"\ndrop = ["blue-untl-green"]\n')
+    with pytest.raises(ValueError, match="'typo'.*unknown rules \\['blue-untl-green'\\]"):
+        Experiment.load(path)
+
+
+@pytest.mark.parametrize("config", sorted(Path(__file__).parents[2].glob("experiments/*.toml")),
+                         ids=lambda p: p.stem)
+def test_every_shipped_config_loads(config):
+    exp = Experiment.load(config)
+    assert exp.methods and exp.seeds and exp.steps > 0
 
 
 def test_ablation_drops_a_rule(tmp_path):
