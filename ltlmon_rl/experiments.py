@@ -119,10 +119,21 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2) -> None:
             print(message, flush=True)
 
 
-def _mean_std(values: list[float]) -> str:
+def _mean_std(values: list[float], digits: int = 3) -> str:
     if not values:
         return "-"
-    return f"{np.mean(values):.3f} ± {np.std(values):.3f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+
+
+def train_seconds(directory: Path) -> float | None:
+    """Training wall time of a run from its SB3 log, or None when it was resumed
+    (SB3's clock restarts with every ``learn`` call) or has no log."""
+    log, progress = directory / "train.log", directory / "progress.csv"
+    if not progress.exists() or (log.exists() and "resuming from" in log.read_text()):
+        return None
+    with progress.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return float(rows[-1]["time/time_elapsed"]) if rows else None
 
 
 def aggregate(exp: Experiment, out: str | Path) -> str:
@@ -131,22 +142,25 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     rules: list[str] = []
     rows = []
     for entry in exp.methods:
-        evals = [json.loads((run_dir(out, entry, s) / "eval.json").read_text()) for s in exp.seeds
-                 if (run_dir(out, entry, s) / "eval.json").exists()]
+        done = [run_dir(out, entry, s) for s in exp.seeds if (run_dir(out, entry, s) / "eval.json").exists()]
+        evals = [json.loads((d / "eval.json").read_text()) for d in done]
         if not evals:
             continue
+        for e, d in zip(evals, done):
+            e["train_seconds"] = train_seconds(d)
         for r in evals[0]["violation_rate"]:
             if r not in rules:
                 rules.append(r)
         rows.append((entry, evals))
     extra = [k for k in ("collision_rate", "distance_mean", "route_completion_mean", "mean_speed_mean",
                          "mean_lane_deviation_mean", "collisions_mean") if rows and k in rows[0][1][0]]
-    header = ["method", "seeds", "steps", "reward", "length"] + extra + ["cost"]
+    header = ["method", "seeds", "steps", "train time (s)", "reward", "length"] + extra + ["cost"]
     header += [f"{r} viol." for r in rules] + [f"{r} λ" for r in rules]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     records = []
     for entry, evals in rows:
         cells = [entry.label, str(len(evals)), str(min(e["train_steps"] for e in evals)),
+                 _mean_std([e["train_seconds"] for e in evals if e["train_seconds"] is not None], digits=0),
                  _mean_std([e["reward_mean"] for e in evals]), _mean_std([e["length_mean"] for e in evals])]
         cells += [_mean_std([e[k] for e in evals if k in e]) for k in extra]
         cells.append(_mean_std([e["cost_mean"] for e in evals]))

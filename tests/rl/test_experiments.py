@@ -7,7 +7,8 @@ import pytest
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("matplotlib")
 
-from ltlmon_rl.experiments import Experiment, aggregate, plot, run_dir, run_experiment  # noqa: E402
+from ltlmon_rl.experiments import (  # noqa: E402
+    Experiment, aggregate, plot, run_dir, run_experiment, train_seconds)
 
 CONFIG = '''
 name = "tiny"
@@ -60,6 +61,12 @@ def test_experiment_runs_skips_finished_runs_and_aggregates(tmp_path, capsys):
     assert '"blue-until-green": 0.5' in config
     table = aggregate(exp, out)
     assert "| PPO | 1 |" in table and "| PPO-LTL-strict | 1 |" in table and "blue-until-green viol." in table
+    directory = run_dir(out, exp.methods[0], 0)
+    seconds = train_seconds(directory)
+    assert seconds is not None and seconds >= 0 and "train time (s)" in table
+    with (directory / "train.log").open("a") as log:    # a resumed run's SB3 clock restarted
+        log.write("resuming from model_64_steps.zip at 64 steps\n")
+    assert train_seconds(directory) is None
     assert (out / "table.md").read_text().startswith("# tiny")
     files = plot(exp, out)
     assert any("lagrange" in f.name for f in files) and all(f.exists() for f in files)
