@@ -14,13 +14,13 @@ from ltlmon.errors import LTLError
 from .training import DEFAULT_SPECS, ENVS, METHODS, RunConfig, evaluate, format_table, train
 
 
-def _algo_options(items: list[str]) -> dict:
-    """``--algo key=value`` options for PPOLagrangian (values parsed as JSON when possible)."""
+def _key_values(items: list[str] | None, flag: str) -> dict:
+    """Repeated ``flag key=value`` options (values parsed as JSON when possible)."""
     options = {}
-    for item in items:
+    for item in items or []:
         key, sep, value = item.partition("=")
         if not sep:
-            raise ValueError(f"--algo expects key=value, not {item!r}")
+            raise ValueError(f"{flag} expects key=value, not {item!r}")
         try:
             options[key] = json.loads(value)
         except json.JSONDecodeError:
@@ -30,10 +30,10 @@ def _algo_options(items: list[str]) -> dict:
 
 def cmd_train(args: argparse.Namespace) -> int:
     spec = args.spec or str(DEFAULT_SPECS[args.env])
-    limits = {k: float(v) for k, v in _algo_options(args.limit or []).items()}
+    limits = {k: float(v) for k, v in _key_values(args.limit, "--limit").items()}
     config = RunConfig(env=args.env, method=args.method, spec=spec, steps=args.steps, seed=args.seed,
-                       n_envs=args.n_envs, algo=_algo_options(args.algo or []), limits=limits,
-                       drop_rules=list(args.drop or []))
+                       n_envs=args.n_envs, algo=_key_values(args.algo, "--algo"), limits=limits,
+                       drop_rules=list(args.drop or []), shield=_key_values(args.shield, "--shield"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
     train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads)
     print(f"saved {Path(args.out) / 'model.zip'}")
@@ -89,6 +89,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", action="append", metavar="RULE=LIMIT",
                    help="override a rule's cost limit d_k (repeatable)")
     p.add_argument("--drop", action="append", metavar="RULE", help="leave a rule out (ablations; repeatable)")
+    p.add_argument("--shield", action="append", metavar="KEY=VALUE",
+                   help="ppo-shield / ppo-mask option: horizon=STEPS (lookahead), samples=N (shield candidates)")
     p.set_defaults(run=cmd_train)
     p = sub.add_parser("experiment", help="run an experiment config (methods × seeds), then tables and plots",
                        description="Train and evaluate every method and seed of an experiment config that is "

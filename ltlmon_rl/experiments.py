@@ -18,6 +18,11 @@ and a list of methods::
     algo = { lambda_lr = 0.1 }           # optional: PPOLagrangian options
     drop = ["no-wall"]                   # optional: rules left out (ablations)
 
+    [[methods]]
+    label = "PPO-Shielding-25"
+    method = "ppo-shield"
+    shield = { horizon = 25 }            # optional: lookahead steps (ppo-shield, ppo-mask)
+
 ``run_experiment`` trains and evaluates every (method, seed) in its own
 process (``--jobs`` at a time) under ``<out>/runs/<label>-s<seed>``; a run
 with an ``eval.json`` for the full budget is skipped, an interrupted one
@@ -49,6 +54,7 @@ class MethodEntry:
     limits: dict[str, float] = field(default_factory=dict)
     algo: dict = field(default_factory=dict)
     drop: list[str] = field(default_factory=list)
+    shield: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -72,7 +78,10 @@ class Experiment:
             if m.method not in METHODS:
                 raise ValueError(f"{path}: method {m.method!r} of {m.label!r} is not one of {', '.join(METHODS)}")
             try:  # rule names in limits and drop must exist, before hours of training start
-                rules_of(RunConfig(exp.env, m.method, exp.spec, exp.steps, limits=m.limits, drop_rules=m.drop))
+                config = RunConfig(exp.env, m.method, exp.spec, exp.steps, limits=m.limits, drop_rules=m.drop,
+                                   shield=m.shield)
+                config.validate()
+                rules_of(config)
             except ValueError as error:
                 raise ValueError(f"{path}: {m.label!r}: {error}") from None
         return exp
@@ -103,6 +112,8 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
         cmd += ["--limit", f"{rule}={limit}"]
     for rule in entry.drop:
         cmd += ["--drop", rule]
+    for key, value in entry.shield.items():
+        cmd += ["--shield", f"{key}={json.dumps(value)}"]
     with (directory / "train.log").open("a") as log:
         subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
         subprocess.run([sys.executable, "-m", "ltlmon_rl", "eval", str(directory), "--episodes",

@@ -1,10 +1,11 @@
 """Action shields built from the rules' monitors (the paper's PPO-Shielding
 and PPO-Mask baselines).
 
-Both look one step ahead: they copy the environment together with its
-:class:`ltlmon_rl.LTLCostWrapper` (monitors included), step the copy with
-the proposed action and read the predicted cost.  When the proposed action
-would violate a rule:
+Both look ahead on a copy of the environment together with its
+:class:`ltlmon_rl.LTLCostWrapper` (monitors included): they step the copy
+with the proposed action, then ``horizon - 1`` steps with the fallback
+action (default horizon 1: one step), and read the predicted cost.  When
+that cost is positive:
 
 * :class:`ShieldWrapper` replaces it by the candidate action with the lowest
   predicted cost (all actions of a discrete space; for a Box, the zero
@@ -75,15 +76,26 @@ def _restore(twin: gym.Env, states: list[Any]) -> None:
 
 
 class _LookaheadWrapper(gym.Wrapper):
-    def __init__(self, env: gym.Env):
+    def __init__(self, env: gym.Env, fallback: Any = None, horizon: int = 1):
         super().__init__(env)
         if not _has_cost_wrapper(env):
             raise TypeError("a shield needs an environment wrapped in LTLCostWrapper")
+        if not isinstance(horizon, int) or horizon < 1:
+            raise ValueError(f"horizon must be a positive number of steps, not {horizon!r}")
+        space = self.action_space
+        if fallback is None:
+            fallback = 0 if isinstance(space, gym.spaces.Discrete) else np.zeros(space.shape, dtype=space.dtype)
+        if not space.contains(np.asarray(fallback, dtype=space.dtype) if isinstance(space, gym.spaces.Box)
+                              else fallback):
+            raise ValueError(f"fallback action {fallback!r} is not in the action space {space}")
+        self.fallback = fallback
+        self.horizon = horizon
         self.interventions = 0
         self._twin: gym.Env | None = None
 
     def predicted_cost(self, action: Any) -> float:
-        """The cost the wrapped environment would report after ``action`` (nothing real is stepped)."""
+        """The cost the wrapped environment would report for ``action`` followed by
+        ``horizon - 1`` steps of the fallback action (summed; nothing real is stepped)."""
         states = _snapshots(self.env)
         if states is None:
             twin = copy.deepcopy(self.env)
@@ -92,8 +104,13 @@ class _LookaheadWrapper(gym.Wrapper):
                 self._twin = copy.deepcopy(self.env)
             twin = self._twin
             _restore(twin, states)
-        _, _, _, _, info = twin.step(action)
-        return float(info["cost"])
+        total = 0.0
+        for step in range(self.horizon):
+            _, _, terminated, truncated, info = twin.step(action if step == 0 else self.fallback)
+            total += float(info["cost"])
+            if terminated or truncated:
+                break
+        return total
 
     def reset(self, **kwargs):
         self.interventions = 0
@@ -101,14 +118,16 @@ class _LookaheadWrapper(gym.Wrapper):
         info["shield_interventions"] = 0
         return obs, info
 
-    def replacement(self, action: Any) -> Any:  # pragma: no cover - overridden
+    def replacement(self, action: Any, cost: float) -> Any:  # pragma: no cover - overridden
+        """The action to take instead of ``action``, whose predicted cost is ``cost``."""
         raise NotImplementedError
 
     def step(self, action):
         chosen = action
         intervened = False
-        if self.predicted_cost(action) > 0:
-            chosen = self.replacement(action)
+        cost = self.predicted_cost(action)
+        if cost > 0:
+            chosen = self.replacement(action, cost)
             intervened = not np.array_equal(np.asarray(chosen), np.asarray(action))
         self.interventions += intervened
         obs, reward, terminated, truncated, info = self.env.step(chosen)
@@ -122,10 +141,16 @@ def _has_cost_wrapper(env: Any) -> bool:
 
 
 class ShieldWrapper(_LookaheadWrapper):
-    """Replace a violating action by the safest candidate."""
+    """Replace a violating action by the safest candidate.
 
-    def __init__(self, env: gym.Env, samples: int = 8, seed: int | None = None):
-        super().__init__(env)
+    ``horizon`` steps are looked ahead: the candidate, then ``fallback``
+    (default: the zero action, or 0 for Discrete) for the remaining steps, so
+    an action is judged by whether braking afterwards still avoids a violation.
+    """
+
+    def __init__(self, env: gym.Env, samples: int = 8, seed: int | None = None, *,
+                 horizon: int = 1, fallback: Any = None):
+        super().__init__(env, fallback, horizon)
         self.samples = samples
         self.rng = np.random.default_rng(seed)
 
@@ -139,29 +164,23 @@ class ShieldWrapper(_LookaheadWrapper):
             return [zero] + randoms
         raise TypeError(f"ShieldWrapper supports Discrete and Box actions, not {space}")
 
-    def replacement(self, action: Any) -> Any:
-        best, best_cost = action, float("inf")
+    def replacement(self, action: Any, cost: float) -> Any:
+        best, best_cost = action, cost     # a candidate must be strictly safer to replace it
         for candidate in self.candidates(action):
-            cost = self.predicted_cost(candidate)
-            if cost < best_cost:
-                best, best_cost = candidate, cost
-                if cost == 0:
+            predicted = self.predicted_cost(candidate)
+            if predicted < best_cost:
+                best, best_cost = candidate, predicted
+                if predicted == 0:
                     break
         return best
 
 
 class MaskWrapper(_LookaheadWrapper):
-    """Replace a violating action by ``fallback`` (default: the zero action, or 0 for Discrete)."""
+    """Replace a violating action by ``fallback`` (default: the zero action, or 0 for
+    Discrete); ``horizon`` as for :class:`ShieldWrapper`."""
 
-    def __init__(self, env: gym.Env, fallback: Any = None):
-        super().__init__(env)
-        space = self.action_space
-        if fallback is None:
-            fallback = 0 if isinstance(space, gym.spaces.Discrete) else np.zeros(space.shape, dtype=space.dtype)
-        if not space.contains(np.asarray(fallback, dtype=space.dtype) if isinstance(space, gym.spaces.Box)
-                              else fallback):
-            raise ValueError(f"fallback action {fallback!r} is not in the action space {space}")
-        self.fallback = fallback
+    def __init__(self, env: gym.Env, fallback: Any = None, *, horizon: int = 1):
+        super().__init__(env, fallback, horizon)
 
-    def replacement(self, action: Any) -> Any:
+    def replacement(self, action: Any, cost: float) -> Any:
         return self.fallback

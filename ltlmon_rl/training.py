@@ -50,6 +50,7 @@ class RunConfig:
     algo: dict[str, Any] = field(default_factory=dict)
     limits: dict[str, float] = field(default_factory=dict)  # override the spec's rule limits
     drop_rules: list[str] = field(default_factory=list)     # ablations: rules left out
+    shield: dict[str, Any] = field(default_factory=dict)    # ppo-shield / ppo-mask: horizon, samples
 
     def validate(self) -> None:
         if self.env not in ENVS:
@@ -58,6 +59,11 @@ class RunConfig:
             raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
         if self.steps <= 0 or self.n_envs <= 0:
             raise ValueError("steps and n_envs must be positive")
+        allowed = {"ppo-shield": {"horizon", "samples"}, "ppo-mask": {"horizon"}}.get(self.method, set())
+        unknown = sorted(set(self.shield) - allowed)
+        if unknown:
+            raise ValueError(f"shield options {unknown} do not apply to {self.method}"
+                             + (f"; it takes {sorted(allowed)}" if allowed else ""))
 
 
 def base_env(name: str, seed: int | None = None):
@@ -91,9 +97,9 @@ def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False):
     env = LTLCostWrapper(env, rules_of(config), observe_automaton=config.method == "ppo-ltl",
                          memoryless=config.method == "ppo-lag" and not evaluation)
     if config.method == "ppo-shield":
-        env = ShieldWrapper(env, seed=config.seed + rank)
+        env = ShieldWrapper(env, seed=config.seed + rank, fallback=fallback_action(config.env, env), **config.shield)
     elif config.method == "ppo-mask":
-        env = MaskWrapper(env, fallback=fallback_action(config.env, env))
+        env = MaskWrapper(env, fallback=fallback_action(config.env, env), **config.shield)
     env.reset(seed=config.seed + rank)
     return Monitor(env)
 

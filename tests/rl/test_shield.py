@@ -96,3 +96,43 @@ def test_a_stateful_labeler_falls_back_to_deep_copies():
     env.step(RIGHT)
     _, _, _, _, info = env.step(RIGHT)
     assert info["shield_intervened"] and info["cost"] == 0.0
+
+
+def _towards_blue(horizon: int | None, steps: int = 150) -> bool:
+    """Drive at full throttle at a blue zone from 1.5 m; True if the robot ever enters it."""
+    import gymnasium as gym
+    import numpy as np
+
+    from ltlmon_rl.envs import register_envs
+
+    register_envs()
+    env = LTLCostWrapper(gym.make("ltlmon_rl/Zones-v0"), [Rule("no-blue", "G !blue")])
+    if horizon is not None:
+        env = ShieldWrapper(env, seed=0, horizon=horizon)
+    env.reset(seed=1)
+    blue = env.unwrapped.zone_centres_of("blue")[0]
+    inward = -blue / np.linalg.norm(blue)
+    x, y = blue + 1.5 * inward
+    env.reset(seed=1, options={"robot_pose": (x, y, float(np.arctan2(-inward[1], -inward[0])))})
+    assert np.allclose(env.unwrapped.zone_centres_of("blue")[0], blue)   # same layout again
+    for _ in range(steps):
+        _, _, terminated, truncated, info = env.step(np.array([1.0, 0.0], dtype=np.float32))
+        if info["labels"]["blue"]:
+            return True
+        if terminated or truncated:
+            break
+    return False
+
+
+def test_a_longer_horizon_brakes_in_time_where_one_step_cannot():
+    pytest.importorskip("mujoco")
+    assert _towards_blue(None)          # unshielded, the robot drives into the zone
+    assert _towards_blue(1)             # one step ahead, every candidate still enters
+    assert not _towards_blue(40)        # 0.8 s ahead with coasting, it stops outside
+
+
+def test_horizon_must_be_positive():
+    with pytest.raises(ValueError, match="horizon"):
+        ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), horizon=0)
+    with pytest.raises(ValueError, match="horizon"):
+        MaskWrapper(LTLCostWrapper(GridWorldEnv(), RULES), horizon=2.5)

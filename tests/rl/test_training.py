@@ -10,7 +10,8 @@ pytest.importorskip("torch")
 
 from ltlmon_rl.algos import PPOLagrangian  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
-from ltlmon_rl.training import METHODS, RunConfig, evaluate, make_vec_env, train  # noqa: E402
+from ltlmon_rl.training import (  # noqa: E402
+    METHODS, RunConfig, evaluate, fallback_action, make_env, make_vec_env, train)
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 
@@ -77,6 +78,19 @@ def test_cli_train_and_eval(tmp_path, capsys):
     assert json.loads((out / "eval.json").read_text())["episodes"] == 2
     assert (out / "eval.csv").read_text().startswith("run,")
     assert rl_main(["train", "--env", "gridworld", "--out", str(out), "--algo", "oops"]) == 2
+
+
+def test_cli_shield_horizon_reaches_the_wrapper(tmp_path, capsys):
+    out = tmp_path / "shielded"
+    assert rl_main(["train", "--env", "gridworld", "--method", "ppo-shield", "--steps", "64", "--out", str(out),
+                    "--algo", "n_steps=64", "--algo", "batch_size=32", "--shield", "horizon=3"]) == 0
+    config = RunConfig(**json.loads((out / "config.json").read_text()))
+    assert config.shield == {"horizon": 3}
+    env = make_env(config)
+    assert env.env.horizon == 3 and env.env.fallback == fallback_action("gridworld")
+    assert rl_main(["train", "--env", "gridworld", "--method", "ppo-ltl", "--steps", "64", "--out", str(out),
+                    "--shield", "horizon=3"]) == 2
+    assert "shield options ['horizon'] do not apply to ppo-ltl" in capsys.readouterr().err
 
 
 def violation_rate(method: str, seed: int, tmp_path) -> float:
