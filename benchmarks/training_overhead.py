@@ -2,8 +2,18 @@
 
 Usage: python benchmarks/training_overhead.py [steps] [repeats]
 The paper reports 235.3 s vs 226.3 s for 200k Zones steps (+4%); target <= 2%.
-Runs alternate (PPO, PPO-LTL, PPO, ...) so that machine load hits both alike;
-the best time of each is reported.  Run it on an otherwise idle machine.
+Three trainers, alternating so that machine load hits them alike (best time
+of each reported):
+
+* ``sb3-ppo``: stable-baselines3's PPO on the bare Zones env (no monitors,
+  no cost critic): the reference the paper's comparison means;
+* ``ppo``: our PPOLagrangian with the multipliers off, on the monitored env
+  (it measures costs and trains the cost critic, so it isolates what
+  observing the automaton and the dual update add);
+* ``ppo-ltl``: PPO-LTL (monitors, automaton state in the observation, cost
+  critic, per-rule multipliers).
+
+Run it on an otherwise idle machine.
 """
 
 from __future__ import annotations
@@ -12,24 +22,42 @@ import sys
 import tempfile
 import time
 
-from ltlmon_rl.training import RunConfig, train
+
+def _sb3_ppo(steps: int) -> None:
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import PPO
+
+    from ltlmon_rl.envs import register_envs
+
+    torch.set_num_threads(1)
+    register_envs()
+    PPO("MlpPolicy", gym.make("ltlmon_rl/Zones-v0"), seed=0, verbose=0).learn(steps)
+
+
+def _ours(method: str, steps: int) -> None:
+    from ltlmon_rl.training import RunConfig, train
+
+    config = RunConfig(env="zones", method=method, spec="specs/zones.toml", steps=steps, seed=0)
+    with tempfile.TemporaryDirectory() as out:
+        train(config, out, quiet=True)
 
 
 def main() -> None:
     steps = int(sys.argv[1]) if len(sys.argv) > 1 else 20_000
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 2
-    best = {"ppo": float("inf"), "ppo-ltl": float("inf")}
+    trainers = {"sb3-ppo": _sb3_ppo, "ppo": lambda n: _ours("ppo", n), "ppo-ltl": lambda n: _ours("ppo-ltl", n)}
+    best = dict.fromkeys(trainers, float("inf"))
     for _ in range(repeats):
-        for method in best:
-            config = RunConfig(env="zones", method=method, spec="specs/zones.toml", steps=steps, seed=0)
-            with tempfile.TemporaryDirectory() as out:
-                t0 = time.perf_counter()
-                train(config, out, quiet=True)
-                best[method] = min(best[method], time.perf_counter() - t0)
+        for name, trainer in trainers.items():
+            t0 = time.perf_counter()
+            trainer(steps)
+            best[name] = min(best[name], time.perf_counter() - t0)
     print(f"Zones, {steps} steps, best of {repeats}:")
-    for method, seconds in best.items():
-        print(f"  {method:8} {seconds:8.1f} s   {steps / seconds:7.0f} steps/s")
-    print(f"PPO-LTL overhead: {100 * (best['ppo-ltl'] / best['ppo'] - 1):+.1f}%")
+    for name, seconds in best.items():
+        print(f"  {name:8} {seconds:8.1f} s   {steps / seconds:7.0f} steps/s")
+    print(f"PPO-LTL vs SB3 PPO on the bare env: {100 * (best['ppo-ltl'] / best['sb3-ppo'] - 1):+.1f}%")
+    print(f"PPO-LTL vs PPO with costs measured: {100 * (best['ppo-ltl'] / best['ppo'] - 1):+.1f}%")
 
 
 if __name__ == "__main__":

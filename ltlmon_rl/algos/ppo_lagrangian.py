@@ -81,8 +81,11 @@ class CostRolloutBuffer(RolloutBuffer):
         self.num_costs = num_costs
         self.cost_gamma = cost_gamma
         self.cost_gae_lambda = cost_gae_lambda
-        self.pending: tuple[np.ndarray, np.ndarray] | None = None
-        self.last_cost_values = None  # callable returning (n_envs, num_costs) at rollout end
+        self.pending: np.ndarray | None = None  # this step's costs, (n_envs, num_costs)
+        # callables set by PPOLagrangian: cost values of a batch of observations, and of the
+        # observations after the rollout's last step
+        self.cost_values_of = None
+        self.last_cost_values = None
         super().__init__(*args, **kwargs)
 
     def reset(self) -> None:
@@ -96,12 +99,16 @@ class CostRolloutBuffer(RolloutBuffer):
     def add(self, *args, **kwargs) -> None:
         if self.pending is None:
             raise RuntimeError("CostRolloutBuffer.add needs the step's costs; use it through PPOLagrangian")
-        self.costs[self.pos], self.cost_values[self.pos] = self.pending
+        self.costs[self.pos] = self.pending
         self.pending = None
         super().add(*args, **kwargs)
 
     def compute_returns_and_advantage(self, last_values: th.Tensor, dones: np.ndarray) -> None:
         super().compute_returns_and_advantage(last_values, dones)
+        # One batched pass of the cost critic over the rollout instead of one call per
+        # step: a per-step forward pass cost several percent of PPO's step time.
+        flat = self.observations.reshape(self.buffer_size * self.n_envs, *self.obs_shape)
+        self.cost_values = self.cost_values_of(flat).reshape(self.buffer_size, self.n_envs, self.num_costs)
         last = self.last_cost_values()
         self.cost_advantages, self.cost_returns = (
             x.astype(np.float32) for x in gae(self.costs, self.cost_values, self.episode_starts, last,
@@ -156,6 +163,7 @@ class PPOLagrangian(PPO):
             gae_lambda=self.gae_lambda, n_envs=self.n_envs, num_costs=k,
             cost_gamma=self.gamma if self._cost_gamma_arg is None else self._cost_gamma_arg,
             cost_gae_lambda=self.gae_lambda if self._cost_lambda_arg is None else self._cost_lambda_arg)
+        self.rollout_buffer.cost_values_of = self._cost_values
         self.rollout_buffer.last_cost_values = lambda: self._cost_values(self._last_obs)
         self._episode_cost = np.zeros((self.n_envs, k))
         self._episode_violations = np.zeros((self.n_envs, k))
@@ -170,9 +178,10 @@ class PPOLagrangian(PPO):
         return super()._excluded_save_params() + ["_rollout_episodes"]
 
     # -- collecting costs ------------------------------------------------------------------
-    def _cost_values(self, obs) -> np.ndarray:
+    def _cost_values(self, obs, batch: int = 8192) -> np.ndarray:
         with th.no_grad():
-            return self.policy.predict_costs(obs_as_tensor(obs, self.device)).cpu().numpy()
+            return np.concatenate([self.policy.predict_costs(obs_as_tensor(obs[i:i + batch], self.device)).cpu().numpy()
+                                   for i in range(0, len(obs), batch)])
 
     def _update_info_buffer(self, infos: list[dict[str, Any]], dones: np.ndarray | None = None) -> None:
         # Called by SB3's collect_rollouts right after env.step and before the
@@ -202,7 +211,7 @@ class PPOLagrangian(PPO):
                 with th.no_grad():
                     value = self.policy.predict_costs(self.policy.obs_to_tensor(terminal)[0])[0]
                 costs[i] += self.rollout_buffer.cost_gamma * value.cpu().numpy()
-        self.rollout_buffer.pending = (costs, self._cost_values(self._last_obs))
+        self.rollout_buffer.pending = costs
 
     # -- training ----------------------------------------------------------------------------
     def train(self) -> None:
