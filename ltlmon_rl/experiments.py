@@ -191,6 +191,18 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     return table
 
 
+def mean_curve(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray] | None:
+    """Mean over seeds of (steps, values) curves, on the first seed's steps.  Rows
+    where SB3 logged nothing (NaN) are left out, not filled in: each seed is
+    interpolated between the points it has.  None when no seed logged anything."""
+    logged = [(s[np.isfinite(v)], v[np.isfinite(v)]) for s, v in curves]
+    logged = [(s, v) for s, v in logged if s.size]
+    if not logged:
+        return None
+    grid = curves[0][0]
+    return grid, np.mean([np.interp(grid, s, v) for s, v in logged], axis=0)
+
+
 def plot(exp: Experiment, out: str | Path) -> list[Path]:
     """PNG curves (mean over seeds) of reward, per-rule episode cost and λ against steps."""
     import matplotlib
@@ -216,10 +228,9 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     for key, by_method in sorted(series.items()):
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for label, curves in by_method.items():
-            grid = curves[0][0]
-            stacked = np.array([np.interp(grid, s, np.where(np.isnan(v), np.nanmean(v) if np.isfinite(v).any()
-                                                             else 0.0, v)) for s, v in curves])
-            ax.plot(grid, stacked.mean(axis=0), label=label)
+            curve = mean_curve(curves)
+            if curve is not None:
+                ax.plot(*curve, label=label)
         ax.set_xlabel("environment steps")
         ax.set_ylabel(key)
         ax.legend(fontsize="small")

@@ -8,7 +8,7 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("matplotlib")
 
 from ltlmon_rl.experiments import (  # noqa: E402
-    Experiment, aggregate, plot, run_dir, run_experiment, train_seconds)
+    Experiment, aggregate, mean_curve, plot, run_dir, run_experiment, train_seconds)
 
 CONFIG = '''
 name = "tiny"
@@ -103,3 +103,15 @@ def test_ablation_drops_a_rule(tmp_path):
     run_experiment(exp, tmp_path / "out", jobs=1)
     result = json.loads((run_dir(tmp_path / "out", exp.methods[0], 0) / "eval.json").read_text())
     assert list(result["violation_rate"]) == ["blue-until-green-then-yellow"]
+
+
+def test_mean_curve_leaves_unlogged_rows_out():
+    import numpy as np
+
+    steps = np.array([1.0, 2.0, 3.0, 4.0])
+    first = np.array([np.nan, 0.0, 2.0, 4.0])        # λ is not logged before the first update
+    second = np.array([np.nan, 2.0, np.nan, 6.0])
+    grid, mean = mean_curve([(steps, first), (steps, second)])
+    assert grid.tolist() == steps.tolist()
+    assert mean.tolist() == [1.0, 1.0, 3.0, 5.0]        # (0+2)/2 held at the start, 4 interpolated at 3
+    assert mean_curve([(steps, np.full(4, np.nan))]) is None
