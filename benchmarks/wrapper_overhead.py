@@ -16,16 +16,7 @@ import numpy as np
 
 import ltlmon_rl  # noqa: F401  (registers the environments)
 from ltlmon_rl import LTLCostWrapper
-
-
-def rate(env: gym.Env, actions) -> float:
-    env.reset(seed=0)
-    start = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, _ = env.step(a)
-        if terminated or truncated:
-            env.reset()
-    return len(actions) / (time.perf_counter() - start)
+from stepping import steps_per_second
 
 
 def compare(label: str, make, spec: str, steps: int, repeats: int = 5) -> None:
@@ -34,7 +25,7 @@ def compare(label: str, make, spec: str, steps: int, repeats: int = 5) -> None:
     best = {"bare": 0.0, "wrapped": 0.0, "observe_automaton": 0.0}
     for _ in range(repeats):
         for name, env in (("bare", bare), ("wrapped", wrapped), ("observe_automaton", product)):
-            best[name] = max(best[name], rate(env, actions))
+            best[name] = max(best[name], steps_per_second(env, actions))
     print(f"{label}: {steps} steps, best of {repeats}")
     for name, value in best.items():
         overhead = 100 * (best["bare"] / value - 1)

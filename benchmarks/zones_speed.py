@@ -16,18 +16,12 @@ import mujoco
 import numpy as np
 
 from ltlmon_rl.envs.zones import ENV_ID, ZonesEnv, register_zones
+from stepping import steps_per_second
 
 
 def env_steps_per_second(env: gym.Env, steps: int) -> float:
-    """Steps per second of ``env`` under uniform random actions, resetting when an episode ends."""
-    actions = np.random.default_rng(0).uniform(-1, 1, size=(steps, 2)).astype(np.float32)
-    env.reset(seed=0)
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start)
+    """Steps per second of ``env`` under uniform random actions."""
+    return steps_per_second(env, np.random.default_rng(0).uniform(-1, 1, size=(steps, 2)).astype(np.float32))
 
 
 def main() -> None:
