@@ -51,8 +51,9 @@ YAW_INERTIA = 0.005
 YAW_DAMPING = 0.02
 MAX_TORQUE = 0.06
 TIMESTEP = 0.002
-#: MuJoCo's per-MjData arena; the default (~13 MB) made every copy of the env (the shields'
-#: lookahead) cost over a millisecond, while this model never uses more than a few KiB
+#: MuJoCo's per-MjData arena: the default is about 13 MB per env, while this model never
+#: uses more than a few KiB.  (Copying MjData still costs ~0.7 ms in the Python bindings
+#: whatever the arena, which is why the shields restore snapshots instead of copying.)
 ARENA_BYTES = "256K"
 #: what :meth:`ZonesEnv.snapshot` saves of the physics: everything mj_step reads
 _PHYSICS_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
