@@ -3,9 +3,17 @@
 Everything PPO does stays SB3's: rollout collection, the reward buffer and
 its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
 
-* :class:`CostAwarePolicy`: SB3's actor-critic plus a cost critic network
-  with one output per rule (its own MLP on the flattened observation, its
-  own optimiser, so cost regression does not disturb the reward critic);
+* :class:`CostAwarePolicy`: SB3's actor-critic plus a cost critic with one
+  output per rule, in one of two forms (``cost_critic``):
+
+  - ``"separate"`` (default): its own MLP on the flattened observation and its
+    own optimiser, trained after PPO's epochs with the same epoch and
+    minibatch schedule, so cost regression cannot disturb the reward critic;
+  - ``"shared"``: one linear head per rule on the reward critic's last hidden
+    layer, trained inside SB3's value loss (targets ``[R, C_1..C_k]``, the
+    loss averaged over the 1 + k columns): no second training pass, which
+    was most of PPO-LTL's time overhead over PPO
+    (``benchmarks/training_overhead.py``);
 * :class:`CostRolloutBuffer`: per-rule costs from ``info["costs"]`` (written
   by :class:`ltlmon_rl.LTLCostWrapper`), their values, and per-rule GAE;
   at a time-limit truncation the cost is bootstrapped with the cost value of
@@ -32,24 +40,42 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
-from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+from stable_baselines3.common.type_aliases import RolloutBufferSamples
 from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.utils import obs_as_tensor
 from torch import nn
 
 from .lagrange import LagrangeMultipliers, gae, mixed_advantage
 
+COST_CRITICS = ("separate", "shared")
+
 
 class CostAwarePolicy(ActorCriticPolicy):
-    """Actor-critic policy with an extra cost critic (one output per rule)."""
+    """Actor-critic policy with an extra cost critic (one output per rule).
 
-    def __init__(self, *args, num_costs: int = 1, cost_net_arch: tuple[int, ...] = (64, 64), **kwargs):
+    ``cost_critic``: ``"separate"`` (own MLP of ``cost_net_arch`` and own
+    optimiser) or ``"shared"`` (a head on the reward critic's hidden layer,
+    trained with it; see the module docstring).
+    """
+
+    def __init__(self, *args, num_costs: int = 1, cost_critic: str = "separate",
+                 cost_net_arch: tuple[int, ...] = (64, 64), **kwargs):
+        if cost_critic not in COST_CRITICS:
+            raise ValueError(f"unknown cost_critic {cost_critic!r}; expected one of {', '.join(COST_CRITICS)}")
         self.num_costs = num_costs
+        self.cost_critic = cost_critic
         self.cost_net_arch = tuple(cost_net_arch)
+        self.joint_values = False  # set by PPOLagrangian.train: evaluate_actions returns [V, V_c1..V_ck]
         super().__init__(*args, **kwargs)
 
     def _build(self, lr_schedule) -> None:
         super()._build(lr_schedule)
+        if self.cost_critic == "shared":
+            self.cost_head = nn.Linear(self.mlp_extractor.latent_dim_vf, self.num_costs).to(self.device)
+            # rebuilt so that the one optimiser also moves the head
+            self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+            return
         size = int(np.prod(spaces.flatten_space(self.observation_space).shape))
         layers: list[nn.Module] = []
         for width in self.cost_net_arch:
@@ -62,15 +88,33 @@ class CostAwarePolicy(ActorCriticPolicy):
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
-        data.update(num_costs=self.num_costs, cost_net_arch=self.cost_net_arch)
+        data.update(num_costs=self.num_costs, cost_critic=self.cost_critic, cost_net_arch=self.cost_net_arch)
         return data
 
     def predict_costs(self, obs: th.Tensor) -> th.Tensor:
         """Cost values, shape (batch, num_costs)."""
+        if self.cost_critic == "shared":
+            features = BasePolicy.extract_features(self, obs, self.vf_features_extractor)
+            return self.cost_head(self.mlp_extractor.forward_critic(features))
         flat = preprocess_obs(obs, self.observation_space, normalize_images=self.normalize_images)
         if isinstance(flat, dict):
             flat = th.cat([v.flatten(start_dim=1) for v in flat.values()], dim=1)
         return self.cost_net(flat.flatten(start_dim=1).float())
+
+    def evaluate_actions(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+        """SB3's ``evaluate_actions``; while ``joint_values`` is set (inside PPO's
+        training of a shared cost critic) the values are ``[V, V_c1..V_ck]`` per row."""
+        if not self.joint_values:
+            return super().evaluate_actions(obs, actions)
+        features = self.extract_features(obs)
+        if self.share_features_extractor:
+            latent_pi, latent_vf = self.mlp_extractor(features)
+        else:
+            latent_pi = self.mlp_extractor.forward_actor(features[0])
+            latent_vf = self.mlp_extractor.forward_critic(features[1])
+        distribution = self._get_action_dist_from_latent(latent_pi)
+        values = th.cat([self.value_net(latent_vf), self.cost_head(latent_vf)], dim=1)
+        return values, distribution.log_prob(actions), distribution.entropy()
 
 
 class CostRolloutBuffer(RolloutBuffer):
@@ -86,6 +130,9 @@ class CostRolloutBuffer(RolloutBuffer):
         # observations after the rollout's last step
         self.cost_values_of = None
         self.last_cost_values = None
+        # (cost values, cost returns) flattened like the observations, while a shared cost
+        # critic trains: the samples then carry [V, V_c] and [R, C] per row
+        self.joint_targets: tuple[np.ndarray, np.ndarray] | None = None
         super().__init__(*args, **kwargs)
 
     def reset(self) -> None:
@@ -102,6 +149,14 @@ class CostRolloutBuffer(RolloutBuffer):
         self.costs[self.pos] = self.pending
         self.pending = None
         super().add(*args, **kwargs)
+
+    def _get_samples(self, batch_inds: np.ndarray, env: Any = None) -> RolloutBufferSamples:
+        samples = super()._get_samples(batch_inds, env)
+        if self.joint_targets is None:
+            return samples
+        cost_values, cost_returns = (self.to_torch(x[batch_inds]) for x in self.joint_targets)
+        return samples._replace(old_values=th.cat([samples.old_values[:, None], cost_values], dim=1).flatten(),
+                                returns=th.cat([samples.returns[:, None], cost_returns], dim=1).flatten())
 
     def compute_returns_and_advantage(self, last_values: th.Tensor, dones: np.ndarray) -> None:
         super().compute_returns_and_advantage(last_values, dones)
@@ -120,6 +175,7 @@ class PPOLagrangian(PPO):
 
     ``rules``: the :class:`ltlmon.costs.Rule` objects (limits d_k come from
     them); by default read from the environments (``LTLCostWrapper.rules``).
+    ``cost_critic``: ``"separate"`` or ``"shared"`` (module docstring).
     ``lambda_lr``, ``lambda_init``, ``lambda_max``, ``lambda_method``
     ("gradient" or "pid") and ``pid_gains`` configure the multipliers.
     """
@@ -130,7 +186,8 @@ class PPOLagrangian(PPO):
                  lambda_lr: float = 0.05, lambda_init: float = 0.0, lambda_max: float = 100.0,
                  lambda_method: str = "gradient", pid_gains: tuple[float, float, float] = (0.1, 0.01, 0.01),
                  cost_gamma: float | None = None, cost_gae_lambda: float | None = None,
-                 normalize_advantage: bool = False, cost_window: int = 20, _init_setup_model: bool = True,
+                 normalize_advantage: bool = False, cost_window: int = 20, cost_critic: str = "separate",
+                 _init_setup_model: bool = True,
                  **kwargs):
         self.lagrangian = lagrangian
         self.lambda_config = dict(lr=lambda_lr, init=lambda_init, lambda_max=lambda_max, method=lambda_method,
@@ -144,6 +201,7 @@ class PPOLagrangian(PPO):
             self.lagrange = LagrangeMultipliers([r.limit for r in self.rules], **self.lambda_config)
             policy_kwargs = dict(kwargs.pop("policy_kwargs", None) or {})
             policy_kwargs.setdefault("num_costs", len(self.rules))
+            policy_kwargs.setdefault("cost_critic", cost_critic)
             kwargs["policy_kwargs"] = policy_kwargs
         super().__init__(policy, env, normalize_advantage=normalize_advantage, _init_setup_model=False, **kwargs)
         if _init_setup_model:
@@ -172,7 +230,9 @@ class PPOLagrangian(PPO):
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, others = super()._get_torch_save_params()
-        return state_dicts + ["policy.cost_optimizer"], others
+        if self.policy.cost_critic == "separate":
+            state_dicts = state_dicts + ["policy.cost_optimizer"]
+        return state_dicts, others
 
     def _excluded_save_params(self) -> list[str]:
         return super()._excluded_save_params() + ["_rollout_episodes"]
@@ -233,8 +293,19 @@ class PPOLagrangian(PPO):
         if self.lagrangian:
             buf.advantages = mixed_advantage(buf.advantages, buf.cost_advantages, self.lagrange.values
                                              ).astype(np.float32)
-        super().train()
-        self._train_cost_critic()
+        if self.policy.cost_critic == "separate":
+            super().train()
+            self._train_cost_critic()
+            return
+        buf.joint_targets = (buf.swap_and_flatten(buf.cost_values), buf.swap_and_flatten(buf.cost_returns))
+        self.policy.joint_values = True
+        try:
+            super().train()
+        finally:
+            buf.joint_targets, self.policy.joint_values = None, False
+        # what the separate critic logs as its training loss: here the fit after training
+        fit = self._cost_values(buf.observations) - buf.swap_and_flatten(buf.cost_returns)
+        self.logger.record("train/cost_value_loss", float(np.mean(fit ** 2)))
 
     def _train_cost_critic(self) -> None:
         buf = self.rollout_buffer

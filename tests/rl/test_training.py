@@ -68,6 +68,42 @@ def test_lambda_rises_when_costs_exceed_limits_and_survives_save_load(tmp_path):
     assert resumed.num_timesteps >= 900
 
 
+@pytest.mark.parametrize("cost_critic", ["separate", "shared"])
+def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost_critic):
+    import torch as th
+
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=640,
+                       algo={**FAST, "cost_critic": cost_critic})
+    model = train(config, tmp_path, quiet=True)
+    policy, buf = model.policy, model.rollout_buffer
+    assert policy.cost_critic == cost_critic and hasattr(policy, "cost_head") == (cost_critic == "shared")
+    # more epochs on the last rollout bring the cost values closer to the cost returns
+    returns = buf.swap_and_flatten(buf.cost_returns)
+
+    def error() -> float:
+        return float(np.mean((model._cost_values(buf.observations) - returns) ** 2))
+
+    before = error()
+    model.n_epochs = 10
+    model.train()
+    assert error() < before
+    # outside training a shared critic leaves SB3's value shape alone
+    obs = th.as_tensor(make_vec_env(config).reset())
+    values, _, _ = policy.evaluate_actions(obs, th.zeros(len(obs)))
+    assert values.shape == (len(obs), 1)
+    model.save(tmp_path / "again.zip")
+    loaded = PPOLagrangian.load(tmp_path / "again.zip")
+    assert loaded.policy.cost_critic == cost_critic
+    assert np.allclose(loaded._cost_values(obs.numpy()), model._cost_values(obs.numpy()))
+
+
+def test_unknown_cost_critic_is_named(tmp_path):
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=64,
+                       algo={**FAST, "cost_critic": "twin"})
+    with pytest.raises(ValueError, match="unknown cost_critic 'twin'; expected one of separate, shared"):
+        train(config, tmp_path, quiet=True)
+
+
 def test_cli_train_and_eval(tmp_path, capsys):
     out = tmp_path / "run"
     assert rl_main(["train", "--env", "gridworld", "--method", "ppo-lag", "--steps", "128", "--out", str(out),
@@ -93,10 +129,10 @@ def test_cli_shield_horizon_reaches_the_wrapper(tmp_path, capsys):
     assert "shield options ['horizon'] do not apply to ppo-ltl" in capsys.readouterr().err
 
 
-def violation_rate(method: str, seed: int, tmp_path) -> float:
+def violation_rate(method: str, seed: int, tmp_path, **algo) -> float:
     config = RunConfig(env="gridworld", method=method, spec="specs/gridworld.toml", steps=12_000, seed=seed,
                        n_envs=4, algo={"n_steps": 64, "batch_size": 64, "n_epochs": 4, "learning_rate": 3e-3,
-                                       "lambda_lr": 0.5, "ent_coef": 0.01})
+                                       "lambda_lr": 0.5, "ent_coef": 0.01, **algo})
     train(config, tmp_path / f"{method}-{seed}", quiet=True)
     return evaluate(tmp_path / f"{method}-{seed}", episodes=5)["violation_rate"]["blue-until-green"]
 
@@ -106,6 +142,11 @@ def test_ppo_ltl_learns_to_respect_the_rule_where_ppo_does_not(tmp_path, seed):
     # The short route to the goal crosses blue before green; only the constrained learner avoids it.
     assert violation_rate("ppo", seed, tmp_path) == 1.0
     assert violation_rate("ppo-ltl", seed, tmp_path) <= 0.2
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_ppo_ltl_with_a_shared_cost_critic_learns_to_respect_the_rule(tmp_path, seed):
+    assert violation_rate("ppo-ltl", seed, tmp_path, cost_critic="shared") <= 0.2
 
 
 @pytest.mark.parametrize("seed", [0, 1])
