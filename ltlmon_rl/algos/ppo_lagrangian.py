@@ -11,8 +11,9 @@ its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
     minibatch schedule, so cost regression cannot disturb the reward critic;
   - ``"shared"``: one linear head per rule on the reward critic's last hidden
     layer, trained inside SB3's value loss (targets ``[R, C_1..C_k]``, the
-    loss averaged over the 1 + k columns): no second training pass, which
-    was most of PPO-LTL's time overhead over PPO
+    loss averaged over the 1 + k columns, so the reward column weighs
+    ``vf_coef / (1 + k)`` and the logged ``train/value_loss`` mixes both): no
+    second training pass, which was most of PPO-LTL's time overhead over PPO
     (``benchmarks/training_overhead.py``);
 * :class:`CostRolloutBuffer`: per-rule costs from ``info["costs"]`` (written
   by :class:`ltlmon_rl.LTLCostWrapper`), their values, and per-rule GAE;
@@ -73,6 +74,8 @@ class CostAwarePolicy(ActorCriticPolicy):
         super()._build(lr_schedule)
         if self.cost_critic == "shared":
             self.cost_head = nn.Linear(self.mlp_extractor.latent_dim_vf, self.num_costs).to(self.device)
+            if self.ortho_init:  # as SB3 initialises value_net
+                self.init_weights(self.cost_head, gain=1)
             # rebuilt so that the one optimiser also moves the head
             self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
             return
@@ -201,7 +204,8 @@ class PPOLagrangian(PPO):
             self.lagrange = LagrangeMultipliers([r.limit for r in self.rules], **self.lambda_config)
             policy_kwargs = dict(kwargs.pop("policy_kwargs", None) or {})
             policy_kwargs.setdefault("num_costs", len(self.rules))
-            policy_kwargs.setdefault("cost_critic", cost_critic)
+            if policy_kwargs.setdefault("cost_critic", cost_critic) != cost_critic:
+                raise ValueError("cost_critic given twice, as an argument and in policy_kwargs, with different values")
             kwargs["policy_kwargs"] = policy_kwargs
         super().__init__(policy, env, normalize_advantage=normalize_advantage, _init_setup_model=False, **kwargs)
         if _init_setup_model:

@@ -72,27 +72,33 @@ def test_lambda_rises_when_costs_exceed_limits_and_survives_save_load(tmp_path):
 def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost_critic):
     import torch as th
 
-    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=640,
-                       algo={**FAST, "cost_critic": cost_critic})
-    model = train(config, tmp_path, quiet=True)
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=640, n_envs=2)
+    model = PPOLagrangian("MlpPolicy", make_vec_env(config), cost_critic=cost_critic, seed=0,
+                          n_steps=64, batch_size=32, n_epochs=10)
     policy, buf = model.policy, model.rollout_buffer
     assert policy.cost_critic == cost_critic and hasattr(policy, "cost_head") == (cost_critic == "shared")
-    # more epochs on the last rollout bring the cost values closer to the cost returns
-    returns = buf.swap_and_flatten(buf.cost_returns)
 
     def error() -> float:
-        return float(np.mean((model._cost_values(buf.observations) - returns) ** 2))
+        flat = buf.observations if buf.generator_ready else buf.swap_and_flatten(buf.observations)
+        return float(np.mean((model._cost_values(flat) - buf.swap_and_flatten(buf.cost_returns)) ** 2))
 
-    before = error()
-    model.n_epochs = 10
-    model.train()
-    assert error() < before
+    errors = []  # (before, after) each training phase, on that phase's rollout
+    original = model.train
+
+    def recording_train() -> None:
+        before = error()
+        original()
+        errors.append((before, error()))
+
+    model.train = recording_train
+    model.learn(640)
+    assert len(errors) == 5 and sum(after for _, after in errors) < sum(before for before, _ in errors)
     # outside training a shared critic leaves SB3's value shape alone
     obs = th.as_tensor(make_vec_env(config).reset())
     values, _, _ = policy.evaluate_actions(obs, th.zeros(len(obs)))
     assert values.shape == (len(obs), 1)
-    model.save(tmp_path / "again.zip")
-    loaded = PPOLagrangian.load(tmp_path / "again.zip")
+    model.save(tmp_path / "model.zip")
+    loaded = PPOLagrangian.load(tmp_path / "model.zip")
     assert loaded.policy.cost_critic == cost_critic
     assert np.allclose(loaded._cost_values(obs.numpy()), model._cost_values(obs.numpy()))
 
@@ -102,6 +108,9 @@ def test_unknown_cost_critic_is_named(tmp_path):
                        algo={**FAST, "cost_critic": "twin"})
     with pytest.raises(ValueError, match="unknown cost_critic 'twin'; expected one of separate, shared"):
         train(config, tmp_path, quiet=True)
+    with pytest.raises(ValueError, match="cost_critic given twice"):
+        PPOLagrangian("MlpPolicy", make_vec_env(config), cost_critic="shared",
+                      policy_kwargs={"cost_critic": "separate"})
 
 
 def test_cli_train_and_eval(tmp_path, capsys):
