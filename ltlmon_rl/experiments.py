@@ -27,7 +27,8 @@ and a list of methods::
 process (``--jobs`` at a time) under ``<out>/runs/<label>-s<seed>``; a run
 with an ``eval.json`` for the full budget is skipped, an interrupted one
 resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (mean ±
-std over seeds, one row per method) and ``results.csv``; ``plot`` draws
+std over seeds, one row per method: the evaluation, then the violation rates
+seen in the last tenth of training) and ``results.csv``; ``plot`` draws
 reward, per-rule cost and multiplier curves against steps.
 """
 
@@ -131,6 +132,7 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2) -> None:
 
 
 def _mean_std(values: list[float], digits: int = 3) -> str:
+    values = [v for v in values if v is not None and np.isfinite(v)]
     if not values:
         return "-"
     return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
@@ -147,6 +149,25 @@ def train_seconds(directory: Path) -> float | None:
     return float(rows[-1]["time/time_elapsed"]) if rows else None
 
 
+def training_violation_rates(directory: Path, fraction: float = 0.1) -> dict[str, float]:
+    """Per rule, the mean of the violation rates logged per rollout (the share of
+    the rollout's finished episodes that broke the rule) over the last
+    ``fraction`` of the rollouts in which an episode ended.  Many more episodes
+    than the evaluation's, but of the stochastic training policy."""
+    path = directory / "progress.csv"
+    if not path.exists():
+        return {}
+    with path.open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    rates: dict[str, float] = {}
+    for key in rows[0] if rows else ():
+        if key.startswith("cost/") and key.endswith("/violation_rate"):
+            logged = [float(r[key]) for r in rows if r[key] != ""]
+            if logged:
+                rates[key[len("cost/"):-len("/violation_rate")]] = float(np.mean(logged[-max(1, round(fraction * len(logged))):]))
+    return rates
+
+
 def aggregate(exp: Experiment, out: str | Path) -> str:
     """``table.md`` and ``results.csv`` from the finished runs; returns the Markdown."""
     out = Path(out)
@@ -159,6 +180,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
             continue
         for e, d in zip(evals, done):
             e["train_seconds"] = train_seconds(d)
+            e["training_violation_rate"] = training_violation_rates(d)
         for r in evals[0]["violation_rate"]:
             if r not in rules:
                 rules.append(r)
@@ -168,6 +190,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     header = ["method", "seeds", "steps", "train time (s)", "reward", "length"] + extra + ["cost"]
     header += [f"{r} viol." for r in rules] + [f"{r} λ" for r in rules]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    training_lines: list[str] = []
     records = []
     for entry, evals in rows:
         cells = [entry.label, str(len(evals)), str(min(e["train_steps"] for e in evals)),
@@ -175,17 +198,28 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
                  _mean_std([e["reward_mean"] for e in evals]), _mean_std([e["length_mean"] for e in evals])]
         cells += [_mean_std([e[k] for e in evals if k in e]) for k in extra]
         cells.append(_mean_std([e["cost_mean"] for e in evals]))
-        cells += [_mean_std([e["violation_rate"].get(r, float("nan")) for e in evals]) for r in rules]
-        cells += [_mean_std([e["lambda"].get(r, float("nan")) for e in evals]) for r in rules]
+        cells += [_mean_std([e["violation_rate"].get(r) for e in evals]) for r in rules]  # "-": rule dropped
+        cells += [_mean_std([e["lambda"].get(r) for e in evals]) for r in rules]
         lines.append("| " + " | ".join(cells) + " |")
-        records.append(dict(zip(header, cells)))
+        training = [_mean_std([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
+        label = entry.label + (" (memoryless monitors)" if entry.method == "ppo-lag" else "")
+        training_lines.append("| " + " | ".join([label] + training) + " |")
+        records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})
+    training_header = ["method"] + [f"{r} viol." for r in rules]
     table = "\n".join(lines) + "\n"
-    (out / "table.md").write_text(f"# {exp.name}\n\n{exp.env}, spec {exp.spec}, budget {exp.steps} steps, "
-                                  f"seeds {exp.seeds}, {exp.episodes} evaluation episodes per run "
-                                  "(mean ± std over seeds).\n\n" + table)
+    training_table = "\n".join(["| " + " | ".join(training_header) + " |", "|" + "---|" * len(training_header)]
+                               + training_lines) + "\n"
+    (out / "table.md").write_text(
+        f"# {exp.name}\n\n{exp.env}, spec {exp.spec}, budget {exp.steps} steps, seeds {exp.seeds}, "
+        f"{exp.episodes} evaluation episodes per run (mean ± std over seeds).\n\n" + table
+        + "\n## Violation rates in training\n\nThe share of episodes that broke each rule, in the last tenth "
+        "of each run's rollouts (the stochastic training policy; mean ± std over seeds).  PPO-Lagrangian's "
+        "monitors restart every step, so for it an episode counts if any single step looked bad on its own, "
+        "even where the rule allows it (blue after green).\n\n"
+        + training_table)
     if records:
         with (out / "results.csv").open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=header)
+            writer = csv.DictWriter(fh, fieldnames=list(records[0]))
             writer.writeheader()
             writer.writerows(records)
     return table

@@ -8,7 +8,7 @@ pytest.importorskip("stable_baselines3")
 pytest.importorskip("matplotlib")
 
 from ltlmon_rl.experiments import (  # noqa: E402
-    Experiment, aggregate, mean_curve, plot, run_dir, run_experiment, train_seconds)
+    Experiment, aggregate, mean_curve, plot, run_dir, run_experiment, train_seconds, training_violation_rates)
 
 CONFIG = '''
 name = "tiny"
@@ -43,6 +43,11 @@ label = "without no-wall"
 method = "ppo"
 drop = ["no-wall"]
 algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }
+
+[[methods]]
+label = "all rules"
+method = "ppo"
+algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }
 '''
 
 
@@ -61,6 +66,9 @@ def test_experiment_runs_skips_finished_runs_and_aggregates(tmp_path, capsys):
     assert '"blue-until-green": 0.5' in config
     table = aggregate(exp, out)
     assert "| PPO | 1 |" in table and "| PPO-LTL-strict | 1 |" in table and "blue-until-green viol." in table
+    rates = training_violation_rates(run_dir(out, exp.methods[0], 0))
+    assert set(rates) == {"blue-until-green"} and 0.0 <= rates["blue-until-green"] <= 1.0
+    assert "## Violation rates in training" in (out / "table.md").read_text()
     directory = run_dir(out, exp.methods[0], 0)
     seconds = train_seconds(directory)
     assert seconds is not None and seconds >= 0 and "train time (s)" in table
@@ -103,6 +111,9 @@ def test_ablation_drops_a_rule(tmp_path):
     run_experiment(exp, tmp_path / "out", jobs=1)
     result = json.loads((run_dir(tmp_path / "out", exp.methods[0], 0) / "eval.json").read_text())
     assert list(result["violation_rate"]) == ["blue-until-green-then-yellow"]
+    rows = {line.split(" | ")[0]: line for line in aggregate(exp, tmp_path / "out").splitlines()}
+    assert rows["| without no-wall"].endswith(" | - |")     # its no-wall λ: not a zero, a rule left out
+    assert " - |" not in rows["| all rules"]
 
 
 def test_mean_curve_leaves_unlogged_rows_out():
