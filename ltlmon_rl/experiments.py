@@ -138,14 +138,22 @@ def _mean_std(values: list[float], digits: int = 3) -> str:
     return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
 
 
+def _progress(directory: Path) -> list[dict[str, str]]:
+    """The rows of a run's SB3 log (``progress.csv``); none when it has no log."""
+    path = directory / "progress.csv"
+    if not path.exists():
+        return []
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
 def train_seconds(directory: Path) -> float | None:
     """Training wall time of a run from its SB3 log, or None when it was resumed
     (SB3's clock restarts with every ``learn`` call) or has no log."""
-    log, progress = directory / "train.log", directory / "progress.csv"
-    if not progress.exists() or (log.exists() and "resuming from" in log.read_text()):
+    log = directory / "train.log"
+    if log.exists() and "resuming from" in log.read_text():
         return None
-    with progress.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = _progress(directory)
     return float(rows[-1]["time/time_elapsed"]) if rows else None
 
 
@@ -154,18 +162,19 @@ def training_violation_rates(directory: Path, fraction: float = 0.1) -> dict[str
     the rollout's finished episodes that broke the rule) over the last
     ``fraction`` of the rollouts in which an episode ended.  Many more episodes
     than the evaluation's, but of the stochastic training policy."""
-    path = directory / "progress.csv"
-    if not path.exists():
-        return {}
-    with path.open(newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    rows = _progress(directory)
     rates: dict[str, float] = {}
     for key in rows[0] if rows else ():
         if key.startswith("cost/") and key.endswith("/violation_rate"):
             logged = [float(r[key]) for r in rows if r[key] != ""]
             if logged:
-                rates[key[len("cost/"):-len("/violation_rate")]] = float(np.mean(logged[-max(1, round(fraction * len(logged))):]))
+                last = logged[-max(1, round(fraction * len(logged))):]
+                rates[key[len("cost/"):-len("/violation_rate")]] = float(np.mean(last))
     return rates
+
+
+def _row(cells: list[str]) -> str:
+    return "| " + " | ".join(cells) + " |"
 
 
 def aggregate(exp: Experiment, out: str | Path) -> str:
@@ -189,8 +198,9 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
                          "mean_lane_deviation_mean", "collisions_mean") if rows and k in rows[0][1][0]]
     header = ["method", "seeds", "steps", "train time (s)", "reward", "length"] + extra + ["cost"]
     header += [f"{r} viol." for r in rules] + [f"{r} λ" for r in rules]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    training_lines: list[str] = []
+    lines = [_row(header), "|" + "---|" * len(header)]
+    training_header = ["method"] + [f"{r} viol." for r in rules]
+    training_lines = [_row(training_header), "|" + "---|" * len(training_header)]
     records = []
     for entry, evals in rows:
         cells = [entry.label, str(len(evals)), str(min(e["train_steps"] for e in evals)),
@@ -200,15 +210,13 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         cells.append(_mean_std([e["cost_mean"] for e in evals]))
         cells += [_mean_std([e["violation_rate"].get(r) for e in evals]) for r in rules]  # "-": rule dropped
         cells += [_mean_std([e["lambda"].get(r) for e in evals]) for r in rules]
-        lines.append("| " + " | ".join(cells) + " |")
+        lines.append(_row(cells))
         training = [_mean_std([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
         label = entry.label + (" (memoryless monitors)" if entry.method == "ppo-lag" else "")
-        training_lines.append("| " + " | ".join([label] + training) + " |")
+        training_lines.append(_row([label] + training))
         records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})
-    training_header = ["method"] + [f"{r} viol." for r in rules]
     table = "\n".join(lines) + "\n"
-    training_table = "\n".join(["| " + " | ".join(training_header) + " |", "|" + "---|" * len(training_header)]
-                               + training_lines) + "\n"
+    training_table = "\n".join(training_lines) + "\n"
     (out / "table.md").write_text(
         f"# {exp.name}\n\n{exp.env}, spec {exp.spec}, budget {exp.steps} steps, seeds {exp.seeds}, "
         f"{exp.episodes} evaluation episodes per run (mean ± std over seeds).\n\n" + table
@@ -248,11 +256,7 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     series: dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]] = {}
     for entry in exp.methods:
         for seed in exp.seeds:
-            path = run_dir(out, entry, seed) / "progress.csv"
-            if not path.exists():
-                continue
-            with path.open() as fh:
-                rows = list(csv.DictReader(fh))
+            rows = _progress(run_dir(out, entry, seed))
             steps = np.array([float(r["time/total_timesteps"]) for r in rows])
             for key in rows[0] if rows else ():
                 if key == "rollout/ep_rew_mean" or key.startswith(("cost/", "lagrange/")):

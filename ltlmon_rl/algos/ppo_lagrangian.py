@@ -63,7 +63,8 @@ class CostAwarePolicy(ActorCriticPolicy):
     def __init__(self, *args, num_costs: int = 1, cost_critic: str = "separate",
                  cost_net_arch: tuple[int, ...] = (64, 64), **kwargs):
         if cost_critic not in COST_CRITICS:
-            raise ValueError(f"unknown cost_critic {cost_critic!r}; expected one of {', '.join(COST_CRITICS)}")
+            raise ValueError(f"unknown cost_critic {cost_critic!r}; "
+                             f"expected one of {', '.join(COST_CRITICS)}")
         self.num_costs = num_costs
         self.cost_critic = cost_critic
         self.cost_net_arch = tuple(cost_net_arch)
@@ -77,7 +78,8 @@ class CostAwarePolicy(ActorCriticPolicy):
             if self.ortho_init:  # as SB3 initialises value_net
                 self.init_weights(self.cost_head, gain=1)
             # rebuilt so that the one optimiser also moves the head
-            self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+            self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
+                                                  **self.optimizer_kwargs)
             return
         size = int(np.prod(spaces.flatten_space(self.observation_space).shape))
         layers: list[nn.Module] = []
@@ -104,7 +106,8 @@ class CostAwarePolicy(ActorCriticPolicy):
             flat = th.cat([v.flatten(start_dim=1) for v in flat.values()], dim=1)
         return self.cost_net(flat.flatten(start_dim=1).float())
 
-    def evaluate_actions(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
+    def evaluate_actions(self, obs: th.Tensor,
+                         actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
         """SB3's ``evaluate_actions``; while ``joint_values`` is set (inside PPO's
         training of a shared cost critic) the values are ``[V, V_c1..V_ck]`` per row."""
         if not self.joint_values:
@@ -158,8 +161,16 @@ class CostRolloutBuffer(RolloutBuffer):
         if self.joint_targets is None:
             return samples
         cost_values, cost_returns = (self.to_torch(x[batch_inds]) for x in self.joint_targets)
-        return samples._replace(old_values=th.cat([samples.old_values[:, None], cost_values], dim=1).flatten(),
-                                returns=th.cat([samples.returns[:, None], cost_returns], dim=1).flatten())
+        def joint(reward_column: th.Tensor, cost_columns: th.Tensor) -> th.Tensor:
+            return th.cat([reward_column[:, None], cost_columns], dim=1).flatten()
+
+        return samples._replace(old_values=joint(samples.old_values, cost_values),
+                                returns=joint(samples.returns, cost_returns))
+
+    def flat_observations(self) -> np.ndarray:
+        """The observations, one row per sample, in the order of the flattened cost arrays
+        (SB3 flattens them itself once training has started)."""
+        return self.observations if self.generator_ready else self.swap_and_flatten(self.observations)
 
     def compute_returns_and_advantage(self, last_values: th.Tensor, dones: np.ndarray) -> None:
         super().compute_returns_and_advantage(last_values, dones)
@@ -205,7 +216,8 @@ class PPOLagrangian(PPO):
             policy_kwargs = dict(kwargs.pop("policy_kwargs", None) or {})
             policy_kwargs.setdefault("num_costs", len(self.rules))
             if policy_kwargs.setdefault("cost_critic", cost_critic) != cost_critic:
-                raise ValueError("cost_critic given twice, as an argument and in policy_kwargs, with different values")
+                raise ValueError("cost_critic given twice, as an argument and in policy_kwargs, "
+                                 "with different values")
             kwargs["policy_kwargs"] = policy_kwargs
         super().__init__(policy, env, normalize_advantage=normalize_advantage, _init_setup_model=False, **kwargs)
         if _init_setup_model:
@@ -308,12 +320,18 @@ class PPOLagrangian(PPO):
         finally:
             buf.joint_targets, self.policy.joint_values = None, False
         # what the separate critic logs as its training loss: here the fit after training
-        fit = self._cost_values(buf.observations) - buf.swap_and_flatten(buf.cost_returns)
-        self.logger.record("train/cost_value_loss", float(np.mean(fit ** 2)))
+        self.logger.record("train/cost_value_loss", self.cost_value_error())
+
+    def cost_value_error(self) -> float:
+        """Mean squared error of the cost critic on the rollout in the buffer, against
+        that rollout's cost returns."""
+        buf = self.rollout_buffer
+        fit = self._cost_values(buf.flat_observations()) - buf.swap_and_flatten(buf.cost_returns)
+        return float(np.mean(fit ** 2))
 
     def _train_cost_critic(self) -> None:
         buf = self.rollout_buffer
-        obs = buf.observations if buf.generator_ready else buf.swap_and_flatten(buf.observations)
+        obs = buf.flat_observations()
         returns = buf.swap_and_flatten(buf.cost_returns)
         n = returns.shape[0]
         losses = []

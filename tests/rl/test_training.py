@@ -75,20 +75,15 @@ def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost
     config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=640, n_envs=2)
     model = PPOLagrangian("MlpPolicy", make_vec_env(config), cost_critic=cost_critic, seed=0,
                           n_steps=64, batch_size=32, n_epochs=10)
-    policy, buf = model.policy, model.rollout_buffer
+    policy = model.policy
     assert policy.cost_critic == cost_critic and hasattr(policy, "cost_head") == (cost_critic == "shared")
-
-    def error() -> float:
-        flat = buf.observations if buf.generator_ready else buf.swap_and_flatten(buf.observations)
-        return float(np.mean((model._cost_values(flat) - buf.swap_and_flatten(buf.cost_returns)) ** 2))
-
     errors = []  # (before, after) each training phase, on that phase's rollout
     original = model.train
 
     def recording_train() -> None:
-        before = error()
+        before = model.cost_value_error()
         original()
-        errors.append((before, error()))
+        errors.append((before, model.cost_value_error()))
 
     model.train = recording_train
     model.learn(640)
