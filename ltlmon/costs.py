@@ -8,6 +8,18 @@ monitor restarts from its initial state so that later violations cost again
 nothing more.  A rule may also cost ``pending`` on every step on which its
 verdict is still undecided (useful for goals such as ``F goal``).
 
+End of episode (``at_end="charge"``): when the episode ends (termination or
+truncation) the caller calls ``finish()`` before ``reset()``; a rule costs
+its weight once more if the finite trace of the episode violates it under
+LTLf (:mod:`ltlmon.ltlf`) and no violation of it was charged in the episode.
+So ``F goal`` costs when the goal was never reached, ``G !hit`` never costs at
+the end (a hit was already charged).  With ``on_violation="reset"`` a charged
+violation restarted the monitor; the trace since that restart is not judged
+at the end: one charge per episode is enough for the end test.  Rules with
+``at_end="ignore"`` (the default) keep the plain LTL3 machine, so their
+state counts (one-hot observation sizes) are as before; ``"charge"`` rules
+step the combined LTL3 × LTLf machine, which can have more states.
+
 :class:`CostModel` does this for one environment, :class:`VectorCostModel`
 for many at once (numpy).  Reported states are the monitor states after the
 step (after the restart, if one happened): what a policy should observe.
@@ -20,9 +32,10 @@ from dataclasses import dataclass, field
 
 from .formula import Formula
 from .monitor import MonitorAutomaton, Verdict, monitor_automaton
-from .runtime import Letter, LetterEncoder, Monitor, MonitorBank
+from .runtime import EmptyTraceError, Letter, LetterEncoder, Monitor, MonitorBank
 
 ON_VIOLATION = ("reset", "stay")
+AT_END = ("ignore", "charge")
 
 
 @dataclass(frozen=True)
@@ -32,7 +45,10 @@ class Rule:
     ``weight``: cost of one violation (w_k); ``limit``: the cost limit d_k a
     constrained learner should respect (not used to compute costs);
     ``on_violation``: ``"reset"`` or ``"stay"``; ``pending``: cost per step
-    while the verdict is undecided; ``description``: free text.
+    while the verdict is undecided; ``description``: free text;
+    ``at_end``: ``"ignore"`` or ``"charge"`` (the weight, once, at episode
+    end if the episode's finite trace violates the rule under LTLf and no
+    violation of it was charged in the episode; see the module docstring).
     """
 
     name: str
@@ -42,24 +58,29 @@ class Rule:
     on_violation: str = "reset"
     pending: float = 0.0
     description: str = ""
+    at_end: str = "ignore"
 
     def __post_init__(self) -> None:
         if self.on_violation not in ON_VIOLATION:
             raise ValueError(f"rule {self.name!r}: on_violation must be one of {ON_VIOLATION}, "
                              f"not {self.on_violation!r}")
+        if self.at_end not in AT_END:
+            raise ValueError(f"rule {self.name!r}: at_end must be one of {AT_END}, not {self.at_end!r}")
         for what in ("weight", "limit", "pending"):
             value = getattr(self, what)
             if not isinstance(value, (int, float)) or isinstance(value, bool) or value != value or value < 0:
                 raise ValueError(f"rule {self.name!r}: {what} must be a non-negative number, not {value!r}")
 
     def monitor(self) -> MonitorAutomaton:
-        """The rule's minimal LTL3 monitor."""
-        return monitor_automaton(self.formula)
+        """The rule's minimal LTL3 monitor; with ``at_end="charge"`` the minimal
+        machine of the LTL3 and LTLf verdicts together."""
+        return monitor_automaton(self.formula, finite=self.at_end == "charge")
 
 
 @dataclass(frozen=True)
 class CostStep:
-    """What one step of a :class:`CostModel` produced."""
+    """What one step of a :class:`CostModel` produced (or its :meth:`~CostModel.finish`:
+    then ``verdicts`` are LTLf verdicts)."""
 
     total: float
     costs: dict[str, float]
@@ -96,6 +117,7 @@ class CostModel:
         self._fast = [(r, m, _projection([position[a] for a in m.atoms], len(self.atoms)))
                       for r, m in zip(self.rules, self.monitors)]
         self._violated = [False] * len(self.rules)
+        self._charged = [False] * len(self.rules)  # a violation was charged since reset()
 
     @property
     def num_states(self) -> dict[str, int]:
@@ -107,17 +129,21 @@ class CostModel:
         for m in self.monitors:
             m.reset()
         self._violated = [False] * len(self.rules)
+        self._charged = [False] * len(self.rules)
 
-    def snapshot(self) -> tuple[tuple[int, ...], tuple[bool, ...]]:
-        """The monitors' states and which rules stay violated (for :meth:`restore`)."""
-        return tuple(m._state for m in self.monitors), tuple(self._violated)
+    def snapshot(self) -> tuple:
+        """The monitors' states and the per-episode flags (an opaque value for :meth:`restore`)."""
+        return (tuple(m._state for m in self.monitors), tuple(self._violated), tuple(self._charged),
+                tuple(m._fresh for m in self.monitors))
 
-    def restore(self, snapshot: tuple[tuple[int, ...], tuple[bool, ...]]) -> None:
+    def restore(self, snapshot: tuple) -> None:
         """Return to a :meth:`snapshot` of this model or of one built from the same rules."""
-        states, violated = snapshot
-        for m, state in zip(self.monitors, states, strict=True):
+        states, violated, charged, fresh = snapshot
+        for m, state, empty in zip(self.monitors, states, fresh, strict=True):
             m._state = state
+            m._fresh = empty
         self._violated = list(violated)
+        self._charged = list(charged)
 
     def step(self, letter: Letter) -> CostStep:
         """Step every rule's monitor on ``letter``."""
@@ -135,23 +161,58 @@ class CostModel:
             state = mon._table[mon._state * mon._width + project(code)]
             verdict = mon._verdicts[state]
             cost = 0.0
+            fresh = False
             if verdict is _VIOLATED:
                 if not self._violated[k]:
                     cost = rule.weight
                     violations.append(rule.name)
+                    self._charged[k] = True
                 if rule.on_violation == "reset":
                     state = 0
+                    fresh = True  # the restarted monitor has read nothing yet
                 else:
                     self._violated[k] = True
             elif verdict is _UNDECIDED:
                 cost = rule.pending
             mon._state = state
+            mon._fresh = fresh
             name = rule.name
             costs[name] = cost
             verdicts[name] = verdict.value
             states[name] = state
             total += cost
         return total, costs, verdicts, states, violations
+
+    def finish(self) -> CostStep:
+        """End-of-episode costs; call once when the episode ends, before :meth:`reset`.
+
+        A rule with ``at_end="charge"`` costs its weight if no violation of it
+        was charged since :meth:`reset` and the episode's trace violates it
+        under LTLf.  ``verdicts`` holds the LTLf verdict of every rule whose
+        machine has that output and whose monitor read a letter since its
+        last (re)start; ``violations`` the rules charged now; ``states`` the
+        current states.  Changes nothing.  Raises :class:`EmptyTraceError`
+        if a charging rule has read nothing since :meth:`reset` (no step).
+        """
+        costs: dict[str, float] = {}
+        verdicts: dict[str, Verdict] = {}
+        violations = []
+        total = 0.0
+        for k, (rule, mon) in enumerate(zip(self.rules, self.monitors)):
+            cost = 0.0
+            if mon._finite is not None and not mon._fresh:
+                verdicts[rule.name] = mon.finish()
+            if rule.at_end == "charge" and not self._charged[k]:
+                if mon._fresh:  # not charged, so never restarted: no step since reset()
+                    raise EmptyTraceError(f"rule {rule.name!r}: finish() before any step; "
+                                          "LTLf has no verdict on the empty trace")
+                if verdicts[rule.name] is _VIOLATED:
+                    cost = rule.weight
+                    violations.append(rule.name)
+            costs[rule.name] = cost
+            total += cost
+        states = {r.name: m._state for r, m in zip(self.rules, self.monitors)}
+        return CostStep(total, costs, verdicts, states, tuple(violations))
 
 
 _VIOLATED, _UNDECIDED = Verdict.VIOLATED, Verdict.UNDECIDED
@@ -186,6 +247,7 @@ class VectorCostModel:
     returns ``(costs, violated, verdicts, states)``, each of shape
     ``(num_envs, num_rules)``: float costs, boolean violation events, verdict
     codes (:data:`ltlmon.runtime.VERDICT_CODES`) and monitor states.
+    :meth:`finish` gives the end-of-episode costs of the ``at_end="charge"`` rules.
     """
 
     def __init__(self, rules: Sequence[Rule], num_envs: int):
@@ -199,7 +261,9 @@ class VectorCostModel:
         self._weight = np.asarray([r.weight for r in rules], dtype=np.float64)
         self._pending = np.asarray([r.pending for r in rules], dtype=np.float64)
         self._reset_on_violation = np.asarray([r.on_violation == "reset" for r in rules])
+        self._charge_at_end = np.asarray([r.at_end == "charge" for r in rules])
         self._was_violated = np.zeros((num_envs, len(rules)), dtype=bool)
+        self._charged = np.zeros((num_envs, len(rules)), dtype=bool)  # a violation charged since reset
 
     def encode(self, letters: Sequence[Letter]):
         """Bitmasks over :attr:`atoms`, one per environment."""
@@ -210,8 +274,10 @@ class VectorCostModel:
         self.bank.reset(mask)
         if mask is None:
             self._was_violated[:] = False
+            self._charged[:] = False
         else:
             self._was_violated[mask] = False
+            self._charged[mask] = False
 
     def step(self, letters):
         """One step of every environment; see the class docstring for the result."""
@@ -220,9 +286,37 @@ class VectorCostModel:
         # An event is a step on which the verdict becomes violated; with
         # "reset" every violated step is such a step (the monitor restarted).
         events = violated_now & ~self._was_violated
+        self._charged |= events
         costs = events * self._weight + (verdicts == 0) * self._pending
         restart = events & self._reset_on_violation
         if restart.any():
             self.bank.restart(restart)
         self._was_violated = violated_now & ~self._reset_on_violation
         return costs, events, verdicts, self.bank.states
+
+    def finish(self, mask=None):
+        """End-of-episode costs of the environments where the boolean ``mask``
+        is true (all by default); call before :meth:`reset` of those.
+
+        Returns ``(costs, charged, verdicts)`` of shape ``(num_envs,
+        num_rules)``: float costs (a ``"charge"`` rule's weight where the
+        episode's trace violates it under LTLf and no violation of it was
+        charged since reset), the boolean charge events, and LTLf verdict
+        codes (1 satisfied, 2 violated; 0 where there is none: environment
+        outside ``mask``, rule with ``at_end="ignore"``, or monitor restarted
+        on the last step).  Changes nothing.  Raises :class:`EmptyTraceError`
+        if a selected environment took no step since reset.
+        """
+        import numpy as np
+
+        bank = self.bank
+        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        judged = selected[:, None] & ~bank._fresh
+        verdicts = np.where(judged, bank._finite_at[bank._rows], 0).astype(np.int8)
+        due = selected[:, None] & self._charge_at_end & ~self._charged
+        if (due & bank._fresh).any():  # uncharged, so never restarted: no step since reset
+            envs = sorted({int(e) for e in np.argwhere(due & bank._fresh)[:, 0]})
+            raise EmptyTraceError(f"finish() before any step in envs {envs[:5]}: "
+                                  "LTLf has no verdict on the empty trace")
+        charged = due & (verdicts == 2)
+        return charged * self._weight, charged, verdicts

@@ -9,6 +9,12 @@ language removed (so a set of states is non-empty exactly when some
 extension is accepted), each subset-constructed, their product labelled with
 the verdict, then Moore-minimised.  The machine reports every verdict at the
 earliest possible step, and has the fewest states of any machine that does.
+
+With ``finite=True`` each state also says whether the finite trace read so
+far satisfies the formula under finite-trace LTL (LTLf, :mod:`ltlmon.ltlf`):
+the product of the LTL3 monitor with the LTLf DFA, Moore-minimised for the
+pair of outputs.  That machine can have more states than the LTL3 one (it
+must tell apart prefixes with the same LTL3 verdict but different LTLf ones).
 """
 
 from __future__ import annotations
@@ -47,12 +53,19 @@ class MonitorAutomaton:
     ``delta[q]`` lists ``(guard, successor)`` pairs with disjoint guards
     covering every letter; ``verdicts[q]`` is the verdict after reaching ``q``.
     State 0 is the initial state (the verdict of the empty prefix).
+
+    ``finite`` (None unless built with ``monitor_automaton(f, finite=True)``):
+    ``finite[q]`` is whether every non-empty finite trace reaching ``q``
+    satisfies the formula under LTLf.  LTLf gives the empty trace no verdict,
+    so ``finite[0]`` speaks only for the non-empty traces that return to state
+    0 (its value was chosen to keep the machine smallest).
     """
 
     alphabet: Alphabet
     delta: list[list[tuple[int, int]]]
     verdicts: list[Verdict]
     formula: str = ""
+    finite: list[bool] | None = None
 
     @property
     def atoms(self) -> tuple[str, ...]:
@@ -100,12 +113,22 @@ class MonitorAutomaton:
             rows.append(dense)
         return rows
 
+    def ltl3(self) -> MonitorAutomaton:
+        """The minimal machine of the LTL3 verdicts alone (``self`` when it has
+        no LTLf output): what a pure LTL3 user, its sizes and HOA, should see."""
+        if self.finite is None:
+            return self
+        return _quotient(self.alphabet, self.delta, self.verdicts,
+                         minimize_moore(self.delta, self.verdicts), self.formula)
+
     def safety_automaton(self):
         """The words none of whose prefixes is violated, as an :class:`Automaton`
         with trivial acceptance: the violated sink is dropped (Spot's monitor
-        convention)."""
+        convention).  Built from :meth:`ltl3`."""
         from .automaton import Automaton, Edge
 
+        if self.finite is not None:
+            return self.ltl3().safety_automaton()
         keep = [q for q, v in enumerate(self.verdicts) if v is not Verdict.VIOLATED]
         if not keep:
             return Automaton(self.alphabet, [[]], num_sets=0, state_names=["violated"])
@@ -120,8 +143,12 @@ class MonitorAutomaton:
         return self.safety_automaton().to_hoa()
 
 
-def monitor_automaton(formula: Formula | str) -> MonitorAutomaton:
-    """The minimal LTL3 monitor of ``formula``."""
+def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> MonitorAutomaton:
+    """The minimal LTL3 monitor of ``formula``.
+
+    ``finite=True``: the minimal machine for the pair (LTL3 verdict, LTLf
+    verdict of the trace read so far), see :class:`MonitorAutomaton`.
+    """
     from .translate import translate
 
     f = parse(formula) if isinstance(formula, str) else formula
@@ -155,7 +182,54 @@ def monitor_automaton(formula: Formula | str) -> MonitorAutomaton:
         i += 1
     verdicts = [_verdict(p, n) for p, n in order]
     classes = minimize_moore(delta, verdicts)
-    return _quotient(alphabet, delta, verdicts, classes, str(f))
+    machine = _quotient(alphabet, delta, verdicts, classes, str(f))
+    return _with_finite_output(machine, f) if finite else machine
+
+
+def _with_finite_output(machine: MonitorAutomaton, f: Formula) -> MonitorAutomaton:
+    """The product of the LTL3 ``machine`` with the LTLf DFA of ``f``, minimised
+    for the pair of outputs."""
+    from .ltlf import ltlf_dfa
+
+    dfa, accepting = ltlf_dfa(f, machine.alphabet)
+    # Minimise the DFA first (the initial state keeps its own class, having no
+    # output yet) so that the product explores fewer pairs.
+    dfa_class = minimize_moore([[(1 << x, t) for x, t in enumerate(row)] for row in dfa], accepting)
+    ltl3 = machine.table()
+    start = (0, dfa_class[0])
+    index = {start: 0}
+    order = [start]
+    delta: list[list[tuple[int, int]]] = []
+    representative = {c: q for q, c in reversed(list(enumerate(dfa_class)))}
+    i = 0
+    while i < len(order):
+        q3, c = order[i]
+        row3, row = ltl3[q3], dfa[representative[c]]
+        guards: dict[int, int] = {}
+        for x in range(machine.alphabet.num_letters):
+            key = (row3[x], dfa_class[row[x]])
+            j = index.get(key)
+            if j is None:
+                j = index[key] = len(order)
+                order.append(key)
+            guards[j] = guards.get(j, 0) | 1 << x
+        delta.append([(g, j) for j, g in guards.items()])
+        i += 1
+    verdicts = [machine.verdicts[q3] for q3, _ in order]
+    accept = [accepting[representative[c]] for _, c in order]
+    # The initial state's LTLf output is free (no verdict on the empty trace):
+    # take whichever value gives the smaller minimal machine.  Any machine
+    # right on non-empty traces outputs one of the two there, so this is the
+    # minimum over all of them.
+    best = None
+    for empty in (False, True):
+        outputs = [(v, empty if a is None else a) for v, a in zip(verdicts, accept)]
+        classes = minimize_moore(delta, outputs)
+        if best is None or max(classes) < max(best[0]):
+            best = classes, outputs
+    classes, outputs = best
+    return _quotient(machine.alphabet, delta, verdicts, classes, machine.formula,
+                     [a for _, a in outputs])
 
 
 def _live_initial(aut) -> list[int]:
@@ -171,7 +245,7 @@ def _verdict(pos: frozenset[int], neg: frozenset[int]) -> Verdict:
     return Verdict.UNDECIDED
 
 
-def _quotient(alphabet, delta, verdicts, classes, text) -> MonitorAutomaton:
+def _quotient(alphabet, delta, verdicts, classes, text, finite=None) -> MonitorAutomaton:
     # Number classes in BFS order from the initial state.
     order = {classes[0]: 0}
     representative = {classes[0]: 0}
@@ -193,7 +267,8 @@ def _quotient(alphabet, delta, verdicts, classes, text) -> MonitorAutomaton:
             merged[d] = merged.get(d, 0) | guard
         new_delta[order[c]] = [(g, d) for d, g in merged.items()]
         new_verdicts[order[c]] = verdicts[q]
-    return MonitorAutomaton(alphabet, new_delta, new_verdicts, text)
+    new_finite = None if finite is None else [bool(finite[representative[c]]) for c in order]
+    return MonitorAutomaton(alphabet, new_delta, new_verdicts, text, new_finite)
 
 
 def monitor_from_automaton(aut) -> MonitorAutomaton:

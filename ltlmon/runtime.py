@@ -7,6 +7,15 @@ letter is encoded.  Letters are an int bitmask over ``monitor.atoms`` (bit
 
 :class:`MonitorBank` steps many monitors over many environments at once with
 numpy (imported lazily: ``ltlmon`` itself needs only lark and networkx).
+
+Both also give end-of-episode verdicts (``finish``): whether the finite trace
+read since the last reset satisfies the formula under finite-trace LTL
+(LTLf, :mod:`ltlmon.ltlf`).  A monitor built from a formula carries that
+output (``monitor_automaton(f, finite=True)``), a prebuilt LTL3-only machine
+does not.  LTLf has no verdict on the empty trace, so ``finish`` before the
+first letter is an :class:`EmptyTraceError`.  The first letter is whatever
+the caller steps first (the RL wrapper's is the state after the first
+action: the initial state's labels are never read).
 """
 
 from __future__ import annotations
@@ -26,6 +35,14 @@ VERDICT_CODES = (Verdict.UNDECIDED, Verdict.SATISFIED, Verdict.VIOLATED)
 
 class LetterError(LTLError, ValueError):
     """A letter names unknown atoms, misses atoms, or is out of range."""
+
+
+class EmptyTraceError(LTLError, ValueError):
+    """``finish`` was asked for the verdict of the empty trace, which LTLf leaves undefined."""
+
+
+class NoFiniteOutputError(LTLError, ValueError):
+    """``finish`` on a monitor whose machine has no LTLf output (an LTL3-only machine)."""
 
 
 class LetterEncoder:
@@ -98,23 +115,28 @@ class LetterEncoder:
 
 
 class Monitor:
-    """A running LTL3 monitor for one formula.
+    """A running LTL3 monitor for one formula, with its LTLf end verdict.
 
     >>> m = Monitor("G !collision")
     >>> m.step({"collision"})
+    <Verdict.VIOLATED: 'violated'>
+    >>> m.finish()  # the finite trace [{collision}] breaks G !collision under LTLf too
     <Verdict.VIOLATED: 'violated'>
     """
 
     def __init__(self, spec: Formula | str | MonitorAutomaton, *, allow_unknown: bool = False,
                  missing_as_false: bool = False):
-        machine = spec if isinstance(spec, MonitorAutomaton) else monitor_automaton(spec)
+        machine = spec if isinstance(spec, MonitorAutomaton) else monitor_automaton(spec, finite=True)
         self.machine = machine
         self.atoms: tuple[str, ...] = machine.atoms
         self.encoder = LetterEncoder(self.atoms, allow_unknown, missing_as_false)
         self._width = machine.alphabet.num_letters
         self._table = [t for row in machine.table() for t in row]
         self._verdicts = list(machine.verdicts)
+        self._finite = None if machine.finite is None else [
+            Verdict.SATISFIED if ok else Verdict.VIOLATED for ok in machine.finite]
         self._state = 0
+        self._fresh = True  # no letter read since the last reset
 
     @property
     def num_states(self) -> int:
@@ -134,6 +156,7 @@ class Monitor:
     def reset(self) -> None:
         """Back to the initial state (the empty prefix)."""
         self._state = 0
+        self._fresh = True
 
     def step(self, letter: Letter) -> Verdict:
         """Read one letter; return the verdict of the prefix read so far."""
@@ -142,7 +165,24 @@ class Monitor:
         else:
             state = self._table[self._state * self._width + self.encoder.encode(letter)]
         self._state = state
+        self._fresh = False
         return self._verdicts[state]
+
+    def finish(self) -> Verdict:
+        """The LTLf verdict of the finite trace read since the last reset:
+        ``SATISFIED`` or ``VIOLATED``.  Changes nothing.
+
+        Raises :class:`EmptyTraceError` before the first letter (LTLf has no
+        verdict on the empty trace) and :class:`NoFiniteOutputError` if the
+        machine was built without the LTLf output.
+        """
+        if self._finite is None:
+            raise NoFiniteOutputError(f"the machine of {self.machine.formula!r} has no LTLf output; "
+                                      "build it with monitor_automaton(f, finite=True)")
+        if self._fresh:
+            raise EmptyTraceError(f"finish() before any letter: LTLf has no verdict on the empty trace "
+                                  f"({self.machine.formula!r})")
+        return self._finite[self._state]
 
     def run(self, letters: Iterable[Letter]) -> list[Verdict]:
         """Step through ``letters`` from the current state; the verdict after each."""
@@ -159,7 +199,8 @@ class MonitorBank:
     All monitors read letters as bitmasks over :attr:`atoms`, the union of
     their atoms in order of first appearance.  ``states`` and ``verdicts`` are
     numpy arrays of shape ``(num_envs, num_monitors)``; verdicts are coded as
-    in :data:`VERDICT_CODES`.
+    in :data:`VERDICT_CODES`.  :meth:`finish` gives the LTLf verdicts of the
+    traces read so far, coded the same way.
     """
 
     def __init__(self, specs: Sequence[Formula | str | MonitorAutomaton | Monitor], num_envs: int = 1):
@@ -169,7 +210,9 @@ class MonitorBank:
         for spec in specs:
             if isinstance(spec, Monitor):
                 spec = spec.machine
-            machines.append(spec if isinstance(spec, MonitorAutomaton) else monitor_automaton(spec))
+            if not isinstance(spec, MonitorAutomaton):
+                spec = monitor_automaton(spec, finite=True)
+            machines.append(spec)
         if not machines:
             raise ValueError("a MonitorBank needs at least one monitor")
         atoms: dict[str, None] = {}
@@ -195,6 +238,13 @@ class MonitorBank:
         for m, offset, width in zip(machines, offsets, widths):
             codes = [VERDICT_CODES.index(v) for v in m.verdicts]
             self._verdict_at[offset + width * np.arange(len(codes))] = codes
+        # LTLf verdict code per row start: 1 satisfied, 2 violated, 0 without LTLf output
+        self._finite_at = np.zeros(total, dtype=np.int8)
+        for m, offset, width in zip(machines, offsets, widths):
+            if m.finite is not None:
+                rows = offset + width * np.arange(len(m.finite))
+                self._finite_at[rows] = [1 if ok else 2 for ok in m.finite]
+        self._has_finite = np.asarray([m.finite is not None for m in machines])
         self._offset = np.asarray(offsets, dtype=np.int64)
         self._width = np.asarray(widths, dtype=np.int64)
         self.num_states = np.asarray([m.num_states() for m in machines], dtype=np.int64)
@@ -206,6 +256,7 @@ class MonitorBank:
             letters = np.arange(1 << n, dtype=np.int64)
             self._projection = np.stack([self._project(letters, p) for p in self._positions], axis=1)
         self._rows = np.empty((num_envs, len(machines)), dtype=np.int64)
+        self._fresh = np.ones((num_envs, len(machines)), dtype=bool)  # nothing read since (re)start
         self.reset()
 
     @staticmethod
@@ -221,8 +272,10 @@ class MonitorBank:
         """Reset all environments, or those where the boolean ``mask`` is true."""
         if mask is None:
             self._rows[:] = self._offset
+            self._fresh[:] = True
         else:
             self._rows[mask] = self._offset
+            self._fresh[mask] = True
 
     def restart(self, which) -> None:
         """Put single monitors back to their initial state: ``which`` is a
@@ -230,6 +283,7 @@ class MonitorBank:
         import numpy as np
 
         self._rows = np.where(which, self._offset, self._rows)
+        self._fresh |= which
 
     @property
     def states(self):
@@ -265,4 +319,29 @@ class MonitorBank:
         else:
             local = np.stack([self._project(letters, p) for p in self._positions], axis=1)
         self._rows = self._next[self._rows + local]
+        self._fresh[:] = False
         return self._verdict_at[self._rows]
+
+    def finish(self, mask=None):
+        """LTLf verdict codes of the traces read since each monitor's last
+        (re)start, shape ``(num_envs, num_monitors)``: 1 satisfied, 2
+        violated (:data:`VERDICT_CODES`); rows of environments outside the
+        boolean ``mask`` are 0.  Changes nothing.
+
+        Raises :class:`EmptyTraceError` if a selected monitor has read no
+        letter since its (re)start, :class:`NoFiniteOutputError` if some
+        machine has no LTLf output.
+        """
+        import numpy as np
+
+        if not self._has_finite.all():
+            missing = [m.formula for m, ok in zip(self.machines, self._has_finite) if not ok]
+            raise NoFiniteOutputError(f"no LTLf output in the machines of {missing}; "
+                                      "build them with monitor_automaton(f, finite=True)")
+        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        empty = self._fresh & selected[:, None]
+        if empty.any():
+            pairs = [tuple(map(int, p)) for p in np.argwhere(empty)[:5]]
+            raise EmptyTraceError(f"finish() on empty traces (env, monitor) {pairs}: "
+                                  "LTLf has no verdict on the empty trace")
+        return np.where(selected[:, None], self._finite_at[self._rows], 0).astype(np.int8)

@@ -7,6 +7,9 @@ positions; position ``n - 1`` is followed by position ``len(prefix)``.  Each
 subformula is evaluated to a truth vector over those positions; ``U``-like
 operators are least fixpoints and ``R``-like operators greatest fixpoints of
 their one-step unfolding, computed by Kleene iteration.
+
+:func:`holds_finite` is the finite-trace (LTLf) judge, by the quantifier
+definitions of De Giacomo & Vardi (IJCAI 2013) rather than by unfolding.
 """
 
 from __future__ import annotations
@@ -97,3 +100,67 @@ def _evaluate(f: Formula, word: list[frozenset[str]], loop_start: int) -> dict[F
             raise ValueError(f"unknown operator {op!r}")
         values[node] = val
     return values
+
+
+def holds_finite(formula: Formula | str, trace: Sequence[Letter]) -> bool:
+    """Whether the finite, non-empty ``trace`` satisfies ``formula`` under LTLf.
+
+    LTLf (De Giacomo & Vardi 2013): positions ``0 .. n-1``; ``X a`` is the
+    strong next (there is a next position and ``a`` holds there), ``F``,
+    ``G``, ``U``, ``R``, ``W``, ``M`` quantify over the positions of the trace
+    only.  Bounded operators are nested ``X`` and so strong too.  The empty
+    trace has no LTLf semantics: ValueError.
+    """
+    f = parse(formula) if isinstance(formula, str) else formula
+    word = [_letter_set(x) for x in trace]
+    if not word:
+        raise ValueError("LTLf is defined on non-empty traces; this trace is empty")
+    n = len(word)
+    memo: dict[tuple[Formula, int], bool] = {}
+
+    def at(g: Formula, i: int) -> bool:
+        key = (g, i)
+        if key not in memo:
+            memo[key] = _at(g, i)
+        return memo[key]
+
+    def _at(g: Formula, i: int) -> bool:
+        op, kids = g.op, g.children
+        later = range(i, n)
+        if op == fm.TRUE_OP:
+            return True
+        if op == fm.FALSE_OP:
+            return False
+        if op == fm.AP:
+            return g.name in word[i]
+        if op == fm.NOT:
+            return not at(kids[0], i)
+        if op == fm.AND:
+            return all(at(k, i) for k in kids)
+        if op == fm.OR:
+            return any(at(k, i) for k in kids)
+        a, b = kids[0], kids[-1]
+        if op == fm.XOR:
+            return at(a, i) != at(b, i)
+        if op == fm.IMPLIES:
+            return not at(a, i) or at(b, i)
+        if op == fm.EQUIV:
+            return at(a, i) == at(b, i)
+        if op == fm.X_OP:
+            return i + 1 < n and at(a, i + 1)
+        if op == fm.F_OP:
+            return any(at(a, j) for j in later)
+        if op == fm.G_OP:
+            return all(at(a, j) for j in later)
+        if op == fm.U_OP:  # b at some j, a before it
+            return any(at(b, j) and all(at(a, k) for k in range(i, j)) for j in later)
+        if op == fm.W_OP:  # a U b, or a at every position left
+            return (any(at(b, j) and all(at(a, k) for k in range(i, j)) for j in later)
+                    or all(at(a, j) for j in later))
+        if op == fm.R_OP:  # b at every j unless a held at some k < j
+            return all(at(b, j) or any(at(a, k) for k in range(i, j)) for j in later)
+        if op == fm.M_OP:  # a & b at some j, b before it
+            return any(at(a, j) and at(b, j) and all(at(b, k) for k in range(i, j)) for j in later)
+        raise ValueError(f"unknown operator {op!r}")  # pragma: no cover
+
+    return at(f, 0)

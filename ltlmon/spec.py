@@ -14,6 +14,8 @@ weight = 1.0                    # cost of one violation (default 1.0)
 limit = 0.02                    # cost limit for a constrained learner (default 0.0)
 on_violation = "reset"          # or "stay" (default "reset")
 pending = 0.0                   # cost per undecided step (default 0.0)
+at_end = "ignore"               # or "charge": the weight once at episode end if the finite
+                                # trace violates the rule under LTLf (default "ignore")
 description = "optional"
 ```
 
@@ -34,12 +36,12 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .costs import ON_VIOLATION, Rule
+from .costs import AT_END, ON_VIOLATION, Rule
 from .errors import LTLError, LTLSyntaxError
 from .parser import parse
 
 TOP_KEYS = ("name", "description", "propositions", "rules")
-RULE_KEYS = ("name", "formula", "weight", "limit", "on_violation", "pending", "description")
+RULE_KEYS = ("name", "formula", "weight", "limit", "on_violation", "pending", "at_end", "description")
 
 
 class SpecError(LTLError, ValueError):
@@ -174,10 +176,15 @@ def _parse_rule(raw: dict, index: int, line: int | None, lines: list[str], sourc
     if policy not in ON_VIOLATION:
         raise SpecError(f"'on_violation' must be one of {', '.join(map(repr, ON_VIOLATION))}, not {policy!r}",
                         source, key_line("on_violation"), name)
+    at_end = raw.get("at_end", "ignore")
+    if at_end not in AT_END:
+        raise SpecError(f"'at_end' must be one of {', '.join(map(repr, AT_END))}, not {at_end!r}",
+                        source, key_line("at_end"), name)
     description = raw.get("description", "")
     if not isinstance(description, str):
         raise SpecError("'description' must be a string", source, key_line("description"), name)
-    return Rule(name, text, numbers["weight"], numbers["limit"], policy, numbers["pending"], description)
+    return Rule(name, text, numbers["weight"], numbers["limit"], policy, numbers["pending"], description,
+                at_end)
 
 
 def _check_keys(table: dict, allowed: tuple[str, ...], where: str, source: str, rule: str | None, line_of) -> None:
