@@ -1,7 +1,9 @@
 """ltlmon_rl: LTL costs for reinforcement learning on gymnasium environments.
 
 ``LTLCostWrapper(env, spec)`` adds per-rule LTL costs to ``info`` and can
-append the monitors' states to the observation (the product MDP).
+append the monitors' states to the observation (the product MDP);
+``VecLTLCostWrapper(venv, spec)`` does the same for all sub-environments of a
+stable-baselines3 VecEnv with one numpy step of every monitor.
 """
 
 from .envs import register_envs
@@ -10,4 +12,14 @@ from .wrapper import LTLCostWrapper
 
 register_envs()
 
-__all__ = ["FunctionLabeler", "LTLCostWrapper", "Labeler", "SelfLabeler", "make_labeler", "register_envs"]
+__all__ = ["FunctionLabeler", "LTLCostWrapper", "Labeler", "SelfLabeler", "VecLTLCostWrapper", "make_labeler",
+           "register_envs"]
+
+
+def __getattr__(name: str):
+    # imported on first use: it needs stable-baselines3, the wrappers above only gymnasium
+    if name == "VecLTLCostWrapper":
+        from .vec_wrapper import VecLTLCostWrapper
+
+        return VecLTLCostWrapper
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

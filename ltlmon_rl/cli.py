@@ -11,7 +11,8 @@ from typing import Sequence
 
 from ltlmon.errors import LTLError
 
-from .training import DEFAULT_SPECS, ENVS, METHODS, RunConfig, evaluate, format_table, train
+from .registry import ENVS, METHODS
+from .training import VEC_ENVS, RunConfig, evaluate, format_table, train
 
 
 def _key_values(items: list[str] | None, flag: str) -> dict:
@@ -29,11 +30,15 @@ def _key_values(items: list[str] | None, flag: str) -> dict:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    spec = args.spec or str(DEFAULT_SPECS[args.env])
+    from .registry import resolve_spec
+
+    spec = str(resolve_spec(args.spec)) if args.spec else ""
     limits = {k: float(v) for k, v in _key_values(args.limit, "--limit").items()}
     config = RunConfig(env=args.env, method=args.method, spec=spec, steps=args.steps, seed=args.seed,
                        n_envs=args.n_envs, algo=_key_values(args.algo, "--algo"), limits=limits,
-                       drop_rules=list(args.drop or []), shield=_key_values(args.shield, "--shield"))
+                       drop_rules=list(args.drop or []), shield=_key_values(args.shield, "--shield"),
+                       preset=args.preset, vec_env=args.vec_env,
+                       normalize=_key_values(args.normalize, "--normalize"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
     train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads)
     print(f"saved {Path(args.out) / 'model.zip'}")
@@ -75,11 +80,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("train", help="train a policy", description="Train one method on one environment.")
     p.add_argument("--env", choices=ENVS, default="zones")
-    p.add_argument("--spec", help="spec file (default: the environment's spec under specs/)")
+    p.add_argument("--spec", help="spec file or shipped spec name (default: the environment's shipped spec)")
     p.add_argument("--method", choices=METHODS, default="ppo-ltl")
     p.add_argument("--steps", type=int, default=20_000, help="environment steps (default 20000)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--n-envs", type=int, default=1, help="parallel environments (SubprocVecEnv when > 1)")
+    p.add_argument("--preset", help="training preset: a shipped name (zones, driving, gridworld) or a TOML file "
+                                    "(default: the environment's)")
+    p.add_argument("--n-envs", type=int, help="parallel environments (default: the preset's)")
+    p.add_argument("--vec-env", choices=VEC_ENVS, help="dummy (one process) or subproc (default: the preset's)")
+    p.add_argument("--normalize", action="append", metavar="KEY=VALUE",
+                   help="VecNormalize option: observations=false, reward=false, clip_obs=5 (repeatable)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue from the run directory's model or checkpoint")
     p.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS", help="save a checkpoint every STEPS")

@@ -45,7 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .training import METHODS, RunConfig, rules_of
+from .registry import METHODS
+from .training import RunConfig, rules_of
 
 
 @dataclass
@@ -68,7 +69,7 @@ class Experiment:
     methods: list[MethodEntry]
     episodes: int = 10
     checkpoint_every: int = 0
-    n_envs: int = 1
+    n_envs: int | None = None
 
     @classmethod
     def load(cls, path: str | Path) -> "Experiment":
@@ -104,7 +105,9 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     directory.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", exp.spec,
            "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory),
-           "--n-envs", str(exp.n_envs), "--resume"]
+           "--resume"]
+    if exp.n_envs:
+        cmd += ["--n-envs", str(exp.n_envs)]
     if exp.checkpoint_every:
         cmd += ["--checkpoint-every", str(exp.checkpoint_every)]
     for key, value in entry.algo.items():

@@ -1,19 +1,25 @@
-"""Training and evaluation runs: the methods of the paper on one entry point.
+"""Training and evaluation runs: the methods of the paper (:data:`ltlmon_rl.registry.METHODS`) on one entry point.
 
-Methods (each a flag of :func:`train`):
+A run is a :class:`RunConfig`: environment, method, spec, budget, seed, and
+a training preset (:func:`ltlmon_rl.registry.load_preset`: number of envs,
+vectorisation, observation/reward normalisation, PPO hyperparameters) with
+per-run overrides.  Every method trains through the same code path
+(:class:`ltlmon_rl.algos.PPOLagrangian`, the same preset and advantage
+processing); they differ only in what :class:`ltlmon_rl.registry.Method` names.
 
-* ``ppo``: plain PPO; the same monitors measure the costs, nothing acts on them;
-* ``ppo-lag``: PPO-Lagrangian on the raw per-step cost (monitors restarted
-  before every step, so a rule costs when the current labels alone violate
-  it) without automaton state in the observation;
-* ``ppo-ltl``: PPO-Lagrangian on the monitors' costs, automaton states
-  appended to the observation (the product MDP);
-* ``ppo-shield``: PPO behind a one-step lookahead shield (:mod:`ltlmon_rl.shield`);
-* ``ppo-mask``: PPO with a fixed fallback action when a violation is imminent.
+The training envs: each sub-env reports its labels (:class:`LabelInfoWrapper`),
+a ``DummyVecEnv`` or ``SubprocVecEnv`` (preset ``vec_env``) steps them, one
+:class:`ltlmon_rl.VecLTLCostWrapper` steps every rule's monitor for all of
+them in numpy, and ``VecNormalize`` normalises observations and rewards.
+The shielded methods need the monitors inside each env (their lookahead
+steps a copy of it), so there each sub-env has its own
+:class:`ltlmon_rl.LTLCostWrapper` and shield.
 
-A run directory holds ``config.json``, ``model.zip``, ``progress.csv`` (SB3's
-logger: rewards, per-rule episode costs and violation rates, multipliers,
-losses), TensorBoard logs when tensorboard is installed, and ``checkpoints/``.
+A run directory holds ``config.json``, ``model.zip``, ``normalize.json``
+(VecNormalize's statistics, applied frozen by :func:`evaluate`),
+``progress.csv`` (SB3's logger: rewards, per-rule episode costs and violation
+rates, multipliers, losses), TensorBoard logs when tensorboard is installed,
+and ``checkpoints/``.
 """
 
 from __future__ import annotations
@@ -21,96 +27,101 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-METHODS = ("ppo", "ppo-lag", "ppo-ltl", "ppo-shield", "ppo-mask")
-ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_SPECS = {"gridworld": ROOT / "specs" / "gridworld.toml", "gridworld-memory": ROOT / "specs" / "gridworld.toml",
-                 "zones": ROOT / "specs" / "zones.toml",
-                 "highway": ROOT / "specs" / "driving.toml", "merge": ROOT / "specs" / "driving.toml",
-                 "roundabout": ROOT / "specs" / "driving.toml", "intersection": ROOT / "specs" / "driving.toml"}
-ENVS = tuple(DEFAULT_SPECS)
+from .registry import ENVS, METHODS, default_spec, load_preset, resolve_spec
+from .normalization import FILE as NORMALIZE_FILE
+
+VEC_ENVS = ("dummy", "subproc")
 
 
 @dataclass
 class RunConfig:
-    """Everything needed to rebuild a run's environments and algorithm."""
+    """Everything needed to rebuild a run's environments and algorithm.
+
+    ``preset``: a shipped preset name or a TOML path (default: the env's).
+    ``n_envs``, ``vec_env``, ``normalize`` and ``algo`` override the preset's
+    values (``algo`` and ``normalize`` key by key).
+    """
 
     env: str
     method: str
-    spec: str
-    steps: int
+    spec: str = ""
+    steps: int = 20_000
     seed: int = 0
-    n_envs: int = 1
+    n_envs: int | None = None
     algo: dict[str, Any] = field(default_factory=dict)
     limits: dict[str, float] = field(default_factory=dict)  # override the spec's rule limits
     drop_rules: list[str] = field(default_factory=list)     # ablations: rules left out
     shield: dict[str, Any] = field(default_factory=dict)    # ppo-shield / ppo-mask: horizon, samples
+    preset: str | None = None
+    vec_env: str | None = None
+    normalize: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.spec and self.env in ENVS:
+            self.spec = str(default_spec(self.env))
 
     def validate(self) -> None:
         if self.env not in ENVS:
             raise ValueError(f"unknown env {self.env!r}; expected one of {', '.join(ENVS)}")
         if self.method not in METHODS:
             raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
-        if self.steps <= 0 or self.n_envs <= 0:
+        if self.steps <= 0 or (self.n_envs is not None and self.n_envs <= 0):
             raise ValueError("steps and n_envs must be positive")
-        allowed = {"ppo-shield": {"horizon", "samples"}, "ppo-mask": {"horizon"}}.get(self.method, set())
+        if self.vec_env is not None and self.vec_env not in VEC_ENVS:
+            raise ValueError(f"unknown vec_env {self.vec_env!r}; expected one of {', '.join(VEC_ENVS)}")
+        allowed = set(METHODS[self.method].shield_options)
         unknown = sorted(set(self.shield) - allowed)
         if unknown:
             raise ValueError(f"shield options {unknown} do not apply to {self.method}"
                              + (f"; it takes {sorted(allowed)}" if allowed else ""))
+        unknown = sorted(set(self.normalize) - {"observations", "reward", "clip_obs", "clip_reward"})
+        if unknown:
+            raise ValueError(f"unknown normalize options {unknown}; expected observations, reward, clip_obs, "
+                             "clip_reward")
+
+    def settings(self) -> "Settings":
+        """The preset with this run's overrides applied."""
+        preset = load_preset(self.preset or ENVS[self.env].preset)
+        normalize = {"observations": False, "reward": False, "clip_obs": 10.0, "clip_reward": 10.0,
+                     **preset.get("normalize", {}), **self.normalize}
+        return Settings(n_envs=int(self.n_envs or preset.get("n_envs", 1)),
+                        vec_env=self.vec_env or preset.get("vec_env", "dummy"),
+                        normalize=normalize, algo={**preset.get("algo", {}), **self.algo})
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A run's effective training settings (preset plus overrides)."""
+
+    n_envs: int
+    vec_env: str
+    normalize: dict[str, Any]
+    algo: dict[str, Any]
 
 
 def base_env(name: str, seed: int | None = None):
-    """The bare environment called ``name`` (self-labelling)."""
-    import gymnasium as gym
-
-    if name in ("gridworld", "gridworld-memory"):
-        from .envs.gridworld import MEMORY, TWO_ROUTES, GridWorldEnv
-
-        return GridWorldEnv(layout=MEMORY if name == "gridworld-memory" else TWO_ROUTES)
-    if name == "zones":
-        from .envs import register_envs
-
-        register_envs()
-        return gym.make("ltlmon_rl/Zones-v0")
-    from .envs.driving import make_driving_env
-
-    return make_driving_env(name, seed=seed)
+    """The bare, self-labelling environment called ``name``."""
+    return ENVS[name].make(seed)
 
 
-def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False):
-    """One environment for ``config``.  With ``evaluation`` the costs are the
-    monitors' true costs whatever the method trained on (ppo-lag trains on
-    memoryless costs but is judged, like every method, by the rules)."""
-    from stable_baselines3.common.monitor import Monitor
-
-    from .shield import MaskWrapper, ShieldWrapper
-    from .wrapper import LTLCostWrapper
-
-    env = base_env(config.env, seed=config.seed + rank)
-    env = LTLCostWrapper(env, rules_of(config), observe_automaton=config.method == "ppo-ltl",
-                         memoryless=config.method == "ppo-lag" and not evaluation)
-    if config.method == "ppo-shield":
-        env = ShieldWrapper(env, seed=config.seed + rank, fallback=fallback_action(config.env, env), **config.shield)
-    elif config.method == "ppo-mask":
-        env = MaskWrapper(env, fallback=fallback_action(config.env, env), **config.shield)
-    env.reset(seed=config.seed + rank)
-    return Monitor(env)
+def fallback_action(env_name: str, env=None):
+    """The fixed safe action of ppo-mask: stop (Zones), brake (driving), step left (grid world)."""
+    if env is None:
+        env = base_env(env_name)
+    return ENVS[env_name].fallback(env)
 
 
 def rules_of(config: RunConfig):
     """The spec's rules without ``config.drop_rules``, with ``config.limits`` overriding limits."""
-    from dataclasses import replace
-
     from ltlmon.spec import load_spec
 
-    rules = load_spec(config.spec).rules
+    rules = load_spec(resolve_spec(config.spec)).rules
     unknown = sorted((set(config.limits) | set(config.drop_rules)) - {r.name for r in rules})
     if unknown:
         raise ValueError(f"limits or drops given for unknown rules {unknown}; rules: {[r.name for r in rules]}")
@@ -120,42 +131,79 @@ def rules_of(config: RunConfig):
     return [replace(r, limit=float(config.limits[r.name])) if r.name in config.limits else r for r in kept]
 
 
-def fallback_action(env_name: str, env=None):
-    """The fixed safe action of ppo-mask: stop (Zones), brake (driving), step left (grid world)."""
-    if env_name == "zones":
-        return np.zeros(2, dtype=np.float32)
-    if env_name.startswith("gridworld"):
-        return 3
-    # highway-env's meta actions: SLOWER (its index depends on the scenario's action set)
-    action_type = getattr(getattr(env, "unwrapped", None), "action_type", None)
-    indexes = getattr(action_type, "actions_indexes", None)
-    if indexes and "SLOWER" in indexes:
-        return indexes["SLOWER"]
-    if isinstance(env.action_space, gym.spaces.Box):  # continuous control: no throttle, no steering
-        return np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-    raise ValueError(f"no fallback action known for {env_name!r}")
+def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False, rules=None):
+    """One environment for ``config`` with its own :class:`LTLCostWrapper` (and shield).
+    With ``evaluation`` the costs are the monitors' true costs whatever the method
+    trained on (ppo-lag trains on memoryless costs but is judged, like every method, by
+    the rules)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    from .shield import MaskWrapper, ShieldWrapper
+    from .wrapper import LTLCostWrapper
+
+    method = METHODS[config.method]
+    env = base_env(config.env, seed=config.seed + rank)
+    env = LTLCostWrapper(env, rules or rules_of(config), observe_automaton=method.observe_automaton,
+                         memoryless=method.memoryless_costs and not evaluation)
+    if method.shield == "shield":
+        env = ShieldWrapper(env, seed=config.seed + rank, fallback=fallback_action(config.env, env),
+                            **config.shield)
+    elif method.shield == "mask":
+        env = MaskWrapper(env, fallback=fallback_action(config.env, env), **config.shield)
+    env.reset(seed=config.seed + rank)
+    return Monitor(env)
 
 
-def make_vec_env(config: RunConfig):
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+def _labelled_env(config: RunConfig, rank: int):
+    from stable_baselines3.common.monitor import Monitor
 
-    thunks = [lambda rank=rank: make_env(config, rank) for rank in range(config.n_envs)]
-    light = config.env.startswith("gridworld")  # cheap envs: processes would cost more than they save
-    return SubprocVecEnv(thunks) if config.n_envs > 1 and not light else DummyVecEnv(thunks)
+    from .wrapper import LabelInfoWrapper
+
+    env = LabelInfoWrapper(base_env(config.env, seed=config.seed + rank))
+    env.reset(seed=config.seed + rank)
+    return Monitor(env)
 
 
-def _algorithm(config: RunConfig, env):
+def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normalize: bool = True):
+    """The training VecEnv of ``config`` (see the module docstring), normalised per the
+    preset unless ``normalize`` is false."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from .vec_wrapper import VecLTLCostWrapper
+
+    settings = settings or config.settings()
+    method = METHODS[config.method]
+    rules = rules_of(config)
+    cls = SubprocVecEnv if settings.vec_env == "subproc" and settings.n_envs > 1 else DummyVecEnv
+    if method.shield:
+        venv = cls([lambda rank=rank: make_env(config, rank, rules=rules) for rank in range(settings.n_envs)])
+    else:
+        venv = cls([lambda rank=rank: _labelled_env(config, rank) for rank in range(settings.n_envs)])
+        venv = VecLTLCostWrapper(venv, rules, observe_automaton=method.observe_automaton,
+                                 memoryless=method.memoryless_costs, info_dicts=False)
+    norm = settings.normalize
+    if normalize and (norm["observations"] or norm["reward"]):
+        venv = VecNormalize(venv, norm_obs=norm["observations"], norm_reward=norm["reward"],
+                            clip_obs=norm["clip_obs"], clip_reward=norm["clip_reward"],
+                            gamma=settings.algo.get("gamma", 0.99))
+    return venv
+
+
+def _algorithm(config: RunConfig, settings: Settings, env):
     from .algos import PPOLagrangian
 
-    kwargs = dict(config.algo)
+    kwargs = dict(settings.algo)
     kwargs.setdefault("seed", config.seed)
-    return PPOLagrangian("MlpPolicy", env, lagrangian=config.method in ("ppo-lag", "ppo-ltl"), verbose=0, **kwargs)
+    try:
+        return PPOLagrangian("MlpPolicy", env, lagrangian=METHODS[config.method].lagrangian, verbose=0, **kwargs)
+    except TypeError as error:  # an unknown --algo option: name it
+        raise ValueError(f"bad algorithm option: {error}") from None
 
 
 class _Progress:
     """A quiet progress line every 10% of the run (no tqdm dependency)."""
 
-    def __init__(self, total: int):
+    def __init__(self, total: int, start: int):
         from stable_baselines3.common.callbacks import BaseCallback
 
         outer = self
@@ -165,42 +213,77 @@ class _Progress:
                 outer.report(self.num_timesteps)
                 return True
 
-        self.total, self.next, self.start = total, total / 10, time.time()
+        self.total, self.start_steps, self.start = total, start, time.time()
+        self.next = start + (total - start) / 10
         self.callback = Callback()
 
     def report(self, steps: int) -> None:
         if steps >= self.next:
-            rate = steps / max(time.time() - self.start, 1e-9)
+            rate = (steps - self.start_steps) / max(time.time() - self.start, 1e-9)
             print(f"  {steps}/{self.total} steps ({100 * steps / self.total:.0f}%), {rate:.0f} steps/s", flush=True)
-            self.next += self.total / 10
+            self.next += (self.total - self.start_steps) / 10
+
+
+def _checkpoint_callback(every: int, directory: Path):
+    """Saves ``model_<N>_steps.zip`` and, with normalisation, ``normalize_<N>_steps.json`` every ``every`` steps."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from .normalization import save_stats
+
+    class Checkpoint(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.next = None
+
+        def _on_step(self) -> bool:
+            if self.next is None:
+                self.next = (self.num_timesteps // every + 1) * every
+            if self.num_timesteps >= self.next:
+                directory.mkdir(parents=True, exist_ok=True)
+                self.model.save(directory / f"model_{self.num_timesteps}_steps.zip")
+                env = self.model.get_env()
+                if isinstance(env, VecNormalize):
+                    save_stats(env, directory / f"normalize_{self.num_timesteps}_steps.json")
+                self.next += every
+            return True
+
+    return Checkpoint()
 
 
 def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_every: int = 0,
           threads: int = 1, quiet: bool = False):
     """Train ``config`` into the run directory ``out``; returns the model."""
     import torch
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecNormalize
 
     from .algos import PPOLagrangian
+    from .normalization import load_stats, save_stats
 
     config.validate()
+    settings = config.settings()
     torch.set_num_threads(threads)  # 2 threads made SB3 PPO ~5x slower on 2 cores
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(config), indent=2) + "\n")
-    env = make_vec_env(config)
+    (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
+    env = make_vec_env(config, settings)
     model_path = out / "model.zip"
-    latest = _latest_checkpoint(out)
+    source = model_path if model_path.exists() else _latest_checkpoint(out)
     done = 0
-    if resume and (model_path.exists() or latest is not None):
-        source = model_path if model_path.exists() else latest
+    if resume and source is not None:
         model = PPOLagrangian.load(source, env=env)
         done = model.num_timesteps
+        stats = out / NORMALIZE_FILE if source == model_path else source.with_name(
+            source.name.replace("model_", "normalize_").replace(".zip", ".json"))
+        if isinstance(env, VecNormalize) and stats.exists():
+            load_stats(env, stats)
         if not quiet:
             print(f"resuming from {source.name} at {done} steps")
     else:
-        model = _algorithm(config, env)
+        model = _algorithm(config, settings, env)
     formats = ["csv"]
     try:
         import tensorboard  # noqa: F401
@@ -209,16 +292,20 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     except ImportError:
         pass
     model.set_logger(configure(str(out), formats))
+    rollout = model.n_steps * model.n_envs
+    total = done + max(0, math.ceil((config.steps - done) / rollout)) * rollout
+    if not quiet and total != config.steps and total > done:
+        print(f"  the budget rounds up to whole rollouts of {rollout} steps: {total} steps")
     callbacks = []
     if checkpoint_every:
-        callbacks.append(CheckpointCallback(max(checkpoint_every // config.n_envs, 1), str(out / "checkpoints"),
-                                            name_prefix="model"))
+        callbacks.append(_checkpoint_callback(checkpoint_every, out / "checkpoints"))
     if not quiet:
-        callbacks.append(_Progress(config.steps).callback)
-    remaining = config.steps - done
-    if remaining > 0:
-        model.learn(remaining, callback=CallbackList(callbacks), reset_num_timesteps=not done)
+        callbacks.append(_Progress(total, done).callback)
+    if config.steps > done:
+        model.learn(config.steps - done, callback=CallbackList(callbacks), reset_num_timesteps=not done)
     model.save(model_path)
+    if isinstance(env, VecNormalize):
+        save_stats(env, out / NORMALIZE_FILE)
     env.close()
     return model
 
@@ -230,14 +317,21 @@ def _latest_checkpoint(out: Path) -> Path | None:
 
 
 def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000) -> dict:
-    """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics."""
+    """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
+
+    Episode ``i`` starts from ``reset(seed=seed + i)``, away from the training seeds;
+    observations are normalised with the run's frozen training statistics."""
     from .algos import PPOLagrangian
+
+    from .normalization import FrozenObsNormalizer
 
     run = Path(run)
     config = RunConfig(**json.loads((run / "config.json").read_text()))
     model = PPOLagrangian.load(run / "model.zip")
     eval_config = RunConfig(**{**asdict(config), "seed": seed})
     env = make_env(eval_config, evaluation=True)
+    stats = run / NORMALIZE_FILE
+    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
     rules = model.rule_names
     rewards, lengths, costs, violated, collided, interventions, extra = [], [], [], [], [], [], []
     has_collision = False
@@ -248,7 +342,7 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
         collision = False
         done = False
         while not done:
-            action, _ = model.predict(obs, deterministic=deterministic)
+            action, _ = model.predict(normalize(obs), deterministic=deterministic)
             obs, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
             steps += 1

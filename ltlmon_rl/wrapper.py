@@ -8,7 +8,18 @@ cost per undecided step), and reports in ``info``:
 * ``cost``: the sum of the rule costs (what constrained RL code usually reads);
 * ``costs``: ``{rule: cost}``; ``verdicts``: ``{rule: "undecided" | "satisfied" | "violated"}``;
 * ``automaton_states``: ``{rule: monitor state}``; ``violations``: rules violated at this step;
-* ``labels``: the propositions of the new state.
+* ``labels``: the propositions of the new state;
+* ``cost_vector``: the costs as a numpy array in rule order (what
+  :class:`ltlmon_rl.algos.PPOLagrangian` reads);
+* ``ltl_episode`` (on the last step of an episode only): ``{"costs": per-rule
+  episode cost, "violated": per-rule bool}``, numpy arrays in rule order.
+
+A rule with ``at_end = "charge"`` costs its weight on the last step of an
+episode (termination or truncation) when the finite trace of the episode
+violates it and no violation of it was charged before in the episode
+(:meth:`ltlmon.costs.CostModel.finish`); the rule is then listed in
+``violations``.  In ``memoryless`` mode nothing is charged at the end: a
+verdict on the whole episode needs the memory that mode leaves out.
 
 Monitors restart on ``reset``; the initial state's labels are not read (the
 first letter a monitor reads is the state after the first action).  With
@@ -45,6 +56,41 @@ def _rules(spec: Spec | str | Path | Sequence[Rule]) -> tuple[str, tuple[Rule, .
     return "rules", rules
 
 
+def extended_space(space: gym.Space, onehot_size: int) -> gym.Space:
+    """``space`` with ``onehot_size`` monitor-state entries in [0, 1] appended: a Box of
+    any shape is flattened first; a Dict gets an ``"automaton"`` key."""
+    extra = gym.spaces.Box(0.0, 1.0, (onehot_size,), dtype=np.float32)
+    if isinstance(space, gym.spaces.Box):
+        dtype = np.result_type(space.dtype, np.float32)
+        low = np.concatenate([space.low.reshape(-1).astype(dtype), np.zeros(onehot_size, dtype)])
+        high = np.concatenate([space.high.reshape(-1).astype(dtype), np.ones(onehot_size, dtype)])
+        return gym.spaces.Box(low, high, dtype=dtype)
+    if isinstance(space, gym.spaces.Dict):
+        if AUTOMATON_KEY in space.spaces:
+            raise ValueError(f"the observation Dict already has a key {AUTOMATON_KEY!r}")
+        return gym.spaces.Dict({**space.spaces, AUTOMATON_KEY: extra})
+    raise TypeError(f"observe_automaton needs a Box or a Dict observation space, not {space}")
+
+
+class LabelInfoWrapper(gym.Wrapper):
+    """Writes the labels of each new state into ``info["labels"]`` (after ``reset`` and
+    each ``step``), so that a :class:`~ltlmon_rl.VecLTLCostWrapper` outside a VecEnv can
+    monitor the sub-environments without calling into them."""
+
+    def __init__(self, env: gym.Env, labeler: Labeler | Callable[[Any], Any] | None = None, *,
+                 propositions: Iterable[str] | None = None):
+        super().__init__(env)
+        self.labeler = make_labeler(env, labeler, propositions)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        return obs, {**info, "labels": dict(self.labeler(self.env))}
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return obs, reward, terminated, truncated, {**info, "labels": self.labeler(self.env)}
+
+
 class LTLCostWrapper(gym.Wrapper):
     """Emit per-rule LTL costs in ``info`` and optionally observe the monitors' states.
 
@@ -77,23 +123,11 @@ class LTLCostWrapper(gym.Wrapper):
         self._offsets = np.cumsum((0,) + self.monitor_sizes[:-1])
         self._onehot_size = int(sum(self.monitor_sizes))
         self._states = [0] * len(self.rules)
+        self._index = {name: k for k, name in enumerate(self.rule_names)}
+        self._episode_costs = np.zeros(len(self.rules))
+        self._episode_violated = np.zeros(len(self.rules), dtype=bool)
         if observe_automaton:
-            self.observation_space = self._extended_space(env.observation_space)
-
-    # -- spaces ------------------------------------------------------------------
-    def _extended_space(self, space: gym.Space) -> gym.Space:
-        extra = gym.spaces.Box(0.0, 1.0, (self._onehot_size,), dtype=np.float32)
-        if isinstance(space, gym.spaces.Box):
-            # a Box of any shape is flattened, then the one-hot states follow
-            dtype = np.result_type(space.dtype, np.float32)
-            low = np.concatenate([space.low.reshape(-1).astype(dtype), np.zeros(self._onehot_size, dtype)])
-            high = np.concatenate([space.high.reshape(-1).astype(dtype), np.ones(self._onehot_size, dtype)])
-            return gym.spaces.Box(low, high, dtype=dtype)
-        if isinstance(space, gym.spaces.Dict):
-            if AUTOMATON_KEY in space.spaces:
-                raise ValueError(f"the observation Dict already has a key {AUTOMATON_KEY!r}")
-            return gym.spaces.Dict({**space.spaces, AUTOMATON_KEY: extra})
-        raise TypeError(f"observe_automaton needs a Box or a Dict observation space, not {space}")
+            self.observation_space = extended_space(env.observation_space, self._onehot_size)
 
     def automaton_onehot(self) -> np.ndarray:
         """The one-hot encoding of every rule's monitor state, concatenated."""
@@ -117,19 +151,22 @@ class LTLCostWrapper(gym.Wrapper):
         self-labelling envs are known to be stateless labelers)."""
         if not isinstance(self.labeler, SelfLabeler):
             return None
-        return self.model.snapshot(), tuple(self._states)
+        return self.model.snapshot(), tuple(self._states), self._episode_costs.copy(), self._episode_violated.copy()
 
     def restore(self, snapshot: tuple) -> None:
         """Load a :meth:`snapshot` of this wrapper or of one built with the same rules."""
-        model, states = snapshot
+        model, states, episode_costs, episode_violated = snapshot
         self.model.restore(model)
         self._states = list(states)
+        self._episode_costs, self._episode_violated = episode_costs.copy(), episode_violated.copy()
 
     # -- gym API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self.model.reset()
         self._states = [0] * len(self.rules)
+        self._episode_costs = np.zeros(len(self.rules))
+        self._episode_violated = np.zeros(len(self.rules), dtype=bool)
         info = dict(info)
         info["labels"] = dict(self.labeler(self.env))
         info["automaton_states"] = dict(zip(self.rule_names, self._states))
@@ -141,8 +178,18 @@ class LTLCostWrapper(gym.Wrapper):
         if self.memoryless:
             self.model.reset()
         total, costs, verdicts, states, violations = self.model.step_raw(labels)
+        if (terminated or truncated) and not self.memoryless:
+            end = self.model.finish()
+            for name in end.violations:
+                costs[name] += end.costs[name]
+                violations.append(name)
+            total += end.total
         if self.observe_automaton:
             self._states = list(states.values())
+        vector = np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
+        self._episode_costs += vector
+        for name in violations:
+            self._episode_violated[self._index[name]] = True
         info = dict(info)
         info["labels"] = labels
         info["cost"] = total
@@ -150,4 +197,7 @@ class LTLCostWrapper(gym.Wrapper):
         info["verdicts"] = verdicts
         info["automaton_states"] = states
         info["violations"] = violations
+        info["cost_vector"] = vector
+        if terminated or truncated:
+            info["ltl_episode"] = {"costs": self._episode_costs.copy(), "violated": self._episode_violated.copy()}
         return self._observe(obs), reward, terminated, truncated, info

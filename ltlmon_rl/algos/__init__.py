@@ -1,7 +1,7 @@
 """Constrained RL algorithms on stable-baselines3."""
 
-from .lagrange import LagrangeMultipliers, gae, mixed_advantage
-from .ppo_lagrangian import CostAwarePolicy, CostRolloutBuffer, PPOLagrangian
+from .lagrange import GradientLagrange, Lagrange, PIDLagrange, gae, make_lagrange, mixed_advantage
+from .ppo_lagrangian import CostAwarePolicy, CostRolloutBuffer, PPOLagrangian, rules_of_env
 
-__all__ = ["CostAwarePolicy", "CostRolloutBuffer", "LagrangeMultipliers", "PPOLagrangian", "gae",
-           "mixed_advantage"]
+__all__ = ["CostAwarePolicy", "CostRolloutBuffer", "GradientLagrange", "Lagrange", "PIDLagrange", "PPOLagrangian",
+           "gae", "make_lagrange", "mixed_advantage", "rules_of_env"]

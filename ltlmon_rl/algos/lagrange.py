@@ -1,57 +1,151 @@
 """Lagrange multipliers, one per rule, for constrained policy optimisation.
 
-Projected dual ascent (the PPO-LTL paper, design notes section 7)::
+Two update rules behind one interface (``values``, ``update(J)``,
+``state_dict()`` / ``load_state_dict()``), as OmniSafe splits its ``Lagrange``
+and ``PIDLagrangian``:
 
-    lambda_k <- clip(lambda_k + lr * (J_k - d_k), 0, lambda_max)
+* :class:`GradientLagrange`, projected dual ascent (the PPO-LTL paper)::
 
-and the PID Lagrangian of Stooke, Achiam & Abbeel (ICML 2020), which damps
-the oscillations of plain ascent::
+      lambda_k <- clip(lambda_k + lr_k * (J_k - d_k), 0, lambda_max)
 
-    e_k = J_k - d_k
-    I_k <- max(0, I_k + e_k)                       (integral, no wind-up below 0)
-    D_k = max(0, J_k - J_k_prev)                   (only rising costs push)
-    lambda_k = clip(Kp * e_k + Ki * I_k + Kd * D_k, 0, lambda_max)
+  with a learning rate per rule;
+* :class:`PIDLagrange`, the PID Lagrangian of Stooke, Achiam & Abbeel
+  (ICML 2020), which damps the oscillations of plain ascent::
+
+      e_k = J_k - d_k
+      I_k <- max(0, I_k + e_k)                       (integral, no wind-up below 0)
+      D_k = max(0, J_k - J_k_prev)                   (only rising costs push)
+      lambda_k = clip(Kp * e_k + Ki * I_k + Kd * D_k, 0, lambda_max)
+
+:func:`make_lagrange` builds either from the options PPOLagrangian takes.
+
+Why the default ``lr`` is 0.5: with episode-level costs (``on_violation =
+"stay"``: a rule costs its weight once per violating episode) J_k is the
+fraction of violating episodes, so ``J_k - d_k`` is at most about 1, and a
+1000-step Zones episode ends only about twice per 8 x 256-step rollout: 300
+dual steps in 600k environment steps.  At 0.05 a rule violated in 30% of
+episodes moves lambda by 0.015 per step, so lambda passes 1 (the point where,
+with standardised advantages, the rule weighs as much as the reward) only
+after some 70 rollouts (140k steps), and the measured run of issue 12 ended at
+1.6 after 500k steps.  At 0.5 it takes about 7 rollouts.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
+LAMBDA_METHODS = ("gradient", "pid")
+DEFAULT_LAMBDA_LR = 0.5
 
-class LagrangeMultipliers:
-    """``values`` (numpy, one per rule) and the update rule that moves them."""
 
-    def __init__(self, limits: Sequence[float], lr: float = 0.05, init: float = 0.0,
-                 lambda_max: float = 100.0, method: str = "gradient",
-                 kp: float = 0.1, ki: float = 0.01, kd: float = 0.01):
-        if method not in ("gradient", "pid"):
-            raise ValueError(f"unknown multiplier update {method!r}; expected 'gradient' or 'pid'")
-        if lambda_max <= 0 or lr < 0:
-            raise ValueError("lambda_max must be positive and lr non-negative")
+def per_rule(value: float | Sequence[float] | Mapping[str, float], names: Sequence[str], what: str,
+             default: float) -> np.ndarray:
+    """One float per rule from a scalar, a sequence in rule order, or a ``{rule: value}``
+    mapping (rules it leaves out get ``default``)."""
+    if isinstance(value, Mapping):
+        unknown = sorted(set(value) - set(names))
+        if unknown:
+            raise ValueError(f"{what} given for unknown rules {unknown}; rules: {list(names)}")
+        return np.asarray([float(value.get(n, default)) for n in names], dtype=np.float64)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return np.full(len(names), float(value))
+    values = np.asarray(value, dtype=np.float64)
+    if values.shape != (len(names),):
+        raise ValueError(f"{what} needs one value per rule ({len(names)}), got {value!r}")
+    return values
+
+
+class Lagrange:
+    """The multipliers ``values`` (numpy, one per rule), projected onto [0, lambda_max].
+
+    Subclasses implement :meth:`update`; the state they keep between updates
+    is listed in ``_state`` so that :meth:`state_dict` can save it.
+    """
+
+    _state: tuple[str, ...] = ("values",)
+
+    def __init__(self, limits: Sequence[float], init: float | Sequence[float] = 0.0, lambda_max: float = 100.0):
         self.limits = np.asarray(limits, dtype=np.float64)
-        self.lr, self.lambda_max, self.method = float(lr), float(lambda_max), method
+        if lambda_max <= 0:
+            raise ValueError("lambda_max must be positive")
+        self.lambda_max = float(lambda_max)
+        init = np.broadcast_to(np.asarray(init, dtype=np.float64), self.limits.shape)
+        self.values = np.clip(init, 0.0, self.lambda_max).copy()
+
+    def _error(self, costs: Sequence[float]) -> np.ndarray:
+        costs = np.asarray(costs, dtype=np.float64)
+        if costs.shape != self.limits.shape:
+            raise ValueError(f"expected {len(self.limits)} costs, got shape {costs.shape}")
+        return costs - self.limits
+
+    def update(self, costs: Sequence[float]) -> np.ndarray:
+        """One dual step with the measured episode costs ``J`` (one per rule); returns ``values``."""
+        raise NotImplementedError
+
+    def state_dict(self) -> dict[str, Any]:
+        """What :meth:`load_state_dict` needs to continue exactly (JSON-friendly lists)."""
+        return {k: (None if getattr(self, k) is None else np.asarray(getattr(self, k)).tolist())
+                for k in self._state}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        for k in self._state:
+            setattr(self, k, None if state.get(k) is None else np.asarray(state[k], dtype=np.float64))
+
+
+class GradientLagrange(Lagrange):
+    """Projected gradient ascent on the dual, one learning rate ``lr`` per rule."""
+
+    def __init__(self, limits: Sequence[float], lr: float | Sequence[float] = DEFAULT_LAMBDA_LR,
+                 init: float | Sequence[float] = 0.0, lambda_max: float = 100.0):
+        super().__init__(limits, init, lambda_max)
+        self.lr = np.broadcast_to(np.asarray(lr, dtype=np.float64), self.limits.shape).copy()
+        if (self.lr < 0).any():
+            raise ValueError("lambda_lr must be non-negative")
+
+    def update(self, costs: Sequence[float]) -> np.ndarray:
+        self.values = np.clip(self.values + self.lr * self._error(costs), 0.0, self.lambda_max)
+        return self.values
+
+
+class PIDLagrange(Lagrange):
+    """The PID Lagrangian (module docstring); gains shared by all rules."""
+
+    _state = ("values", "integral", "previous")
+
+    def __init__(self, limits: Sequence[float], kp: float = 0.1, ki: float = 0.01, kd: float = 0.01,
+                 init: float | Sequence[float] = 0.0, lambda_max: float = 100.0):
+        super().__init__(limits, init, lambda_max)
         self.kp, self.ki, self.kd = float(kp), float(ki), float(kd)
-        self.values = np.clip(np.full(len(self.limits), float(init)), 0.0, self.lambda_max)
         self.integral = np.zeros(len(self.limits))
         self.previous: np.ndarray | None = None
 
     def update(self, costs: Sequence[float]) -> np.ndarray:
-        """One dual step with the measured episode costs ``J`` (one per rule)."""
-        costs = np.asarray(costs, dtype=np.float64)
-        if costs.shape != self.limits.shape:
-            raise ValueError(f"expected {len(self.limits)} costs, got shape {costs.shape}")
-        error = costs - self.limits
-        if self.method == "gradient":
-            self.values = np.clip(self.values + self.lr * error, 0.0, self.lambda_max)
-        else:
-            self.integral = np.maximum(0.0, self.integral + error)
-            rise = np.zeros_like(costs) if self.previous is None else np.maximum(0.0, costs - self.previous)
-            self.values = np.clip(self.kp * error + self.ki * self.integral + self.kd * rise,
-                                  0.0, self.lambda_max)
+        error = self._error(costs)
+        costs = error + self.limits
+        self.integral = np.maximum(0.0, self.integral + error)
+        rise = np.zeros_like(costs) if self.previous is None else np.maximum(0.0, costs - self.previous)
+        self.values = np.clip(self.kp * error + self.ki * self.integral + self.kd * rise, 0.0, self.lambda_max)
         self.previous = costs
         return self.values
+
+
+def make_lagrange(limits: Sequence[float], names: Sequence[str], method: str = "gradient",
+                  lr: float | Sequence[float] | Mapping[str, float] = DEFAULT_LAMBDA_LR,
+                  init: float | Sequence[float] | Mapping[str, float] = 0.0, lambda_max: float = 100.0,
+                  pid_gains: Sequence[float] = (0.1, 0.01, 0.01)) -> Lagrange:
+    """The multipliers of ``method`` ("gradient" or "pid") for rules ``names`` with ``limits``;
+    ``lr`` and ``init`` may be per rule (a sequence in rule order or a {rule: value} mapping)."""
+    if method not in LAMBDA_METHODS:
+        raise ValueError(f"unknown multiplier update {method!r}; expected one of {', '.join(LAMBDA_METHODS)}")
+    init_values = per_rule(init, names, "lambda_init", 0.0)
+    if method == "pid":
+        kp, ki, kd = pid_gains
+        return PIDLagrange(limits, kp=kp, ki=ki, kd=kd, init=init_values, lambda_max=lambda_max)
+    return GradientLagrange(limits, lr=per_rule(lr, names, "lambda_lr", DEFAULT_LAMBDA_LR), init=init_values,
+                            lambda_max=lambda_max)
 
 
 def mixed_advantage(reward_adv: np.ndarray, cost_adv: np.ndarray, lambdas: np.ndarray,

@@ -14,7 +14,7 @@ CONFIG = '''
 name = "tiny"
 env = "gridworld"
 spec = "specs/gridworld.toml"
-steps = 128
+steps = 512
 seeds = [0]
 episodes = 2
 

@@ -5,7 +5,8 @@ import pytest
 
 pytest.importorskip("gymnasium")  # importing ltlmon_rl needs it
 
-from ltlmon_rl.algos.lagrange import LagrangeMultipliers, gae, mixed_advantage  # noqa: E402
+from ltlmon_rl.algos.lagrange import (  # noqa: E402
+    GradientLagrange, PIDLagrange, gae, make_lagrange, mixed_advantage)
 
 
 def test_gae_by_hand_with_an_episode_boundary():
@@ -48,7 +49,7 @@ def test_mixed_advantage_standardises_each_stream():
 
 
 def test_dual_ascent_rises_falls_clips_and_caps():
-    m = LagrangeMultipliers([1.0, 0.5], lr=0.5, lambda_max=2.0)
+    m = GradientLagrange([1.0, 0.5], lr=0.5, lambda_max=2.0)
     assert m.update([3.0, 0.5]).tolist() == [1.0, 0.0]     # rises where J > d
     assert m.update([0.0, 0.0]).tolist() == [0.5, 0.0]     # falls, clipped at 0
     assert m.update([0.0, 0.0]).tolist() == [0.0, 0.0]
@@ -60,7 +61,7 @@ def test_dual_ascent_rises_falls_clips_and_caps():
 
 
 def test_pid_variant():
-    m = LagrangeMultipliers([1.0], method="pid", kp=1.0, ki=0.5, kd=2.0, lambda_max=100.0)
+    m = PIDLagrange([1.0], kp=1.0, ki=0.5, kd=2.0, lambda_max=100.0)
     # e=2, I=2, no derivative yet: 1*2 + 0.5*2 = 3
     assert m.update([3.0]).tolist() == [3.0]
     # e=4, I=6, rise = 2: 4 + 3 + 4 = 11
@@ -74,7 +75,31 @@ def test_pid_variant():
 
 
 def test_bad_configuration():
-    with pytest.raises(ValueError, match="unknown multiplier update"):
-        LagrangeMultipliers([1.0], method="newton")
+    with pytest.raises(ValueError, match="unknown multiplier update 'newton'"):
+        make_lagrange([1.0], ["a"], method="newton")
     with pytest.raises(ValueError, match="lambda_max must be positive"):
-        LagrangeMultipliers([1.0], lambda_max=0)
+        GradientLagrange([1.0], lambda_max=0)
+    with pytest.raises(ValueError, match="lambda_lr must be non-negative"):
+        GradientLagrange([1.0], lr=-1.0)
+    with pytest.raises(ValueError, match=r"lambda_lr given for unknown rules \['c'\]"):
+        make_lagrange([1.0, 1.0], ["a", "b"], lr={"c": 1.0})
+    with pytest.raises(ValueError, match="needs one value per rule"):
+        make_lagrange([1.0, 1.0], ["a", "b"], lr=[1.0])
+
+
+def test_learning_rate_per_rule():
+    m = make_lagrange([0.0, 0.0, 0.0], ["a", "b", "c"], lr={"a": 1.0, "c": 0.0})
+    assert m.lr.tolist() == [1.0, 0.5, 0.0]  # b keeps the default 0.5
+    assert m.update([0.5, 0.5, 0.5]).tolist() == [0.5, 0.25, 0.0]
+    assert make_lagrange([0.0, 0.0], ["a", "b"], lr=[0.1, 0.2]).lr.tolist() == [0.1, 0.2]
+
+
+@pytest.mark.parametrize("method", ["gradient", "pid"])
+def test_state_dict_continues_exactly(method):
+    costs = [[0.3, 0.0], [0.6, 0.1], [0.2, 0.4]]
+    a = make_lagrange([0.1, 0.2], ["x", "y"], method=method)
+    for c in costs:
+        a.update(c)
+    b = make_lagrange([0.1, 0.2], ["x", "y"], method=method)
+    b.load_state_dict(a.state_dict())
+    assert a.update([0.9, 0.9]).tolist() == b.update([0.9, 0.9]).tolist()

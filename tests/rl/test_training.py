@@ -18,9 +18,9 @@ FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 
 @pytest.mark.parametrize("method", METHODS)
 def test_every_method_runs_on_the_grid_world(tmp_path, method):
-    config = RunConfig(env="gridworld", method=method, spec="specs/gridworld.toml", steps=256, algo=FAST)
+    config = RunConfig(env="gridworld", method=method, spec="specs/gridworld.toml", steps=512, algo=FAST)
     model = train(config, tmp_path, quiet=True)
-    assert model.num_timesteps >= 256 and (tmp_path / "model.zip").exists()
+    assert model.num_timesteps >= 512 and (tmp_path / "model.zip").exists()
     header = (tmp_path / "progress.csv").read_text().splitlines()[0]
     assert "cost/blue-until-green/episode_cost" in header and "lagrange/blue-until-green" in header
     result = evaluate(tmp_path, episodes=2)
@@ -92,6 +92,7 @@ def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost
     obs = th.as_tensor(make_vec_env(config).reset())
     values, _, _ = policy.evaluate_actions(obs, th.zeros(len(obs)))
     assert values.shape == (len(obs), 1)
+    del model.train  # the recording closure is not part of the model
     model.save(tmp_path / "model.zip")
     loaded = PPOLagrangian.load(tmp_path / "model.zip")
     assert loaded.policy.cost_critic == cost_critic
@@ -101,7 +102,7 @@ def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost
 def test_unknown_cost_critic_is_named(tmp_path):
     config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=64,
                        algo={**FAST, "cost_critic": "twin"})
-    with pytest.raises(ValueError, match="unknown cost_critic 'twin'; expected one of separate, shared"):
+    with pytest.raises(ValueError, match="unknown cost_critic 'twin'; expected one of shared, separate"):
         train(config, tmp_path, quiet=True)
     with pytest.raises(ValueError, match="cost_critic given twice"):
         PPOLagrangian("MlpPolicy", make_vec_env(config), cost_critic="shared",
@@ -170,3 +171,72 @@ def test_automaton_memory_beats_the_memoryless_cost(tmp_path, seed):
     assert results["ppo-lag"]["violation_rate"]["blue-until-green"] == 0.0
     assert results["ppo-ltl"]["length_mean"] == 6.0 and results["ppo-lag"]["length_mean"] == 10.0
     assert results["ppo-ltl"]["reward_mean"] > results["ppo-lag"]["reward_mean"]
+
+
+def _trained_parameters(lagrangian: bool, **algo):
+    config = RunConfig(env="gridworld", method="ppo-ltl", steps=256, seed=3)
+    model = PPOLagrangian("MlpPolicy", make_vec_env(config), lagrangian=lagrangian, seed=3,
+                          **{**config.settings().algo, **algo})
+    model.learn(2 * model.n_steps * model.n_envs)
+    # the rollout carried costs, so the cost advantages could have changed the update
+    assert model.rollout_buffer.cost_advantages.std() > 0
+    return {k: v.clone() for k, v in model.policy.state_dict().items()}
+
+
+def test_ppo_ltl_update_with_multipliers_fixed_at_zero_equals_ppo():
+    # Fair baselines: every method goes through the same advantage processing, so with
+    # lambda = 0 held fixed PPO-LTL's policy update is PPO's, bit for bit.
+    import torch as th
+
+    ppo = _trained_parameters(lagrangian=False)
+    ppo_ltl = _trained_parameters(lagrangian=True, lambda_lr=0.0, lambda_init=0.0)
+    assert ppo.keys() == ppo_ltl.keys() and all(th.equal(ppo[k], ppo_ltl[k]) for k in ppo)
+    # and the comparison can fail: a multiplier held at 1 changes the update
+    weighted = _trained_parameters(lagrangian=True, lambda_lr=0.0, lambda_init=1.0)
+    assert not all(th.equal(ppo[k], weighted[k]) for k in ppo)
+
+
+def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_path):
+    pytest.importorskip("mujoco")
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from ltlmon_rl.normalization import FrozenObsNormalizer, load_stats
+
+    config = RunConfig(env="zones", method="ppo-ltl", steps=256, n_envs=2, algo={"n_steps": 64, "batch_size": 64,
+                                                                                  "n_epochs": 1})
+    assert config.settings().normalize["observations"] and config.settings().normalize["reward"]
+    train(config, tmp_path, quiet=True)
+    stats = json.loads((tmp_path / "normalize.json").read_text())
+    assert stats["obs_rms"]["count"] > 256 and len(stats["obs_rms"]["mean"]) == 89 + 5 + 2
+    venv = make_vec_env(config)
+    assert isinstance(venv, VecNormalize)
+    load_stats(venv, tmp_path / "normalize.json")
+    venv.training = False
+    obs = venv.venv.reset()  # the raw observations, under the normaliser
+    frozen = FrozenObsNormalizer(tmp_path / "normalize.json")
+    assert np.allclose(frozen(obs[0]), venv.normalize_obs(obs)[0], atol=1e-6)
+    assert not np.allclose(frozen(obs[0]), obs[0])  # the statistics do something
+    # resuming loads them again and keeps counting
+    config.steps = 512
+    train(config, tmp_path, resume=True, quiet=True)
+    assert json.loads((tmp_path / "normalize.json").read_text())["obs_rms"]["count"] > stats["obs_rms"]["count"]
+    assert evaluate(tmp_path, episodes=1)["train_steps"] == 512
+
+
+def test_dict_observations_are_rejected_up_front():
+    import gymnasium as gym
+
+    from ltlmon.costs import Rule
+    from ltlmon_rl import LTLCostWrapper
+
+    class DictEnv(gym.Env):
+        observation_space = gym.spaces.Dict({"x": gym.spaces.Box(-1, 1, (2,))})
+        action_space = gym.spaces.Discrete(2)
+        propositions = ("p",)
+
+        def labels(self):
+            return {"p": False}
+
+    env = LTLCostWrapper(DictEnv(), [Rule("r", "G !p")])
+    with pytest.raises(ValueError, match="Box observations.*FlattenObservation"):
+        PPOLagrangian("MlpPolicy", env)

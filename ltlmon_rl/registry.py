@@ -1,0 +1,165 @@
+"""The methods and environments of ``ltlmon-rl``, each defined once, and where their data lives.
+
+:data:`METHODS` lists the paper's methods; they differ only in what the paper
+names: whether multipliers act on the costs, whether the policy observes the
+automaton state, whether costs are memoryless, and which shield (if any)
+filters the actions.  Everything else (presets, advantage processing, the
+cost critic) is shared.  :data:`ENVS` lists the environments with their
+default spec and training preset, both shipped as package data.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Method:
+    """One training method: which of the paper's ingredients it uses."""
+
+    name: str
+    description: str
+    lagrangian: bool = False          # multipliers act on the costs (PPO-Lagrangian update)
+    observe_automaton: bool = False   # the monitors' states join the observation (product MDP)
+    memoryless_costs: bool = False    # train on costs of the current labels alone
+    shield: str | None = None         # "shield" or "mask": an action filter from the monitors
+    shield_options: tuple[str, ...] = ()
+
+
+METHODS: dict[str, Method] = {m.name: m for m in (
+    Method("ppo", "plain PPO; the monitors measure the costs, nothing acts on them"),
+    Method("ppo-lag", "PPO-Lagrangian on the raw per-step cost (monitors restarted before every step), "
+                      "no automaton state", lagrangian=True, memoryless_costs=True),
+    Method("ppo-ltl", "PPO-Lagrangian on the monitors' costs, automaton states in the observation",
+           lagrangian=True, observe_automaton=True),
+    Method("ppo-shield", "PPO behind a lookahead shield that replaces unsafe actions by the safest candidate",
+           shield="shield", shield_options=("horizon", "samples")),
+    Method("ppo-mask", "PPO with a fixed fallback action when a violation is imminent",
+           shield="mask", shield_options=("horizon",)),
+)}
+
+
+def _zones(seed: int | None):
+    import gymnasium
+
+    from .envs import ZONES_ID, register_envs
+
+    register_envs()
+    return gymnasium.make(ZONES_ID)
+
+
+def _gridworld(layout: str) -> Callable[[int | None], Any]:
+    def make(seed: int | None):
+        from .envs import gridworld
+
+        return gridworld.GridWorldEnv(layout=getattr(gridworld, layout))
+
+    return make
+
+
+def _driving(scenario: str) -> Callable[[int | None], Any]:
+    def make(seed: int | None):
+        from .envs.driving import make_driving_env
+
+        return make_driving_env(scenario, seed=seed)
+
+    return make
+
+
+def _stop(env: Any) -> np.ndarray:
+    return np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+
+
+def _slower(env: Any):
+    # highway-env's meta actions: SLOWER (its index depends on the scenario's action set)
+    indexes = getattr(getattr(env.unwrapped, "action_type", None), "actions_indexes", None)
+    if indexes and "SLOWER" in indexes:
+        return indexes["SLOWER"]
+    import gymnasium
+
+    if isinstance(env.action_space, gymnasium.spaces.Box):  # continuous control: no throttle, no steering
+        return _stop(env)
+    raise ValueError("no fallback action known for this driving action space")
+
+
+@dataclass(frozen=True)
+class EnvEntry:
+    """An environment of ``ltlmon-rl``: how to build it, its default spec and preset, the
+    fixed safe action of ppo-mask, and whether it labels itself cheaply enough to share
+    the training process with its siblings."""
+
+    name: str
+    description: str
+    make: Callable[[int | None], Any]   # seed -> a self-labelling gymnasium env
+    spec: str                           # file name of the shipped default spec
+    preset: str                         # name of the shipped training preset
+    fallback: Callable[[Any], Any]      # env -> the safe fallback action
+
+
+ENVS: dict[str, EnvEntry] = {e.name: e for e in (
+    EnvEntry("gridworld", "two routes to a goal, the short one crosses blue before green",
+             _gridworld("TWO_ROUTES"), "gridworld.toml", "gridworld", lambda env: 3),
+    EnvEntry("gridworld-memory", "the short route visits green, then blue (allowed by !blue U green)",
+             _gridworld("MEMORY"), "gridworld.toml", "gridworld", lambda env: 3),
+    EnvEntry("zones", "MuJoCo point robot among coloured zones, goal-reaching task", _zones, "zones-episode.toml",
+             "zones", _stop),
+    *(EnvEntry(s, f"highway-env {s} scenario, traffic rules", _driving(s), "driving.toml", "driving", _slower)
+      for s in ("highway", "merge", "roundabout", "intersection")),
+)}
+
+
+# -- shipped data -------------------------------------------------------------------------
+def shipped_specs() -> dict[str, Path]:
+    """The spec files shipped with the package, by name (file name without ``.toml``)."""
+    root = importlib.resources.files("ltlmon_rl.specs")
+    return {p.name[:-5]: Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml")}
+
+
+def resolve_spec(spec: str | Path) -> Path:
+    """``spec`` as a path: an existing file, or the name of a shipped spec (``zones``,
+    ``zones.toml``, or ``specs/zones.toml`` when run outside a source checkout)."""
+    path = Path(spec)
+    if path.is_file():
+        return path
+    shipped = shipped_specs()
+    name = path.name[:-5] if path.name.endswith(".toml") else path.name
+    if name in shipped and (path.parent == Path(".") or path.parent.name == "specs"):
+        return shipped[name]
+    raise FileNotFoundError(f"{spec}: no such spec file, and no shipped spec of that name "
+                            f"(shipped: {', '.join(sorted(shipped))})")
+
+
+def default_spec(env: str) -> Path:
+    """The shipped spec of environment ``env``."""
+    return shipped_specs()[ENVS[env].spec[:-5]]
+
+
+def load_preset(name_or_path: str | Path) -> dict[str, Any]:
+    """A training preset: a shipped one by name (``zones``, ``driving``, ``gridworld``)
+    or a TOML file with the same keys (``n_envs``, ``vec_env``, ``[normalize]``, ``[algo]``)."""
+    path = Path(name_or_path)
+    if path.suffix == ".toml" and path.is_file():
+        text = path.read_text(encoding="utf-8")
+    else:
+        presets = importlib.resources.files("ltlmon_rl").joinpath("presets")
+        resource = presets.joinpath(f"{name_or_path}.toml")
+        if not resource.is_file():
+            names = sorted(p.name[:-5] for p in presets.iterdir() if p.name.endswith(".toml"))
+            raise FileNotFoundError(f"{name_or_path}: no such preset file or shipped preset "
+                                    f"(shipped: {', '.join(names)})")
+        text = resource.read_text(encoding="utf-8")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"preset {name_or_path}: invalid TOML: {error}") from None
+    unknown = sorted(set(data) - {"description", "n_envs", "vec_env", "normalize", "algo"})
+    if unknown:
+        raise ValueError(f"preset {name_or_path}: unknown keys {unknown}")
+    return data
