@@ -1,7 +1,6 @@
 """The ltlmon demo: compile the paper's rules, monitor a trace, charge costs.
 
-Run with ``bash scripts/demo.sh``.  (Training PPO-LTL on these rules joins the
-demo once the RL adapter lands.)
+Run with ``bash scripts/demo.sh``, which then trains PPO-LTL on these rules.
 """
 
 from pathlib import Path
@@ -12,7 +11,7 @@ from ltlmon.monitor import monitor_automaton
 from ltlmon.semantics import holds
 from ltlmon.spec import load_spec
 
-SPEC = Path(__file__).resolve().parent.parent / "specs" / "zones.toml"
+SPEC = Path(__file__).resolve().parent.parent / "specs" / "zones-episode.toml"
 PAPER_RULES = ["G !collision", "G(intersection -> F green)", "(!blue U green) & F yellow"]
 TRACE = [set(), {"blue"}, set(), {"green"}, {"wall"}, {"yellow"}, set()]
 
@@ -33,6 +32,9 @@ def main() -> None:
         result = model.step(letter)
         verdicts = ", ".join(f"{name}={verdict}" for name, verdict in result.verdicts.items())
         print(f"step {step}: {sorted(letter) or '[]'}  cost {result.total:g}  {verdicts}")
+    end = model.finish()
+    print(f"episode end: cost {end.total:g}  (finite-trace verdicts: "
+          + ", ".join(f"{name}={verdict}" for name, verdict in end.verdicts.items()) + ")")
 
     f = spec.rules[0].formula
     word = ([set(), {"green"}], [{"yellow"}])

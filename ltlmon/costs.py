@@ -131,6 +131,13 @@ class CostModel:
         self._violated = [False] * len(self.rules)
         self._charged = [False] * len(self.rules)
 
+    def restart_monitors(self) -> None:
+        """Put every monitor back to its initial state but keep the episode's bookkeeping
+        (which "stay" rules were charged): the memoryless costs of a baseline that judges
+        each step's labels alone, at most once per episode for a "stay" rule."""
+        for m in self.monitors:
+            m.reset()
+
     def snapshot(self) -> tuple:
         """The monitors' states and the per-episode flags (an opaque value for :meth:`restore`)."""
         return (tuple(m._state for m in self.monitors), tuple(self._violated), tuple(self._charged),
@@ -260,6 +267,7 @@ class VectorCostModel:
         self.num_envs = num_envs
         self._weight = np.asarray([r.weight for r in rules], dtype=np.float64)
         self._pending = np.asarray([r.pending for r in rules], dtype=np.float64)
+        self._any_pending = bool(self._pending.any())
         self._reset_on_violation = np.asarray([r.on_violation == "reset" for r in rules])
         self._charge_at_end = np.asarray([r.at_end == "charge" for r in rules])
         self._was_violated = np.zeros((num_envs, len(rules)), dtype=bool)
@@ -279,20 +287,32 @@ class VectorCostModel:
             self._was_violated[mask] = False
             self._charged[mask] = False
 
-    def step(self, letters):
-        """One step of every environment; see the class docstring for the result."""
-        verdicts = self.bank.step(letters)
+    def step(self, letters, check: bool = True):
+        """One step of every environment; see the class docstring for the result.
+        ``check=False``: the letters come from :meth:`encode` or an encoder over
+        :attr:`atoms` (see :meth:`ltlmon.runtime.MonitorBank.step`)."""
+        verdicts = self.bank.step(letters, check=check)
         violated_now = verdicts == 2
         # An event is a step on which the verdict becomes violated; with
         # "reset" every violated step is such a step (the monitor restarted).
         events = violated_now & ~self._was_violated
         self._charged |= events
-        costs = events * self._weight + (verdicts == 0) * self._pending
+        costs = events * self._weight
+        if self._any_pending:
+            costs += (verdicts == 0) * self._pending
         restart = events & self._reset_on_violation
         if restart.any():
             self.bank.restart(restart)
-        self._was_violated = violated_now & ~self._reset_on_violation
+        # sticky, so that a "stay" rule costs once per episode even when restart_monitors()
+        # took its monitor out of the violated sink (elsewhere violated is a sink anyway)
+        self._was_violated = (self._was_violated | violated_now) & ~self._reset_on_violation
         return costs, events, verdicts, self.bank.states
+
+    def restart_monitors(self) -> None:
+        """Put every monitor back to its initial state but keep the episode's bookkeeping
+        (which "stay" rules were charged): the memoryless costs of a baseline that judges
+        each step's labels alone, at most once per episode for a "stay" rule."""
+        self.bank.reset()
 
     def finish(self, mask=None):
         """End-of-episode costs of the environments where the boolean ``mask``

@@ -301,18 +301,20 @@ class MonitorBank:
 
         return np.asarray([self.encoder.encode(x) for x in letters], dtype=np.int64)
 
-    def step(self, letters):
+    def step(self, letters, check: bool = True):
         """Advance every monitor in every environment.
 
         ``letters``: numpy int array of shape ``(num_envs,)`` with bitmasks over
         :attr:`atoms` (see :meth:`encode`).  Returns the verdict codes.
+        ``check=False`` skips the range check, for letters from :meth:`encode` or
+        a :class:`LetterEncoder` over :attr:`atoms` (the check is a third of a step).
         """
         import numpy as np
 
         letters = np.asarray(letters, dtype=np.int64)
         if letters.shape != (self.num_envs,):
             raise LetterError(f"expected {self.num_envs} letters, got an array of shape {letters.shape}")
-        if letters.size and (letters.min() < 0 or letters.max() >= 1 << len(self.atoms)):
+        if check and letters.size and (letters.min() < 0 or letters.max() >= 1 << len(self.atoms)):
             raise LetterError(f"letter bitmasks must lie in [0, {1 << len(self.atoms)})")
         if self._projection is not None:
             local = self._projection[letters]

@@ -46,15 +46,17 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    result = evaluate(args.run_dir, episodes=args.episodes, deterministic=not args.stochastic)
+    result = evaluate(args.run_dir, episodes=args.episodes, deterministic=not args.stochastic,
+                      policy="random" if args.random else "model")
     print(format_table(result))
     run = Path(args.run_dir)
-    (run / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
+    stem = "eval-random" if args.random else "eval"
+    (run / f"{stem}.json").write_text(json.dumps(result, indent=2) + "\n")
     flat = {k: v for k, v in result.items() if not isinstance(v, dict)}
     for group in ("violation_rate", "rule_cost", "lambda"):
         for rule, value in result[group].items():
             flat[f"{group}/{rule}"] = value
-    with (run / "eval.csv").open("w", newline="") as fh:
+    with (run / f"{stem}.csv").open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(flat))
         writer.writeheader()
         writer.writerow(flat)
@@ -114,6 +116,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", metavar="RUN", help="run directory (from train --out)")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the greedy policy")
+    p.add_argument("--random", action="store_true",
+                   help="uniformly random actions instead of the trained policy (a baseline; "
+                        "writes eval-random.json)")
     p.set_defaults(run=cmd_eval)
     return parser
 

@@ -48,7 +48,9 @@ def load_stats(venv: VecNormalize, path: str | Path) -> None:
 
 
 class FrozenObsNormalizer:
-    """Normalises single observations with saved statistics, as the trained policy saw them."""
+    """Normalises single observations with saved statistics, as the trained policy saw them:
+    the first ``len(mean)`` entries (the environment's own observation); entries beyond
+    them (the monitors' one-hot states, appended after VecNormalize) pass unchanged."""
 
     def __init__(self, path: str | Path):
         data = json.loads(Path(path).read_text())
@@ -60,5 +62,8 @@ class FrozenObsNormalizer:
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         if not self.enabled:
             return obs
+        n = len(self.mean)
+        obs = np.asarray(obs, dtype=np.float32).copy()
         # the same formula as VecNormalize.normalize_obs
-        return np.clip((obs - self.mean) / self.std, -self.clip, self.clip).astype(np.float32)
+        obs[:n] = np.clip((obs[:n] - self.mean) / self.std, -self.clip, self.clip)
+        return obs

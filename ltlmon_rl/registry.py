@@ -97,7 +97,9 @@ class EnvEntry:
 
     name: str
     description: str
-    make: Callable[[int | None], Any]   # seed -> a self-labelling gymnasium env
+    # seed -> a self-labelling gymnasium env that also reports its labels in info["labels"]
+    # on reset and step (what VecLTLCostWrapper reads; tests/rl/test_vec_wrapper.py checks it)
+    make: Callable[[int | None], Any]
     spec: str                           # file name of the shipped default spec
     preset: str                         # name of the shipped training preset
     fallback: Callable[[Any], Any]      # env -> the safe fallback action

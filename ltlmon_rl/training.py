@@ -7,10 +7,11 @@ per-run overrides.  Every method trains through the same code path
 (:class:`ltlmon_rl.algos.PPOLagrangian`, the same preset and advantage
 processing); they differ only in what :class:`ltlmon_rl.registry.Method` names.
 
-The training envs: each sub-env reports its labels (:class:`LabelInfoWrapper`),
-a ``DummyVecEnv`` or ``SubprocVecEnv`` (preset ``vec_env``) steps them, one
+The training envs: each sub-env reports its labels in ``info["labels"]``,
+a ``DummyVecEnv`` or ``SubprocVecEnv`` (preset ``vec_env``) steps them,
+``VecNormalize`` normalises their observations and rewards, and one
 :class:`ltlmon_rl.VecLTLCostWrapper` steps every rule's monitor for all of
-them in numpy, and ``VecNormalize`` normalises observations and rewards.
+them in numpy (and appends the monitors' one-hot states, unscaled).
 The shielded methods need the monitors inside each env (their lookahead
 steps a copy of it), so there each sub-env has its own
 :class:`ltlmon_rl.LTLCostWrapper` and shield.
@@ -157,16 +158,17 @@ def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False, rules=N
 def _labelled_env(config: RunConfig, rank: int):
     from stable_baselines3.common.monitor import Monitor
 
-    from .wrapper import LabelInfoWrapper
-
-    env = LabelInfoWrapper(base_env(config.env, seed=config.seed + rank))
+    # The built-in envs report their labels in info themselves (ltlmon_rl.registry.EnvEntry),
+    # so no LabelInfoWrapper: its extra layer cost ~9 us of a ~70 us Zones step.
+    env = base_env(config.env, seed=config.seed + rank)
     env.reset(seed=config.seed + rank)
     return Monitor(env)
 
 
 def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normalize: bool = True):
     """The training VecEnv of ``config`` (see the module docstring), normalised per the
-    preset unless ``normalize`` is false."""
+    preset unless ``normalize`` is false.  ``VecNormalize`` sees the environment's own
+    observations; the monitors' one-hot states are appended after it, unscaled."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     from .vec_wrapper import VecLTLCostWrapper
@@ -175,17 +177,21 @@ def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normaliz
     method = METHODS[config.method]
     rules = rules_of(config)
     cls = SubprocVecEnv if settings.vec_env == "subproc" and settings.n_envs > 1 else DummyVecEnv
-    if method.shield:
+    if method.shield:  # the shields look ahead on each env's own monitors
         venv = cls([lambda rank=rank: make_env(config, rank, rules=rules) for rank in range(settings.n_envs)])
     else:
         venv = cls([lambda rank=rank: _labelled_env(config, rank) for rank in range(settings.n_envs)])
-        venv = VecLTLCostWrapper(venv, rules, observe_automaton=method.observe_automaton,
-                                 memoryless=method.memoryless_costs, info_dicts=False)
     norm = settings.normalize
     if normalize and (norm["observations"] or norm["reward"]):
         venv = VecNormalize(venv, norm_obs=norm["observations"], norm_reward=norm["reward"],
                             clip_obs=norm["clip_obs"], clip_reward=norm["clip_reward"],
                             gamma=settings.algo.get("gamma", 0.99))
+    if not method.shield:
+        # outside VecNormalize: the one-hot automaton state reaches the policy as it is (a
+        # rarely visited state would otherwise be scaled to +-clip_obs), and the costs are
+        # the monitors' own
+        venv = VecLTLCostWrapper(venv, rules, observe_automaton=method.observe_automaton,
+                                 memoryless=method.memoryless_costs, info_dicts=False)
     return venv
 
 
@@ -227,7 +233,7 @@ class _Progress:
 def _checkpoint_callback(every: int, directory: Path):
     """Saves ``model_<N>_steps.zip`` and, with normalisation, ``normalize_<N>_steps.json`` every ``every`` steps."""
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
     from .normalization import save_stats
 
@@ -242,9 +248,9 @@ def _checkpoint_callback(every: int, directory: Path):
             if self.num_timesteps >= self.next:
                 directory.mkdir(parents=True, exist_ok=True)
                 self.model.save(directory / f"model_{self.num_timesteps}_steps.zip")
-                env = self.model.get_env()
-                if isinstance(env, VecNormalize):
-                    save_stats(env, directory / f"normalize_{self.num_timesteps}_steps.json")
+                normalizer = unwrap_vec_normalize(self.model.get_env())
+                if normalizer is not None:
+                    save_stats(normalizer, directory / f"normalize_{self.num_timesteps}_steps.json")
                 self.next += every
             return True
 
@@ -257,7 +263,7 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
     from .algos import PPOLagrangian
     from .normalization import load_stats, save_stats
@@ -271,15 +277,19 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
     env = make_vec_env(config, settings)
     model_path = out / "model.zip"
-    source = model_path if model_path.exists() else _latest_checkpoint(out)
+    source = _resume_source(out)
     done = 0
     if resume and source is not None:
         model = PPOLagrangian.load(source, env=env)
         done = model.num_timesteps
         stats = out / NORMALIZE_FILE if source == model_path else source.with_name(
             source.name.replace("model_", "normalize_").replace(".zip", ".json"))
-        if isinstance(env, VecNormalize) and stats.exists():
-            load_stats(env, stats)
+        normalizer = unwrap_vec_normalize(env)
+        if normalizer is not None:
+            if not stats.exists():
+                raise FileNotFoundError(f"{stats}: the normalisation statistics of {source.name} are missing; "
+                                        "cannot resume a normalised run without them")
+            load_stats(normalizer, stats)
         if not quiet:
             print(f"resuming from {source.name} at {done} steps")
     else:
@@ -304,75 +314,98 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     if config.steps > done:
         model.learn(config.steps - done, callback=CallbackList(callbacks), reset_num_timesteps=not done)
     model.save(model_path)
-    if isinstance(env, VecNormalize):
-        save_stats(env, out / NORMALIZE_FILE)
+    if unwrap_vec_normalize(env) is not None:
+        save_stats(unwrap_vec_normalize(env), out / NORMALIZE_FILE)
     env.close()
     return model
 
 
-def _latest_checkpoint(out: Path) -> Path | None:
-    files = sorted((out / "checkpoints").glob("model_*_steps.zip"),
-                   key=lambda p: int(p.stem.split("_")[1])) if (out / "checkpoints").exists() else []
-    return files[-1] if files else None
+def _saved_steps(path: Path) -> int:
+    """The step count of an SB3 model file, read from its JSON part (nothing unpickled)."""
+    import zipfile
+
+    with zipfile.ZipFile(path) as archive:
+        return int(json.loads(archive.read("data"))["num_timesteps"])
 
 
-def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000) -> dict:
+def _resume_source(out: Path) -> Path | None:
+    """The saved model of ``out`` with the most steps: ``model.zip`` or the latest checkpoint
+    (a run extended beyond a finished budget that crashed has a newer checkpoint)."""
+    candidates = list((out / "checkpoints").glob("model_*_steps.zip")) if (out / "checkpoints").exists() else []
+    if (out / "model.zip").exists():
+        candidates.append(out / "model.zip")
+    return max(candidates, key=_saved_steps, default=None)
+
+
+def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000,
+             policy: str = "model") -> dict:
     """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
 
     Episode ``i`` starts from ``reset(seed=seed + i)``, away from the training seeds;
-    observations are normalised with the run's frozen training statistics."""
+    observations are normalised with the run's frozen training statistics.
+    ``policy="random"`` samples uniformly random actions instead (the same envs and
+    metrics: what "learned something" is measured against)."""
     from .algos import PPOLagrangian
-
     from .normalization import FrozenObsNormalizer
 
+    if policy not in ("model", "random"):
+        raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
     run = Path(run)
     config = RunConfig(**json.loads((run / "config.json").read_text()))
     model = PPOLagrangian.load(run / "model.zip")
     eval_config = RunConfig(**{**asdict(config), "seed": seed})
     env = make_env(eval_config, evaluation=True)
+    env.action_space.seed(seed)
     stats = run / NORMALIZE_FILE
     normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
     rules = model.rule_names
-    rewards, lengths, costs, violated, collided, interventions, extra = [], [], [], [], [], [], []
+    rewards, lengths, costs, violated, collided, interventions, extra, goals = [], [], [], [], [], [], [], []
     has_collision = False
     for episode in range(episodes):
         obs, _ = env.reset(seed=seed + episode)
-        total, steps, episode_cost = 0.0, 0, np.zeros(len(rules))
+        total, steps, episode_cost, episode_goals = 0.0, 0, np.zeros(len(rules)), 0
         episode_violated = np.zeros(len(rules), dtype=bool)
         collision = False
         done = False
         while not done:
-            action, _ = model.predict(normalize(obs), deterministic=deterministic)
+            if policy == "random":
+                action = env.action_space.sample()
+            else:
+                action, _ = model.predict(normalize(obs), deterministic=deterministic)
             obs, reward, terminated, truncated, info = env.step(action)
             total += float(reward)
             steps += 1
-            episode_cost += [info["costs"][r] for r in rules]
+            episode_cost += info["cost_vector"]
             episode_violated |= [r in info["violations"] for r in rules]
             collision |= bool(info["labels"].get("collision", False))
             has_collision |= "collision" in info["labels"]
+            episode_goals += bool(info.get("goal_reached", False))
             done = terminated or truncated
         rewards.append(total)
         lengths.append(steps)
         costs.append(episode_cost)
         violated.append(episode_violated)
         collided.append(collision)
+        goals.append(episode_goals)
         interventions.append(info.get("shield_interventions", 0))
         if "episode_metrics" in info:
             extra.append(info["episode_metrics"])
     env.close()
     result = {
-        "run": str(run), "env": config.env, "method": config.method, "seed": config.seed,
+        "run": str(run), "env": config.env, "method": config.method, "seed": config.seed, "policy": policy,
         "train_steps": int(model.num_timesteps), "episodes": episodes,
         "reward_mean": float(np.mean(rewards)), "reward_std": float(np.std(rewards)),
         "length_mean": float(np.mean(lengths)),
         "cost_mean": float(np.mean([c.sum() for c in costs])),
         "violation_rate": {r: float(np.mean([v[k] for v in violated])) for k, r in enumerate(rules)},
         "rule_cost": {r: float(np.mean([c[k] for c in costs])) for k, r in enumerate(rules)},
-        "lambda": {r: float(model.lagrange.values[k]) for k, r in enumerate(rules)},
+        "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(rules)},
         "shield_interventions_mean": float(np.mean(interventions)),
     }
     if has_collision:
         result["collision_rate"] = float(np.mean(collided))
+    if config.env == "zones":
+        result["goals_mean"] = float(np.mean(goals))
     if extra:
         for key in extra[0]:
             values = [m[key] for m in extra if isinstance(m.get(key), (int, float))]
@@ -383,7 +416,10 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
 
 def format_table(result: dict) -> str:
     """The evaluation as an aligned two-column table."""
-    rows = [("run", result["run"]), ("method", result["method"]), ("train steps", str(result["train_steps"])),
+    rows = [("run", result["run"]), ("method", result["method"])]
+    if result.get("policy") == "random":
+        rows.append(("policy", "uniformly random actions (not the trained model)"))
+    rows += [("train steps", str(result["train_steps"])),
             ("episodes", str(result["episodes"])),
             ("reward", f"{result['reward_mean']:.2f} ± {result['reward_std']:.2f}"),
             ("episode length", f"{result['length_mean']:.1f}"), ("cost per episode", f"{result['cost_mean']:.3f}")]

@@ -57,6 +57,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         self.observe_automaton, self.memoryless, self.info_dicts = observe_automaton, memoryless, info_dicts
         self._offsets = np.cumsum((0,) + self.monitor_sizes[:-1])
         self._onehot_size = int(sum(self.monitor_sizes))
+        self._env_index = np.arange(venv.num_envs)[:, None]
         space = venv.observation_space
         if observe_automaton:
             space = extended_space(space, self._onehot_size)
@@ -72,7 +73,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         """One-hot monitor states, shape (num_envs, sum of monitor sizes)."""
         states = self.model.bank.states if states is None else states
         out = np.zeros((len(states), self._onehot_size), dtype=np.float32)
-        out[np.arange(len(states))[:, None], self._offsets + states] = 1.0
+        out[self._env_index, self._offsets + states] = 1.0
         return out
 
     def _observe(self, obs: np.ndarray, states: np.ndarray | None = None) -> np.ndarray:
@@ -91,27 +92,29 @@ class VecLTLCostWrapper(VecEnvWrapper):
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
+        encode = self.encoder.encode
         try:
-            letters = np.fromiter((self.encoder.encode(info["labels"]) for info in infos), dtype=np.int64,
-                                  count=len(infos))
+            letters = np.array([encode(info["labels"]) for info in infos], dtype=np.int64)
         except KeyError:
             raise KeyError("VecLTLCostWrapper needs info['labels'] from every sub-environment: wrap each in "
                            "ltlmon_rl.wrapper.LabelInfoWrapper") from None
         if self.memoryless:
-            self.model.reset()
-        costs, events, verdicts, states = self.model.step(letters)
+            self.model.restart_monitors()
+        # the encoder's letters are in range: no check (a third of a monitor step)
+        costs, events, verdicts, states = self.model.step(letters, check=False)
         dones = np.asarray(dones, dtype=bool)
-        if dones.any() and not self.memoryless:
+        if not self.memoryless and dones.any():
             end_costs, charged, _ = self.model.finish(dones)
             costs = costs + end_costs
             events = events | charged
         self._episode_costs += costs
         self._episode_violated |= events
-        totals = costs.sum(axis=1)
+        totals = costs.sum(axis=1).tolist()
         for i, info in enumerate(infos):
-            info["cost"] = float(totals[i])
+            info["cost"] = totals[i]
             info["cost_vector"] = costs[i]
-            if self.info_dicts:
+        if self.info_dicts:
+            for i, info in enumerate(infos):
                 info["costs"] = dict(zip(self.rule_names, costs[i].tolist()))
                 info["verdicts"] = {r: VERDICT_CODES[v].value for r, v in zip(self.rule_names, verdicts[i])}
                 info["automaton_states"] = dict(zip(self.rule_names, states[i].tolist()))

@@ -176,7 +176,7 @@ class LTLCostWrapper(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         labels = self.labeler(self.env)
         if self.memoryless:
-            self.model.reset()
+            self.model.restart_monitors()
         total, costs, verdicts, states, violations = self.model.step_raw(labels)
         if (terminated or truncated) and not self.memoryless:
             end = self.model.finish()

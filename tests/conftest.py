@@ -5,6 +5,8 @@ from pathlib import Path
 from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, str(Path(__file__).parent))
+# MuJoCo picks its GL backend when first imported, whichever test imports it first
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 # Deadlines are off: timing belongs in benchmarks/, not in tests on shared machines.
 settings.register_profile("default", deadline=None, suppress_health_check=[HealthCheck.too_slow])

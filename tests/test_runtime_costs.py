@@ -193,3 +193,21 @@ def test_cost_model_snapshot_restores_monitors_and_stay_violated_flags():
     assert first[0][1] == {"until": 1.0, "stay": 0.0}      # blue before green; wall not charged twice
     model.restore(saved)
     assert model.snapshot() == saved
+
+
+def test_restart_monitors_keeps_a_stay_rule_charged_once_per_episode():
+    # the memoryless baseline: every step judged alone, "stay" still means once per episode
+    rules = [Rule("never-b", "G !b", weight=2.0, on_violation="stay"), Rule("b-resets", "G !b", weight=1.0)]
+    single, vector = CostModel(rules), VectorCostModel(rules, num_envs=1)
+    trace = [{"b"}, set(), {"b"}, {"b"}]
+    single_costs, vector_costs = [], []
+    for letter in trace:
+        single.restart_monitors()
+        vector.restart_monitors()
+        single_costs.append(list(single.step(letter).costs.values()))
+        vector_costs.append(vector.step(vector.encode([letter]))[0][0].tolist())
+    assert single_costs == vector_costs == [[2.0, 1.0], [0.0, 0.0], [0.0, 1.0], [0.0, 1.0]]
+    single.reset()
+    vector.reset()
+    assert list(single.step({"b"}).costs.values()) == [2.0, 1.0]  # a new episode charges again
+    assert vector.step(vector.encode([{"b"}]))[0][0].tolist() == [2.0, 1.0]

@@ -16,16 +16,17 @@ its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
     optimiser, trained after PPO's epochs with the same epoch and minibatch
     schedule (a second training pass: about +30% training time on Zones);
 * :class:`CostRolloutBuffer` (passed to SB3 as ``rollout_buffer_class``):
-  per-rule costs, their values, per-rule GAE; at a time-limit truncation the
-  cost is bootstrapped with the cost value of the terminal observation,
-  exactly as SB3 does for rewards;
+  per-rule costs, their values, per-rule GAE; costs are not bootstrapped at
+  a time-limit truncation (SB3 bootstraps rewards there): the constraint is
+  on the cost of the episode as it ended, and rules with ``at_end="charge"``
+  are charged on that last step;
 * :meth:`PPOLagrangian.collect_rollouts` calls SB3's, then computes the cost
   values in one batched pass and the cost GAE; each step's costs are read from
   ``info["cost_vector"]`` (written by :class:`ltlmon_rl.LTLCostWrapper` and
   :class:`ltlmon_rl.VecLTLCostWrapper`), and each finished episode's per-rule
   cost and violation flags from ``info["ltl_episode"]``;
-* before training, the episode costs J_k of the episodes that ended in the
-  rollout drive the multipliers (:mod:`ltlmon_rl.algos.lagrange`), then PPO
+* after each rollout, the episode costs J_k of the episodes that ended in it
+  drive the multipliers (:mod:`ltlmon_rl.algos.lagrange`), then PPO
   trains on the mixed advantage ``(A_r - sum_k lambda_k A_c^k) / (1 + sum_k
   lambda_k)``, each stream standardised over the rollout first.
 
@@ -262,16 +263,12 @@ class PPOLagrangian(PPO):
         except KeyError:
             raise KeyError("PPOLagrangian needs info['cost_vector'] from every step: wrap the environments "
                            "in ltlmon_rl.LTLCostWrapper or ltlmon_rl.VecLTLCostWrapper") from None
-        if dones.any():
-            truncated = []
-            for i in np.flatnonzero(dones):
-                episode = infos[i]["ltl_episode"]
-                self._rollout_episodes.append((episode["costs"], episode["violated"]))
-                if infos[i].get("terminal_observation") is not None and infos[i].get("TimeLimit.truncated", False):
-                    truncated.append(i)
-            if truncated:  # bootstrap the cost of a time-limit truncation, as SB3 does for rewards
-                terminal = np.stack([infos[i]["terminal_observation"] for i in truncated])
-                costs[truncated] += self.rollout_buffer.cost_gamma * self._cost_values(terminal)
+        # No bootstrap at a time-limit truncation, unlike SB3's rewards: the constraint J_k is
+        # the cost of the episode as it ended, and a rule with at_end="charge" is charged on
+        # that very step; a bootstrapped value would count that charge again.
+        for i in np.flatnonzero(dones):
+            episode = infos[i]["ltl_episode"]
+            self._rollout_episodes.append((episode["costs"], episode["violated"]))
         self.rollout_buffer.record_costs(costs)
 
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps: int) -> bool:
@@ -283,10 +280,12 @@ class PPOLagrangian(PPO):
             flat = buf.observations.reshape(buf.buffer_size * buf.n_envs, *buf.obs_shape)
             buf.compute_cost_returns(self._cost_values(flat), self._cost_values(self._last_obs),
                                      self._last_episode_starts)
+            self._dual_update()
         return True
 
-    # -- training ----------------------------------------------------------------------------
-    def train(self) -> None:
+    def _dual_update(self) -> None:
+        """The multipliers' step on the episodes that ended in this rollout, and their logs
+        (here rather than in train(): SB3 writes its logs between collecting and training)."""
         episodes, self._rollout_episodes = self._rollout_episodes, []
         if episodes:
             episode_costs = np.mean([c for c, _ in episodes], axis=0)
@@ -297,13 +296,22 @@ class PPOLagrangian(PPO):
                 self.logger.record(f"cost/{name}/episode_cost", float(episode_costs[k]))
                 self.logger.record(f"cost/{name}/violation_rate", float(violation_rate[k]))
             self.logger.record("cost/episode_cost_total", float(episode_costs.sum()))
+            self.logger.record("cost/episodes", len(episodes))
         for k, name in enumerate(self.rule_names):
-            self.logger.record(f"lagrange/{name}", float(self.lagrange.values[k]))
+            self.logger.record(f"lagrange/{name}", float(self.multipliers[k]))
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        """The multipliers that weigh the cost advantages: the dual variables, or zeros for
+        plain PPO whatever ``lambda_init`` says."""
+        return self.lagrange.values if self.lagrangian else np.zeros(len(self.rules))
+
+    # -- training ----------------------------------------------------------------------------
+    def train(self) -> None:
         buf = self.rollout_buffer
         # Every method, ppo included (its multipliers stay 0), goes through this one
         # advantage processing, so the baselines differ only in what the paper names.
-        buf.advantages = mixed_advantage(buf.advantages, buf.cost_advantages, self.lagrange.values
-                                         ).astype(np.float32)
+        buf.advantages = mixed_advantage(buf.advantages, buf.cost_advantages, self.multipliers).astype(np.float32)
         if self.policy.cost_critic == "separate":
             super().train()
             self._train_cost_critic()

@@ -1,7 +1,9 @@
 """The wheel works on its own: shipped specs and presets are package data, found from any directory."""
 
+import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -10,14 +12,22 @@ from pathlib import Path
 import pytest
 
 pytest.importorskip("stable_baselines3")
-pytest.importorskip("mujoco")
+# not imported here: MuJoCo picks its GL backend on import, which ltlmon_rl.envs.zones sets first
+if importlib.util.find_spec("mujoco") is None:
+    pytest.skip("mujoco is not installed", allow_module_level=True)
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_the_wheel_trains_zones_from_another_directory(tmp_path):
+    # built from a copy of the sources: a build/ folder left in the checkout would keep stale files
+    source = tmp_path / "source"
+    for name in ("ltlmon", "ltlmon_rl", "specs"):
+        shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, source / name)
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
-                    "-w", str(tmp_path / "dist"), str(ROOT)], check=True, cwd=tmp_path)
+                    "-w", str(tmp_path / "dist"), str(source)], check=True, cwd=tmp_path)
     wheel = next((tmp_path / "dist").glob("ltlmon-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
     assert "ltlmon_rl/specs/zones-episode.toml" in names and "ltlmon_rl/presets/zones.toml" in names

@@ -198,7 +198,7 @@ def test_ppo_ltl_update_with_multipliers_fixed_at_zero_equals_ppo():
 
 def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_path):
     pytest.importorskip("mujoco")
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
     from ltlmon_rl.normalization import FrozenObsNormalizer, load_stats
 
@@ -207,15 +207,18 @@ def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_
     assert config.settings().normalize["observations"] and config.settings().normalize["reward"]
     train(config, tmp_path, quiet=True)
     stats = json.loads((tmp_path / "normalize.json").read_text())
-    assert stats["obs_rms"]["count"] > 256 and len(stats["obs_rms"]["mean"]) == 89 + 5 + 2
+    # the env's 89 features are normalised; the 5 + 2 one-hot monitor states are appended after
+    assert stats["obs_rms"]["count"] > 256 and len(stats["obs_rms"]["mean"]) == 89
     venv = make_vec_env(config)
-    assert isinstance(venv, VecNormalize)
-    load_stats(venv, tmp_path / "normalize.json")
-    venv.training = False
-    obs = venv.venv.reset()  # the raw observations, under the normaliser
-    frozen = FrozenObsNormalizer(tmp_path / "normalize.json")
-    assert np.allclose(frozen(obs[0]), venv.normalize_obs(obs)[0], atol=1e-6)
-    assert not np.allclose(frozen(obs[0]), obs[0])  # the statistics do something
+    normalizer = unwrap_vec_normalize(venv)
+    assert venv.observation_space.shape == (89 + 5 + 2,) and normalizer.observation_space.shape == (89,)
+    load_stats(normalizer, tmp_path / "normalize.json")
+    raw = normalizer.venv.reset()[0]
+    onehot = np.eye(7, dtype=np.float32)[0]
+    frozen = FrozenObsNormalizer(tmp_path / "normalize.json")(np.concatenate([raw, onehot]))
+    normalizer.training = False
+    assert np.allclose(frozen[:89], normalizer.normalize_obs(raw[None])[0], atol=1e-6)
+    assert np.array_equal(frozen[89:], onehot) and not np.allclose(frozen[:89], raw)
     # resuming loads them again and keeps counting
     config.steps = 512
     train(config, tmp_path, resume=True, quiet=True)

@@ -95,3 +95,22 @@ def test_missing_labels_are_named():
     venv.reset()
     with pytest.raises(KeyError, match="LabelInfoWrapper"):
         venv.step(np.zeros(1, dtype=int))
+
+
+@pytest.mark.parametrize("name", ["gridworld", "gridworld-memory", "zones", "highway"])
+def test_built_in_envs_report_their_labels_in_info(name):
+    # the training VecEnv reads info["labels"] without a LabelInfoWrapper
+    from ltlmon_rl.labelers import SelfLabeler
+    from ltlmon_rl.registry import ENVS
+
+    if name == "zones":
+        pytest.importorskip("mujoco")
+    if name == "highway":
+        pytest.importorskip("highway_env")
+    env = ENVS[name].make(0)
+    labeler = SelfLabeler(env)
+    _, info = env.reset(seed=0)
+    assert info["labels"] == dict(labeler(env))
+    for _ in range(5):
+        *_, info = env.step(env.action_space.sample())
+        assert info["labels"] == dict(labeler(env))
