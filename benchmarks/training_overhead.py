@@ -1,110 +1,89 @@
 """CPU time of PPO-LTL vs stable-baselines3's own PPO with the same preset, on Zones.
 
-Usage: python benchmarks/training_overhead.py [steps] [repeats]   (defaults 100000, 5)
+Usage: python benchmarks/training_overhead.py [rollouts] [warmup]   (defaults 60, 2)
 
 Target (issue 12): PPO-LTL at most 3% over SB3's PPO; the paper reports +4%
-(235.3 s vs 226.3 s for 200k steps).  Both trainers use the default Zones preset
+(235.3 s vs 226.3 s for 200k steps).  All learners use the default Zones preset
 (``ltlmon_rl/presets/zones.toml``: 8 envs in a DummyVecEnv, VecNormalize on
-observations and reward, n_steps 256, batch 256, 10 epochs, 64x64 networks):
+observations and reward, n_steps 256 (2048 steps per rollout), batch 256, 10
+epochs, 64x64 networks):
 
 * ``sb3-ppo``: SB3's ``PPO`` on the bare Zones envs (no monitors, no cost critic);
-* ``ppo``: our trainer, multipliers off (monitors measured, cost head trained);
+* ``ppo``: ours with the multipliers off (monitors measured, cost head trained);
 * ``ppo-ltl``: PPO-LTL (monitors, automaton state in the observation, shared
-  cost critic, per-rule multipliers), through ``ltlmon_rl.training.train``.
+  cost critic, per-rule multipliers), built by ``ltlmon_rl.training.build_model``.
 
-On this shared 2-core VM the same run's CPU time varies by 10-30% from one
-minute to the next, so runs one after another cannot resolve 3%.  Each repeat
-therefore runs SB3's PPO and one of ours *at the same time*, each pinned to its
-own core (swapped every repeat), so that both see the machine's state of the
-moment; each measures ``time.process_time`` (its own CPU time, env construction
-included).  Reported: the median over repeats of the per-pair ratio.
+On this shared 2-core VM the speed of the same run drifts by 10-30% from one
+minute to the next, so separate runs one after another cannot resolve 3%.  The
+three learners therefore live in one process and train in turn, one rollout
+each (``learn(2048, reset_num_timesteps=False)``: SB3's whole loop, collection,
+training, logging), for ``rollouts`` rounds after ``warmup`` untimed ones; each
+learner's ``time.process_time`` is summed over its own turns, so all three see
+the same machine.  Env and model construction (imports, the monitors' build)
+are a one-off outside the comparison.
 """
 
 from __future__ import annotations
 
-import multiprocessing
-import os
-import statistics
 import sys
 import tempfile
 import time
 
 
-def _sb3_ppo(steps: int) -> None:
-    import torch
+def _sb3_ppo():
     from stable_baselines3 import PPO
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from ltlmon_rl.registry import ENVS, load_preset
 
-    torch.set_num_threads(1)
     preset = load_preset("zones")
     algo = {k: v for k, v in preset["algo"].items() if k not in ("cost_critic", "lambda_lr")}
     norm = preset["normalize"]
     venv = DummyVecEnv([lambda: Monitor(ENVS["zones"].make(None)) for _ in range(preset["n_envs"])])
     venv = VecNormalize(venv, norm_obs=norm["observations"], norm_reward=norm["reward"], clip_obs=norm["clip_obs"],
                         gamma=algo["gamma"])
-    PPO("MlpPolicy", venv, seed=0, verbose=0, **algo).learn(steps)
-    venv.close()
+    return PPO("MlpPolicy", venv, seed=0, verbose=0, **algo)
 
 
-def _ours(method: str, steps: int) -> None:
-    from ltlmon_rl.training import RunConfig, train
+def _ours(method: str, out: str):
+    from stable_baselines3.common.logger import configure
 
-    with tempfile.TemporaryDirectory() as out:
-        train(RunConfig(env="zones", method=method, steps=steps, seed=0), out, quiet=True)
+    from ltlmon_rl.training import RunConfig, build_model
 
-
-TRAINERS = {"sb3-ppo": _sb3_ppo, "ppo": lambda n: _ours("ppo", n), "ppo-ltl": lambda n: _ours("ppo-ltl", n)}
-
-
-def _timed(name: str, steps: int, core: int, results) -> None:
-    os.sched_setaffinity(0, {core})
-    c0, w0 = time.process_time(), time.perf_counter()
-    TRAINERS[name](steps)
-    results.put((name, time.process_time() - c0, time.perf_counter() - w0))
-
-
-def _pair(a: str, b: str, steps: int, swap: bool) -> dict[str, tuple[float, float]]:
-    """CPU and wall time of trainers ``a`` and ``b`` run at the same time on cores 0 and 1."""
-    context = multiprocessing.get_context("spawn")
-    results = context.Queue()
-    cores = (1, 0) if swap else (0, 1)
-    procs = [context.Process(target=_timed, args=(name, steps, core, results)) for name, core in zip((a, b), cores)]
-    for p in procs:
-        p.start()
-    out = {}
-    for _ in procs:
-        name, cpu, wall = results.get()
-        out[name] = (cpu, wall)
-    for p in procs:
-        p.join()
-    return out
+    model = build_model(RunConfig(env="zones", method=method, seed=0))
+    model.set_logger(configure(out, ["csv"]))  # as train() logs
+    return model
 
 
 def main() -> None:
-    steps = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
-    repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 5
-    ratios: dict[str, list[float]] = {"ppo-ltl": [], "ppo": []}
-    cpu: dict[str, list[float]] = {"sb3-ppo": [], "ppo-ltl": [], "ppo": []}
-    wall: dict[str, list[float]] = {"sb3-ppo": [], "ppo-ltl": [], "ppo": []}
-    for r in range(repeats):
-        for ours in ("ppo-ltl", "ppo"):
-            times = _pair("sb3-ppo", ours, steps, swap=r % 2 == 1)
-            ratios[ours].append(times[ours][0] / times["sb3-ppo"][0])
-            for name, (c, w) in times.items():
-                cpu[name].append(c)
-                wall[name].append(w)
-    print(f"Zones, default preset, {steps} steps, {repeats} repeats; SB3 PPO and ours run at the same time, "
-          f"one per core:")
-    for name in cpu:
-        print(f"  {name:8} median {statistics.median(cpu[name]):6.1f} s CPU "
-              f"({', '.join(f'{x:.1f}' for x in cpu[name])}), {steps / statistics.median(wall[name]):5.0f} steps/s")
+    import torch
+
+    rollouts = int(sys.argv[1]) if len(sys.argv) > 1 else 60
+    warmup = int(sys.argv[2]) if len(sys.argv) > 2 else 2
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as out:
+        learners = {"sb3-ppo": _sb3_ppo(), "ppo": _ours("ppo", out + "/ppo"), "ppo-ltl": _ours("ppo-ltl", out + "/ltl")}
+        cpu = dict.fromkeys(learners, 0.0)
+        for round_ in range(warmup + rollouts):
+            # rotate the order so that no learner always follows the same one
+            names = list(learners)
+            names = names[round_ % 3:] + names[:round_ % 3]
+            for name in names:
+                model = learners[name]
+                steps = model.n_steps * model.n_envs
+                start = time.process_time()
+                model.learn(steps, reset_num_timesteps=False)
+                if round_ >= warmup:
+                    cpu[name] += time.process_time() - start
+    steps = rollouts * 2048
+    print(f"Zones, default preset, {rollouts} rollouts of 2048 steps ({steps} steps) per learner, after {warmup} "
+          "warm-up rollouts, the learners taking turns in one process:")
+    for name, seconds in cpu.items():
+        print(f"  {name:8} {seconds:6.1f} s CPU   {steps / seconds:6.0f} steps per CPU second")
     for name, what in (("ppo-ltl", "PPO-LTL"), ("ppo", "PPO (costs measured)")):
-        print(f"{what} vs SB3 PPO: {100 * (statistics.median(ratios[name]) - 1):+.1f}% CPU time (median of "
-              f"per-pair ratios: {', '.join(f'{100 * (x - 1):+.1f}' for x in ratios[name])})")
-    print(f"command: python benchmarks/training_overhead.py {steps} {repeats}")
+        print(f"{what} vs SB3 PPO: {100 * (cpu[name] / cpu['sb3-ppo'] - 1):+.1f}% CPU time")
+    print(f"command: python benchmarks/training_overhead.py {rollouts} {warmup}")
 
 
 if __name__ == "__main__":

@@ -40,7 +40,8 @@ def cmd_train(args: argparse.Namespace) -> int:
                        preset=args.preset, vec_env=args.vec_env,
                        normalize=_key_values(args.normalize, "--normalize"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
-    train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads)
+    train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads,
+          tensorboard=args.tensorboard)
     print(f"saved {Path(args.out) / 'model.zip'}")
     return 0
 
@@ -96,6 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue from the run directory's model or checkpoint")
     p.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS", help="save a checkpoint every STEPS")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1: faster on 2 cores)")
+    p.add_argument("--tensorboard", action="store_true", help="also write TensorBoard logs (progress.csv always)")
     p.add_argument("--algo", action="append", metavar="KEY=VALUE",
                    help="PPOLagrangian option, e.g. --algo n_steps=512 --algo lambda_lr=0.1 (repeatable)")
     p.add_argument("--limit", action="append", metavar="RULE=LIMIT",

@@ -19,7 +19,7 @@ steps a copy of it), so there each sub-env has its own
 A run directory holds ``config.json``, ``model.zip``, ``normalize.json``
 (VecNormalize's statistics, applied frozen by :func:`evaluate`),
 ``progress.csv`` (SB3's logger: rewards, per-rule episode costs and violation
-rates, multipliers, losses), TensorBoard logs when tensorboard is installed,
+rates, multipliers, losses), TensorBoard logs with ``tensorboard=True``,
 and ``checkpoints/``.
 """
 
@@ -195,6 +195,14 @@ def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normaliz
     return venv
 
 
+def build_model(config: RunConfig, env=None):
+    """A fresh :class:`~ltlmon_rl.algos.PPOLagrangian` for ``config`` on its training VecEnv
+    (:func:`make_vec_env`, or ``env``), as :func:`train` builds it."""
+    config.validate()
+    settings = config.settings()
+    return _algorithm(config, settings, env if env is not None else make_vec_env(config, settings))
+
+
 def _algorithm(config: RunConfig, settings: Settings, env):
     from .algos import PPOLagrangian
 
@@ -258,8 +266,12 @@ def _checkpoint_callback(every: int, directory: Path):
 
 
 def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_every: int = 0,
-          threads: int = 1, quiet: bool = False):
-    """Train ``config`` into the run directory ``out``; returns the model."""
+          threads: int = 1, quiet: bool = False, tensorboard: bool = False, callback=None):
+    """Train ``config`` into the run directory ``out``; returns the model.
+
+    ``tensorboard``: also write TensorBoard logs (off by default: importing it costs
+    about 1.3 s of CPU, 7% of a 60k-step Zones run).  ``callback``: an extra SB3
+    callback (e.g. a timer)."""
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
@@ -293,20 +305,14 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
         if not quiet:
             print(f"resuming from {source.name} at {done} steps")
     else:
-        model = _algorithm(config, settings, env)
-    formats = ["csv"]
-    try:
-        import tensorboard  # noqa: F401
-
-        formats.append("tensorboard")
-    except ImportError:
-        pass
+        model = build_model(config, env)
+    formats = ["csv", "tensorboard"] if tensorboard else ["csv"]
     model.set_logger(configure(str(out), formats))
     rollout = model.n_steps * model.n_envs
     total = done + max(0, math.ceil((config.steps - done) / rollout)) * rollout
     if not quiet and total != config.steps and total > done:
         print(f"  the budget rounds up to whole rollouts of {rollout} steps: {total} steps")
-    callbacks = []
+    callbacks = [callback] if callback is not None else []
     if checkpoint_every:
         callbacks.append(_checkpoint_callback(checkpoint_every, out / "checkpoints"))
     if not quiet:
