@@ -41,8 +41,9 @@ class VecLTLCostWrapper(VecEnvWrapper):
     ``spec``: a spec file path, a :class:`ltlmon.spec.Spec` or a list of
     :class:`ltlmon.costs.Rule`.  ``observe_automaton``, ``memoryless`` and
     ``missing_as_false`` mean what they mean for :class:`ltlmon_rl.LTLCostWrapper`.
-    ``info_dicts=False`` leaves out the per-rule dictionaries (the numpy
-    ``cost_vector`` is all that training reads).
+    ``info_dicts=False`` writes no per-step keys into the infos (only
+    ``ltl_episode`` when an episode ends): the step's costs are then only in
+    :attr:`last_costs`, shape (num_envs, num_rules), which is what training reads.
     """
 
     is_ltl_cost_wrapper = True  # found by ltlmon_rl.algos.rules_of_env
@@ -67,6 +68,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         k, n = len(self.rules), venv.num_envs
         self._episode_costs = np.zeros((n, k))
         self._episode_violated = np.zeros((n, k), dtype=bool)
+        self.last_costs = np.zeros((n, k))  # the costs of the last step, per env and rule
 
     # -- observations ----------------------------------------------------------------
     def automaton_onehot(self, states: np.ndarray | None = None) -> np.ndarray:
@@ -109,12 +111,12 @@ class VecLTLCostWrapper(VecEnvWrapper):
             events = events | charged
         self._episode_costs += costs
         self._episode_violated |= events
-        totals = costs.sum(axis=1).tolist()
-        for i, info in enumerate(infos):
-            info["cost"] = totals[i]
-            info["cost_vector"] = costs[i]
+        self.last_costs = costs
         if self.info_dicts:
+            totals = costs.sum(axis=1).tolist()
             for i, info in enumerate(infos):
+                info["cost"] = totals[i]
+                info["cost_vector"] = costs[i]
                 info["costs"] = dict(zip(self.rule_names, costs[i].tolist()))
                 info["verdicts"] = {r: VERDICT_CODES[v].value for r, v in zip(self.rule_names, verdicts[i])}
                 info["automaton_states"] = dict(zip(self.rule_names, states[i].tolist()))

@@ -6,9 +6,9 @@ its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
 * :class:`CostAwarePolicy`: SB3's actor-critic plus a cost critic with one
   output per rule, in one of two forms (``cost_critic``):
 
-  - ``"shared"`` (default): one linear head per rule on the reward critic's
-    last hidden layer, trained inside SB3's value loss on targets
-    ``[R, C_1..C_k]``.  SB3 averages that loss over the 1 + k columns, so
+  - ``"shared"`` (default): the reward critic's output layer gets one more
+    output per rule, ``[V, V_c1..V_ck]``, trained inside SB3's value loss on
+    targets ``[R, C_1..C_k]``.  SB3 averages that loss over the 1 + k columns, so
     ``vf_coef`` is scaled by 1 + k while PPO trains and every column, the
     reward's included, weighs ``vf_coef`` as in plain PPO (the logged
     ``train/value_loss`` is the mean over the columns);
@@ -22,9 +22,10 @@ its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
   are charged on that last step;
 * :meth:`PPOLagrangian.collect_rollouts` calls SB3's, then computes the cost
   values in one batched pass and the cost GAE; each step's costs are read from
-  ``info["cost_vector"]`` (written by :class:`ltlmon_rl.LTLCostWrapper` and
-  :class:`ltlmon_rl.VecLTLCostWrapper`), and each finished episode's per-rule
-  cost and violation flags from ``info["ltl_episode"]``;
+  the :class:`ltlmon_rl.VecLTLCostWrapper` in the VecEnv chain (one array), or
+  else from ``info["cost_vector"]`` of each sub-env's
+  :class:`ltlmon_rl.LTLCostWrapper`, and each finished episode's per-rule cost
+  and violation flags from ``info["ltl_episode"]``;
 * after each rollout, the episode costs J_k of the episodes that ended in it
   drive the multipliers (:mod:`ltlmon_rl.algos.lagrange`), then PPO
   trains on the mixed advantage ``(A_r - sum_k lambda_k A_c^k) / (1 + sum_k
@@ -45,7 +46,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.buffers import RolloutBuffer
-from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.type_aliases import RolloutBufferSamples
 from stable_baselines3.common.utils import obs_as_tensor
@@ -59,8 +60,8 @@ COST_CRITICS = ("shared", "separate")
 class CostAwarePolicy(ActorCriticPolicy):
     """Actor-critic policy with an extra cost critic (one output per rule).
 
-    ``cost_critic``: ``"shared"`` (a head on the reward critic's hidden layer,
-    trained with it) or ``"separate"`` (own MLP of ``cost_net_arch`` and own
+    ``cost_critic``: ``"shared"`` (one more output per rule on the reward
+    critic's output layer, trained with it) or ``"separate"`` (own MLP of ``cost_net_arch`` and own
     optimiser); see the module docstring.
     """
 
@@ -78,10 +79,12 @@ class CostAwarePolicy(ActorCriticPolicy):
     def _build(self, lr_schedule) -> None:
         super()._build(lr_schedule)
         if self.cost_critic == "shared":
-            self.cost_head = nn.Linear(self.mlp_extractor.latent_dim_vf, self.num_costs).to(self.device)
+            # One value layer with 1 + k outputs, [V, V_c1..V_ck]: the cost values cost no
+            # extra module, autograd op or optimiser tensor (a separate head was +5% time).
+            self.value_net = nn.Linear(self.mlp_extractor.latent_dim_vf, 1 + self.num_costs).to(self.device)
             if self.ortho_init:  # as SB3 initialises value_net
-                self.init_weights(self.cost_head, gain=1)
-            # rebuilt so that the one optimiser also moves the head
+                self.init_weights(self.value_net, gain=1)
+            # rebuilt so that the optimiser moves the new layer
             self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
                                                   **self.optimizer_kwargs)
             return
@@ -100,11 +103,20 @@ class CostAwarePolicy(ActorCriticPolicy):
         data.update(num_costs=self.num_costs, cost_critic=self.cost_critic, cost_net_arch=self.cost_net_arch)
         return data
 
+    def _reward_value(self, values: th.Tensor) -> th.Tensor:
+        return values[:, :1] if self.cost_critic == "shared" else values
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        actions, values, log_prob = super().forward(obs, deterministic)
+        return actions, self._reward_value(values), log_prob
+
+    def predict_values(self, obs: th.Tensor) -> th.Tensor:
+        return self._reward_value(super().predict_values(obs))
+
     def predict_costs(self, obs: th.Tensor) -> th.Tensor:
         """Cost values, shape (batch, num_costs)."""
         if self.cost_critic == "shared":
-            features = BasePolicy.extract_features(self, obs, self.vf_features_extractor)
-            return self.cost_head(self.mlp_extractor.forward_critic(features))
+            return super().predict_values(obs)[:, 1:]
         flat = preprocess_obs(obs, self.observation_space, normalize_images=self.normalize_images)
         return self.cost_net(flat.flatten(start_dim=1).float())
 
@@ -112,17 +124,8 @@ class CostAwarePolicy(ActorCriticPolicy):
                          actions: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor | None]:
         """SB3's ``evaluate_actions``; while ``joint_values`` is set (inside PPO's
         training of a shared cost critic) the values are ``[V, V_c1..V_ck]`` per row."""
-        if not self.joint_values:
-            return super().evaluate_actions(obs, actions)
-        features = self.extract_features(obs)
-        if self.share_features_extractor:
-            latent_pi, latent_vf = self.mlp_extractor(features)
-        else:
-            latent_pi = self.mlp_extractor.forward_actor(features[0])
-            latent_vf = self.mlp_extractor.forward_critic(features[1])
-        distribution = self._get_action_dist_from_latent(latent_pi)
-        values = th.cat([self.value_net(latent_vf), self.cost_head(latent_vf)], dim=1)
-        return values, distribution.log_prob(actions), distribution.entropy()
+        values, log_prob, entropy = super().evaluate_actions(obs, actions)
+        return (values if self.joint_values else self._reward_value(values)), log_prob, entropy
 
 
 class CostRolloutBuffer(RolloutBuffer):
@@ -138,8 +141,8 @@ class CostRolloutBuffer(RolloutBuffer):
         self.num_costs = num_costs
         self.cost_gamma = cost_gamma
         self.cost_gae_lambda = cost_gae_lambda
-        # (cost values, cost returns) flattened like the observations, while a shared cost
-        # critic trains: the samples then carry [V, V_c] and [R, C] per row
+        # ([V, V_c], [R, C]) per row, flattened like the observations, while a shared cost
+        # critic trains (set_joint_targets)
         self.joint_targets: tuple[np.ndarray, np.ndarray] | None = None
         super().__init__(*args, **kwargs)
 
@@ -168,13 +171,17 @@ class CostRolloutBuffer(RolloutBuffer):
         samples = super()._get_samples(batch_inds, env)
         if self.joint_targets is None:
             return samples
-        cost_values, cost_returns = (self.to_torch(x[batch_inds]) for x in self.joint_targets)
+        values, returns = self.joint_targets
+        return samples._replace(old_values=self.to_torch(values[batch_inds]).flatten(),
+                                returns=self.to_torch(returns[batch_inds]).flatten())
 
-        def joint(reward_column: th.Tensor, cost_columns: th.Tensor) -> th.Tensor:
-            return th.cat([reward_column[:, None], cost_columns], dim=1).flatten()
-
-        return samples._replace(old_values=joint(samples.old_values, cost_values),
-                                returns=joint(samples.returns, cost_returns))
+    def set_joint_targets(self) -> None:
+        """Make the samples carry ``[V, V_c1..V_ck]`` and ``[R, C_1..C_k]`` per row (row
+        order of the flattened buffer), for a shared cost critic's training; built once
+        per rollout, so that a minibatch is one gather."""
+        flat = self.swap_and_flatten
+        self.joint_targets = (np.concatenate([flat(self.values), flat(self.cost_values)], axis=1),
+                              np.concatenate([flat(self.returns), flat(self.cost_returns)], axis=1))
 
     def flat_observations(self) -> np.ndarray:
         """The observations, one row per sample, in the order of the flattened cost arrays
@@ -236,6 +243,12 @@ class PPOLagrangian(PPO):
     def _setup_model(self) -> None:
         super()._setup_model()
         self._rollout_episodes: list[tuple[np.ndarray, np.ndarray]] = []
+        self._cost_wrapper = None
+
+    def _setup_learn(self, *args, **kwargs):
+        # the VecEnv's cost wrapper, if there is one, gives each step's costs as one array
+        self._cost_wrapper = cost_wrapper_of(self.env)
+        return super()._setup_learn(*args, **kwargs)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, others = super()._get_torch_save_params()
@@ -244,7 +257,7 @@ class PPOLagrangian(PPO):
         return state_dicts, others
 
     def _excluded_save_params(self) -> list[str]:
-        return super()._excluded_save_params() + ["_rollout_episodes"]
+        return super()._excluded_save_params() + ["_rollout_episodes", "_cost_wrapper"]
 
     # -- collecting costs ------------------------------------------------------------------
     def _cost_values(self, obs: np.ndarray, batch: int = 8192) -> np.ndarray:
@@ -258,11 +271,14 @@ class PPOLagrangian(PPO):
         super()._update_info_buffer(infos, dones)
         if dones is None or not isinstance(self.rollout_buffer, CostRolloutBuffer):
             return
-        try:
-            costs = np.stack([info["cost_vector"] for info in infos]).astype(np.float32)
-        except KeyError:
-            raise KeyError("PPOLagrangian needs info['cost_vector'] from every step: wrap the environments "
-                           "in ltlmon_rl.LTLCostWrapper or ltlmon_rl.VecLTLCostWrapper") from None
+        if self._cost_wrapper is not None:  # the VecEnv's monitors: one array, no per-env infos
+            costs = self._cost_wrapper.last_costs
+        else:
+            try:
+                costs = np.stack([info["cost_vector"] for info in infos])
+            except KeyError:
+                raise KeyError("PPOLagrangian needs info['cost_vector'] from every step: wrap the environments "
+                               "in ltlmon_rl.LTLCostWrapper or ltlmon_rl.VecLTLCostWrapper") from None
         # No bootstrap at a time-limit truncation, unlike SB3's rewards: the constraint J_k is
         # the cost of the episode as it ended, and a rule with at_end="charge" is charged on
         # that very step; a bootstrapped value would count that charge again.
@@ -316,19 +332,18 @@ class PPOLagrangian(PPO):
             super().train()
             self._train_cost_critic()
             return
-        buf.joint_targets = (buf.swap_and_flatten(buf.cost_values), buf.swap_and_flatten(buf.cost_returns))
+        buf.set_joint_targets()
         self.policy.joint_values = True
         vf_coef, self.vf_coef = self.vf_coef, self.vf_coef * (1 + len(self.rules))
         try:
             super().train()
         finally:
             buf.joint_targets, self.policy.joint_values, self.vf_coef = None, False, vf_coef
-        # what the separate critic logs as its training loss: here the fit after training
-        self.logger.record("train/cost_value_loss", self.cost_value_error())
 
     def cost_value_error(self) -> float:
         """Mean squared error of the cost critic on the rollout in the buffer, against
-        that rollout's cost returns."""
+        that rollout's cost returns (a diagnostic; the shared critic's fit is part of
+        ``train/value_loss``)."""
         buf = self.rollout_buffer
         fit = self._cost_values(buf.flat_observations()) - buf.swap_and_flatten(buf.cost_returns)
         return float(np.mean(fit ** 2))
@@ -360,14 +375,22 @@ def _check_observation_space(space: spaces.Space) -> None:
                          "environment in gymnasium.wrappers.FlattenObservation first")
 
 
-def rules_of_env(env: Any):
-    """The rules of the cost wrapper around ``env``: a :class:`~ltlmon_rl.VecLTLCostWrapper`
-    in a VecEnv chain, or a :class:`~ltlmon_rl.LTLCostWrapper` in each sub-env or gymnasium env."""
+def cost_wrapper_of(env: Any):
+    """The :class:`~ltlmon_rl.VecLTLCostWrapper` in ``env``'s VecEnv chain, or None."""
     layer = env
     while layer is not None:
         if getattr(type(layer), "is_ltl_cost_wrapper", False):
-            return tuple(layer.rules)
+            return layer
         layer = getattr(layer, "venv", None)
+    return None
+
+
+def rules_of_env(env: Any):
+    """The rules of the cost wrapper around ``env``: a :class:`~ltlmon_rl.VecLTLCostWrapper`
+    in a VecEnv chain, or a :class:`~ltlmon_rl.LTLCostWrapper` in each sub-env or gymnasium env."""
+    wrapper = cost_wrapper_of(env)
+    if wrapper is not None:
+        return tuple(wrapper.rules)
     try:
         if hasattr(env, "get_attr"):
             return tuple(env.get_attr("rules")[0])

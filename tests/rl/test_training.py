@@ -76,7 +76,9 @@ def test_cost_critic_fits_the_cost_returns_and_survives_save_load(tmp_path, cost
     model = PPOLagrangian("MlpPolicy", make_vec_env(config), cost_critic=cost_critic, seed=0,
                           n_steps=64, batch_size=32, n_epochs=10)
     policy = model.policy
-    assert policy.cost_critic == cost_critic and hasattr(policy, "cost_head") == (cost_critic == "shared")
+    assert policy.cost_critic == cost_critic and hasattr(policy, "cost_net") == (cost_critic == "separate")
+    # shared: the reward critic's output layer has one more output per rule
+    assert policy.value_net.out_features == (2 if cost_critic == "shared" else 1)
     errors = []  # (before, after) each training phase, on that phase's rollout
     original = model.train
 
