@@ -258,7 +258,7 @@ def _checkpoint_callback(every: int, directory: Path):
                 self.model.save(directory / f"model_{self.num_timesteps}_steps.zip")
                 normalizer = unwrap_vec_normalize(self.model.get_env())
                 if normalizer is not None:
-                    save_stats(normalizer, directory / f"normalize_{self.num_timesteps}_steps.json")
+                    save_stats(normalizer, _stats_of(directory / f"model_{self.num_timesteps}_steps.zip"))
                 self.next += every
             return True
 
@@ -294,8 +294,7 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     if resume and source is not None:
         model = PPOLagrangian.load(source, env=env)
         done = model.num_timesteps
-        stats = out / NORMALIZE_FILE if source == model_path else source.with_name(
-            source.name.replace("model_", "normalize_").replace(".zip", ".json"))
+        stats = _stats_of(source)
         normalizer = unwrap_vec_normalize(env)
         if normalizer is not None:
             if not stats.exists():
@@ -320,10 +319,19 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     if config.steps > done:
         model.learn(config.steps - done, callback=CallbackList(callbacks), reset_num_timesteps=not done)
     model.save(model_path)
-    if unwrap_vec_normalize(env) is not None:
-        save_stats(unwrap_vec_normalize(env), out / NORMALIZE_FILE)
+    normalizer = unwrap_vec_normalize(env)
+    if normalizer is not None:
+        save_stats(normalizer, _stats_of(model_path))
     env.close()
     return model
+
+
+def _stats_of(model: Path) -> Path:
+    """Where the normalisation statistics saved with ``model`` live: ``normalize.json``
+    beside ``model.zip``, ``normalize_<N>_steps.json`` beside ``model_<N>_steps.zip``."""
+    if model.name == "model.zip":
+        return model.with_name(NORMALIZE_FILE)
+    return model.with_name(model.name.replace("model_", "normalize_", 1).replace(".zip", ".json"))
 
 
 def _saved_steps(path: Path) -> int:

@@ -1,7 +1,6 @@
 """End-of-episode verdicts: finite-trace LTL (LTLf) in monitors, banks, cost models and specs."""
 
 import random
-from collections import deque
 from itertools import product
 
 import numpy as np
@@ -10,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import DATA
+from machines import distinguishable
 from ltlmon import formula as fm
 from ltlmon import parse
 from ltlmon.costs import CostModel, Rule, VectorCostModel
@@ -150,22 +150,6 @@ def outputs(m, q):
     return m.verdicts[q], m.finite[q]
 
 
-def pair_distinguishable(m, p, q, output=outputs):
-    """Is there a word (maybe empty) after which the pair outputs of p and q differ?"""
-    seen = {(p, q)}
-    todo = deque([(p, q)])
-    while todo:
-        a, b = todo.popleft()
-        if output(m, a) != output(m, b):
-            return True
-        for x in range(m.alphabet.num_letters):
-            pair = (m.successor(a, x), m.successor(b, x))
-            if pair not in seen:
-                seen.add(pair)
-                todo.append(pair)
-    return False
-
-
 @settings(max_examples=80)
 @given(formula_with_atoms(max_size=12))
 def test_combined_machine_is_minimal_for_the_pair_output(f):
@@ -173,12 +157,12 @@ def test_combined_machine_is_minimal_for_the_pair_output(f):
     n = m.num_states()
     for p in range(n):
         for q in range(p + 1, n):
-            assert pair_distinguishable(m, p, q)
+            assert distinguishable(m, p, q, outputs)
     # State 0's LTLf output is free when no non-empty trace returns to it (the
     # empty trace has no verdict): the other value must not allow a smaller machine.
     if all(t != 0 for row in m.delta for _, t in row):
         flipped = lambda m, q: (m.verdicts[q], m.finite[q] != (q == 0))  # noqa: E731
-        assert all(pair_distinguishable(m, 0, q, flipped) for q in range(1, n))
+        assert all(distinguishable(m, 0, q, flipped) for q in range(1, n))
 
 
 @settings(max_examples=60)

@@ -1,12 +1,11 @@
 """LTL3 monitors: verdicts, earliest detection, minimality."""
 
-from collections import deque
-
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import DATA
+from machines import distinguishable
 from ltlmon import parse
 from ltlmon.monitor import Verdict, monitor_automaton
 from ltlmon.semantics import holds
@@ -68,22 +67,6 @@ def test_verdicts_agree_with_witness_extensions(f, prefix):
         assert verdict is not V
     if unsat:
         assert verdict is not S
-
-
-def distinguishable(m, p, q):
-    """Is there a word after which the verdicts of p and q differ?"""
-    seen = {(p, q)}
-    todo = deque([(p, q)])
-    while todo:
-        a, b = todo.popleft()
-        if m.verdicts[a] != m.verdicts[b]:
-            return True
-        for x in range(m.alphabet.num_letters):
-            pair = (m.successor(a, x), m.successor(b, x))
-            if pair not in seen:
-                seen.add(pair)
-                todo.append(pair)
-    return False
 
 
 @settings(max_examples=80)

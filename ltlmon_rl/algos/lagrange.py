@@ -75,11 +75,11 @@ class Lagrange:
         init = np.broadcast_to(np.asarray(init, dtype=np.float64), self.limits.shape)
         self.values = np.clip(init, 0.0, self.lambda_max).copy()
 
-    def _error(self, costs: Sequence[float]) -> np.ndarray:
+    def _checked(self, costs: Sequence[float]) -> np.ndarray:
         costs = np.asarray(costs, dtype=np.float64)
         if costs.shape != self.limits.shape:
             raise ValueError(f"expected {len(self.limits)} costs, got shape {costs.shape}")
-        return costs - self.limits
+        return costs
 
     def update(self, costs: Sequence[float]) -> np.ndarray:
         """One dual step with the measured episode costs ``J`` (one per rule); returns ``values``."""
@@ -106,7 +106,8 @@ class GradientLagrange(Lagrange):
             raise ValueError("lambda_lr must be non-negative")
 
     def update(self, costs: Sequence[float]) -> np.ndarray:
-        self.values = np.clip(self.values + self.lr * self._error(costs), 0.0, self.lambda_max)
+        error = self._checked(costs) - self.limits
+        self.values = np.clip(self.values + self.lr * error, 0.0, self.lambda_max)
         return self.values
 
 
@@ -123,8 +124,8 @@ class PIDLagrange(Lagrange):
         self.previous: np.ndarray | None = None
 
     def update(self, costs: Sequence[float]) -> np.ndarray:
-        error = self._error(costs)
-        costs = error + self.limits
+        costs = self._checked(costs)
+        error = costs - self.limits
         self.integral = np.maximum(0.0, self.integral + error)
         rise = np.zeros_like(costs) if self.previous is None else np.maximum(0.0, costs - self.previous)
         self.values = np.clip(self.kp * error + self.ki * self.integral + self.kd * rise, 0.0, self.lambda_max)
