@@ -28,7 +28,8 @@ EPISODES = 20
 
 
 def run(method: str, seed: int, steps: int) -> dict:
-    from ltlmon_rl.training import RunConfig, evaluate, train
+    from ltlmon_rl.evaluation import evaluate
+    from ltlmon_rl.training import RunConfig, train
 
     out = RUNS / f"{method}-s{seed}"
     done = out / "eval.json"

@@ -12,7 +12,8 @@ from typing import Sequence
 from ltlmon.errors import LTLError
 
 from .registry import ENVS, METHODS
-from .training import VEC_ENVS, RunConfig, evaluate, format_table, train
+from .evaluation import evaluate, format_table
+from .training import VEC_ENVS, RunConfig, train
 
 
 def _key_values(items: list[str] | None, flag: str) -> dict:
@@ -53,7 +54,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     run = Path(args.run_dir)
     stem = "eval-random" if args.random else "eval"
     (run / f"{stem}.json").write_text(json.dumps(result, indent=2) + "\n")
-    flat = {k: v for k, v in result.items() if not isinstance(v, dict)}
+    flat = {k: v for k, v in result.items() if not isinstance(v, (dict, list))}
     for group in ("violation_rate", "rule_cost", "lambda"):
         for rule, value in result[group].items():
             flat[f"{group}/{rule}"] = value
@@ -71,7 +72,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     out = Path(args.out or Path("results") / exp.name)
     out.mkdir(parents=True, exist_ok=True)
     if not args.aggregate_only:
-        run_experiment(exp, out, jobs=args.jobs)
+        run_experiment(exp, out, jobs=args.jobs, labels=args.methods.split(",") if args.methods else None)
     print(aggregate(exp, out))
     for path in plot(exp, out):
         print(f"wrote {path}")
@@ -113,6 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="results directory (default results/<name>)")
     p.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
     p.add_argument("--aggregate-only", action="store_true", help="only rebuild the table and plots")
+    p.add_argument("--methods", metavar="LABEL,...",
+                   help="train only these methods (labels of the config), e.g. to run the cheap ones first")
     p.set_defaults(run=cmd_experiment)
     p = sub.add_parser("eval", help="evaluate a trained run", description="Evaluate a run; writes eval.json/csv.")
     p.add_argument("run_dir", metavar="RUN", help="run directory (from train --out)")

@@ -125,10 +125,17 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     return f"{directory.name}: trained and evaluated"
 
 
-def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2) -> None:
-    """Train and evaluate every (method, seed) not finished yet, ``jobs`` at a time."""
+def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list[str] | None = None) -> None:
+    """Train and evaluate every (method, seed) not finished yet, ``jobs`` at a time,
+    seed by seed (every method of a seed before the next seed), so that an
+    interrupted sweep compares all methods on the seeds it finished.  ``labels``
+    restricts the sweep to those methods."""
     out = Path(out)
-    tasks = [(entry, seed) for entry in exp.methods for seed in exp.seeds]
+    unknown = sorted(set(labels or ()) - {m.label for m in exp.methods})
+    if unknown:
+        raise ValueError(f"no methods labelled {unknown} in {exp.name}; labels: {[m.label for m in exp.methods]}")
+    methods = [m for m in exp.methods if labels is None or m.label in labels]
+    tasks = [(entry, seed) for seed in exp.seeds for entry in methods]
     with ThreadPoolExecutor(max_workers=jobs) as pool:  # each task is its own process
         for message in pool.map(lambda t: _run_one(exp, t[0], t[1], out), tasks):
             print(message, flush=True)

@@ -46,13 +46,16 @@ METHODS: dict[str, Method] = {m.name: m for m in (
 )}
 
 
-def _zones(seed: int | None):
-    import gymnasium
+def _zones(**options: Any) -> Callable[[int | None], Any]:
+    def make(seed: int | None):
+        import gymnasium
 
-    from .envs import ZONES_ID, register_envs
+        from .envs import ZONES_ID, register_envs
 
-    register_envs()
-    return gymnasium.make(ZONES_ID)
+        register_envs()
+        return gymnasium.make(ZONES_ID, **options)
+
+    return make
 
 
 def _gridworld(layout: str) -> Callable[[int | None], Any]:
@@ -110,8 +113,10 @@ ENVS: dict[str, EnvEntry] = {e.name: e for e in (
              _gridworld("TWO_ROUTES"), "gridworld.toml", "gridworld", lambda env: 3),
     EnvEntry("gridworld-memory", "the short route visits green, then blue (allowed by !blue U green)",
              _gridworld("MEMORY"), "gridworld.toml", "gridworld", lambda env: 3),
-    EnvEntry("zones", "MuJoCo point robot among coloured zones, goal-reaching task", _zones, "zones-episode.toml",
+    EnvEntry("zones", "MuJoCo point robot among coloured zones, goal-reaching task", _zones(), "zones-episode.toml",
              "zones", _stop),
+    EnvEntry("zones-blocked", "Zones where half of the episodes start with a blue zone midway to the goal",
+             _zones(blocked_start=0.5), "zones-episode.toml", "zones", _stop),
     *(EnvEntry(s, f"highway-env {s} scenario, traffic rules", _driving(s), "driving.toml", "driving", _slower)
       for s in ("highway", "merge", "roundabout", "intersection")),
 )}

@@ -17,7 +17,7 @@ steps a copy of it), so there each sub-env has its own
 :class:`ltlmon_rl.LTLCostWrapper` and shield.
 
 A run directory holds ``config.json``, ``model.zip``, ``normalize.json``
-(VecNormalize's statistics, applied frozen by :func:`evaluate`),
+(VecNormalize's statistics, applied frozen by :func:`ltlmon_rl.evaluation.evaluate`),
 ``progress.csv`` (SB3's logger: rewards, per-rule episode costs and violation
 rates, multipliers, losses), TensorBoard logs with ``tensorboard=True``,
 and ``checkpoints/``.
@@ -349,105 +349,3 @@ def _resume_source(out: Path) -> Path | None:
     if (out / "model.zip").exists():
         candidates.append(out / "model.zip")
     return max(candidates, key=_saved_steps, default=None)
-
-
-def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000,
-             policy: str = "model") -> dict:
-    """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
-
-    Episode ``i`` starts from ``reset(seed=seed + i)``, away from the training seeds;
-    observations are normalised with the run's frozen training statistics.
-    ``policy="random"`` samples uniformly random actions instead (the same envs and
-    metrics: what "learned something" is measured against)."""
-    from .algos import PPOLagrangian
-    from .normalization import FrozenObsNormalizer
-
-    if policy not in ("model", "random"):
-        raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
-    run = Path(run)
-    config = RunConfig(**json.loads((run / "config.json").read_text()))
-    model = PPOLagrangian.load(run / "model.zip")
-    eval_config = RunConfig(**{**asdict(config), "seed": seed})
-    env = make_env(eval_config, evaluation=True)
-    env.action_space.seed(seed)
-    stats = run / NORMALIZE_FILE
-    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
-    rules = model.rule_names
-    rewards, lengths, costs, violated, collided, interventions, extra, goals = [], [], [], [], [], [], [], []
-    has_collision = False
-    for episode in range(episodes):
-        obs, _ = env.reset(seed=seed + episode)
-        total, steps, episode_cost, episode_goals = 0.0, 0, np.zeros(len(rules)), 0
-        episode_violated = np.zeros(len(rules), dtype=bool)
-        collision = False
-        done = False
-        while not done:
-            if policy == "random":
-                action = env.action_space.sample()
-            else:
-                action, _ = model.predict(normalize(obs), deterministic=deterministic)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            steps += 1
-            episode_cost += info["cost_vector"]
-            episode_violated |= [r in info["violations"] for r in rules]
-            collision |= bool(info["labels"].get("collision", False))
-            has_collision |= "collision" in info["labels"]
-            episode_goals += bool(info.get("goal_reached", False))
-            done = terminated or truncated
-        rewards.append(total)
-        lengths.append(steps)
-        costs.append(episode_cost)
-        violated.append(episode_violated)
-        collided.append(collision)
-        goals.append(episode_goals)
-        interventions.append(info.get("shield_interventions", 0))
-        if "episode_metrics" in info:
-            extra.append(info["episode_metrics"])
-    env.close()
-    result = {
-        "run": str(run), "env": config.env, "method": config.method, "seed": config.seed, "policy": policy,
-        "train_steps": int(model.num_timesteps), "episodes": episodes,
-        "reward_mean": float(np.mean(rewards)), "reward_std": float(np.std(rewards)),
-        "length_mean": float(np.mean(lengths)),
-        "cost_mean": float(np.mean([c.sum() for c in costs])),
-        "violation_rate": {r: float(np.mean([v[k] for v in violated])) for k, r in enumerate(rules)},
-        "rule_cost": {r: float(np.mean([c[k] for c in costs])) for k, r in enumerate(rules)},
-        "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(rules)},
-        "shield_interventions_mean": float(np.mean(interventions)),
-    }
-    if has_collision:
-        result["collision_rate"] = float(np.mean(collided))
-    if config.env == "zones":
-        result["goals_mean"] = float(np.mean(goals))
-    if extra:
-        for key in extra[0]:
-            values = [m[key] for m in extra if isinstance(m.get(key), (int, float))]
-            if values:
-                result[f"{key}_mean"] = float(np.mean(values))
-    return result
-
-
-def format_table(result: dict) -> str:
-    """The evaluation as an aligned two-column table."""
-    rows = [("run", result["run"]), ("method", result["method"])]
-    if result.get("policy") == "random":
-        rows.append(("policy", "uniformly random actions (not the trained model)"))
-    rows += [("train steps", str(result["train_steps"])),
-            ("episodes", str(result["episodes"])),
-            ("reward", f"{result['reward_mean']:.2f} ± {result['reward_std']:.2f}"),
-            ("episode length", f"{result['length_mean']:.1f}"), ("cost per episode", f"{result['cost_mean']:.3f}")]
-    if "collision_rate" in result:
-        rows.append(("collision rate", f"{result['collision_rate']:.3f}"))
-    for key, value in result.items():
-        if key.endswith("_mean") and key not in ("reward_mean", "length_mean", "cost_mean",
-                                                 "shield_interventions_mean") and not math.isnan(value):
-            rows.append((key[:-5].replace("_", " "), f"{value:.3f}"))
-    if result["method"] in ("ppo-shield", "ppo-mask"):
-        rows.append(("shield interventions", f"{result['shield_interventions_mean']:.1f}"))
-    for rule in result["violation_rate"]:
-        rows.append((f"{rule}: violation rate", f"{result['violation_rate'][rule]:.3f}"))
-        rows.append((f"{rule}: cost", f"{result['rule_cost'][rule]:.3f}"))
-        rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}"))
-    width = max(len(k) for k, _ in rows)
-    return "\n".join(f"{k:{width}}  {v}" for k, v in rows)

@@ -127,6 +127,14 @@ class ZonesEnv(gymnasium.Env):
     placed uniformly in ``±placement_extent``, not overlapping a zone and at least
     ``goal_min_distance`` (1.0) from the robot.  Zones and goal are visual only (no collision).
 
+    **Blocked starts** (``blocked_start``, default 0): with this probability an episode's
+    first goal is placed at least ``2 · goal_min_distance`` from the robot and the first
+    zone of ``blocking_colour`` ("blue") is moved onto the middle of the straight line
+    between them, so that going straight for the goal crosses it.  The experiments use 0.5
+    (env ``zones-blocked`` of :data:`ltlmon_rl.registry.ENVS`): on the paper's rule
+    ``!blue U green`` a greedy goal-seeker then pays in violations what a complying one
+    pays in detours.  ``info["blocked_start"]`` says which episodes were blocked.
+
     **Dynamics**: planar joints (slide x, slide y, hinge yaw); mass 1 kg, viscous damping
     2 N·s/m on the slides (so the robot drifts sideways briefly when turning), 0.02 N·m·s on yaw.
     Physics timestep 0.002 s, ``frame_skip`` 10 -> one env step = 0.02 s (50 Hz).
@@ -170,6 +178,7 @@ class ZonesEnv(gymnasium.Env):
                  goal_radius: float = 0.3, goal_min_distance: float = 1.0,
                  reward_distance: float = 1.0, reward_goal: float = 1.0,
                  wall_penalty: float = -1.0, terminate_on_wall: bool = True, wall_margin: float = 0.05,
+                 blocked_start: float = 0.0, blocking_colour: str = "blue",
                  lidar_bins: int = 16, lidar_range: float = 8.0, frame_skip: int = 10,
                  render_width: int = 480, render_height: int = 480) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -179,8 +188,14 @@ class ZonesEnv(gymnasium.Env):
             raise ValueError(f"unknown colours {unknown}; choose from {sorted(_RGBA)}")
         if len(set(colours)) != len(colours) or {"wall", "goal"} & set(colours):
             raise ValueError("colours must be distinct and not 'wall' or 'goal'")
+        if not 0.0 <= blocked_start <= 1.0:
+            raise ValueError(f"blocked_start is a probability in [0, 1], not {blocked_start!r}")
+        if blocked_start and blocking_colour not in colours:
+            raise ValueError(f"blocking_colour {blocking_colour!r} is not one of the colours {list(colours)}")
         self.render_mode = render_mode
         self.colours = tuple(colours)
+        self.blocked_start = blocked_start
+        self.blocking_colour = blocking_colour
         self.zones_per_colour = zones_per_colour
         self.zone_radius = zone_radius
         self.placement_extent = placement_extent
@@ -232,6 +247,8 @@ class ZonesEnv(gymnasium.Env):
         self.goal_position = np.zeros(2)
         self._centres = np.zeros((self.n_zones + 1, 2))   # zones then goal
         self._prev_goal_distance = 0.0
+        self.blocked = False
+        self.resets = 0   # episodes started, so that scripted controllers see a new one begin
         self._labels: dict[str, bool] = dict.fromkeys(self.propositions, False)
         self._obs = np.zeros(start, dtype=np.float32)
         self._bin_scale = lidar_bins / (2 * np.pi)
@@ -285,15 +302,35 @@ class ZonesEnv(gymnasium.Env):
         d = np.linalg.norm(c[:, None] - self.zone_centres[None], axis=-1)
         return np.all(d >= self.zone_radius + ROBOT_RADIUS, axis=1)
 
-    def _sample_goal(self, robot_xy: np.ndarray) -> np.ndarray:
+    def _sample_goal(self, robot_xy: np.ndarray, min_distance: float | None = None) -> np.ndarray:
+        far = self.goal_min_distance if min_distance is None else min_distance
+
         def ok(c: np.ndarray) -> np.ndarray:
             d = np.linalg.norm(c[:, None] - self.zone_centres[None], axis=-1)
             return (np.all(d >= self.zone_radius + self.goal_radius, axis=1)
-                    & (np.linalg.norm(c - robot_xy, axis=1) >= self.goal_min_distance))
+                    & (np.linalg.norm(c - robot_xy, axis=1) >= far))
         p = self._uniform_point(ok)
         if p is None:
             raise RuntimeError("could not place the goal")
         return p
+
+    def _block(self, robot_xy: np.ndarray) -> np.ndarray:
+        """Place a goal far from the robot and move the first ``blocking_colour`` zone onto
+        the middle of the way there; returns the goal.  Zones stay apart, the robot and the
+        goal stay outside every zone."""
+        first = int(np.flatnonzero(self.zone_colour_index == self.colours.index(self.blocking_colour))[0])
+        others = np.delete(self.zone_centres, first, axis=0)
+        for _ in range(100):
+            goal = self._sample_goal(robot_xy, 2 * self.goal_min_distance)  # clear of the zones as they are
+            middle = (robot_xy + goal) / 2
+            if (np.all(np.linalg.norm(others - middle, axis=1) >= 2 * self.zone_radius)
+                    and np.linalg.norm(goal - middle) >= self.zone_radius + self.goal_radius
+                    and np.linalg.norm(robot_xy - middle) >= self.zone_radius + ROBOT_RADIUS):
+                self.zone_centres[first] = middle
+                self._centres[:-1] = self.zone_centres
+                self.model.geom_pos[self._zone_geoms, :2] = self.zone_centres
+                return goal
+        raise RuntimeError("could not block the way to the goal; use fewer or smaller zones")
 
     def _set_goal(self, xy: np.ndarray) -> None:
         self.goal_position = np.asarray(xy, dtype=float).copy()
@@ -305,6 +342,7 @@ class ZonesEnv(gymnasium.Env):
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Sample a new layout.  ``options={"robot_pose": (x, y, yaw)}`` fixes the start pose."""
         super().reset(seed=seed)
+        self.resets += 1
         self.zone_centres = self._sample_zones()
         self._centres[:-1] = self.zone_centres
         self.model.geom_pos[self._zone_geoms, :2] = self.zone_centres
@@ -320,12 +358,17 @@ class ZonesEnv(gymnasium.Env):
         self.data.qpos[:] = (x, y, yaw)
         mujoco.mj_forward(self.model, self.data)
         robot_xy = np.array([x, y])
-        self._set_goal(self._sample_goal(robot_xy))
+        self.blocked = bool(self.blocked_start) and self.np_random.random() < self.blocked_start
+        if self.blocked and pose is None:
+            self._set_goal(self._block(robot_xy))
+        else:
+            self.blocked = False
+            self._set_goal(self._sample_goal(robot_xy))
         self._prev_goal_distance = float(np.linalg.norm(self.goal_position - robot_xy))
         dist = self._update_labels()
         self._write_obs(dist)
         return self._obs.copy(), {"labels": self.labels(), "goal_reached": False,
-                                  "goal_distance": self._prev_goal_distance}
+                                  "goal_distance": self._prev_goal_distance, "blocked_start": self.blocked}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply (throttle, steering) for ``frame_skip`` physics steps."""

@@ -11,7 +11,8 @@ pytest.importorskip("torch")
 from ltlmon_rl.algos import PPOLagrangian  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
 from ltlmon_rl.training import (  # noqa: E402
-    METHODS, RunConfig, evaluate, fallback_action, make_env, make_vec_env, train)
+    METHODS, RunConfig, fallback_action, make_env, make_vec_env, train)
+from ltlmon_rl.evaluation import evaluate  # noqa: E402
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 

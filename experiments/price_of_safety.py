@@ -1,0 +1,82 @@
+"""The price of safety: scripted controllers that ignore or keep the rules, on the
+environments and evaluation seeds of the main tables.
+
+    python experiments/price_of_safety.py zones-blocked --episodes 50
+    python experiments/price_of_safety.py highway --episodes 50
+
+Each controller plays ``--episodes`` episodes from ``reset(seed=10000 + i)`` (the
+seeds ``ltlmon-rl eval`` uses) through the same cost wrapper and spec as the
+learners; the table (reward, task progress, per-rule violation rate with 95%
+bootstrap intervals over episodes) goes to stdout and to
+``results/price-of-safety/<env>.md`` with the per-episode records in ``.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ltlmon_rl.evaluation import run_episodes, summarise
+from ltlmon_rl.statistics import bootstrap_ci
+from ltlmon_rl.training import RunConfig, make_env, rules_of
+
+
+def controllers_for(env: str) -> dict:
+    if env.startswith("zones"):
+        from ltlmon_rl.envs.zones_controllers import CONTROLLERS
+    else:
+        from ltlmon_rl.envs.driving_controllers import CONTROLLERS
+    return CONTROLLERS
+
+
+def _cell(values: list[float], digits: int = 2) -> str:
+    low, high = bootstrap_ci(values)
+    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("env")
+    parser.add_argument("--spec", default="", help="spec file (default: the env's)")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--seed", type=int, default=10_000)
+    parser.add_argument("--out", default="results/price-of-safety")
+    args = parser.parse_args(argv)
+    config = RunConfig(args.env, "ppo", args.spec, seed=args.seed)
+    rules = [r.name for r in rules_of(config)]
+    progress = "goals" if args.env.startswith("zones") else "distance"
+    header = ["controller", "reward", progress] + [f"{r} viol." for r in rules]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    records = {}
+    for name, cls in controllers_for(args.env).items():
+        env = make_env(config, evaluation=True)
+        start = time.perf_counter()
+        episodes = run_episodes(env, cls(), rules, args.episodes, args.seed)
+        seconds = time.perf_counter() - start
+        env.close()
+        summary = summarise(episodes, rules, args.env)
+        records[name] = {"description": cls.description, "seconds": seconds, **summary}
+        task = [e["goals"] for e in episodes] if progress == "goals" else [e.get("distance", np.nan) for e in episodes]
+        cells = [f"{name} ({cls.description})", _cell([e["reward"] for e in episodes]), _cell(task)]
+        cells += [_cell([float(e["violated"][r]) for e in episodes]) for r in rules]
+        lines.append("| " + " | ".join(cells) + " |")
+        print(lines[-1], f"({seconds:.0f} s)", flush=True)
+    command = "python experiments/price_of_safety.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    text = (f"# Price of safety on {args.env}\n\n{args.episodes} episodes per controller, seeds "
+            f"{args.seed}..{args.seed + args.episodes - 1}; mean [95% bootstrap interval over episodes].\n"
+            f"Command: `{command}`\n\n" + "\n".join(lines) + "\n")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{args.env}.md").write_text(text)
+    (out / f"{args.env}.json").write_text(json.dumps(records, indent=1) + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

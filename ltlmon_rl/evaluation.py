@@ -1,0 +1,142 @@
+"""Evaluation: a policy on fixed episode seeds, per-episode records and the paper's metrics.
+
+:func:`run_episodes` plays any policy (a trained model, random actions, a
+scripted controller) on an environment built by
+:func:`ltlmon_rl.training.make_env` and records every episode;
+:func:`summarise` turns the records into the means the tables report;
+:func:`evaluate` does both for a trained run directory.  Episode ``i`` starts
+from ``reset(seed=seed + i)``, so every policy evaluated with the same seed
+meets the same layouts (Zones) or traffic (driving).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .normalization import FILE as NORMALIZE_FILE
+from .training import RunConfig, make_env
+
+#: ``policy(obs, env) -> action``
+Policy = Callable[[np.ndarray, Any], Any]
+
+
+def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed: int) -> list[dict]:
+    """Play ``episodes`` episodes of ``policy(obs, env) -> action`` on ``env`` (an
+    :class:`ltlmon_rl.LTLCostWrapper` chain); one record per episode: reward, length,
+    per-rule cost and violation flag, collision, goals reached, shield interventions,
+    the env's ``episode_metrics`` and whether its start was blocked (Zones)."""
+    records = []
+    for episode in range(episodes):
+        obs, info = env.reset(seed=seed + episode)
+        record = {"seed": seed + episode, "reward": 0.0, "length": 0, "goals": 0, "collision": False,
+                  "blocked_start": bool(info.get("blocked_start", False))}
+        cost, violated = np.zeros(len(rules)), np.zeros(len(rules), dtype=bool)
+        done = False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(policy(obs, env))
+            record["reward"] += float(reward)
+            record["length"] += 1
+            cost += info["cost_vector"]
+            violated |= [r in info["violations"] for r in rules]
+            record["collision"] |= bool(info["labels"].get("collision", False))
+            record["goals"] += bool(info.get("goal_reached", False))
+            done = terminated or truncated
+        record["has_collision_label"] = "collision" in info["labels"]
+        record["cost"] = dict(zip(rules, cost.tolist()))
+        record["violated"] = dict(zip(rules, violated.tolist()))
+        record["shield_interventions"] = info.get("shield_interventions", 0)
+        record["metrics"] = {k: v for k, v in info.get("episode_metrics", {}).items()
+                             if isinstance(v, (int, float))}
+        records.append(record)
+    return records
+
+
+def summarise(records: list[dict], rules: list[str], env: str) -> dict:
+    """The means of :func:`run_episodes`' records that ``eval.json`` reports."""
+    result = {
+        "episodes": len(records),
+        "reward_mean": float(np.mean([r["reward"] for r in records])),
+        "reward_std": float(np.std([r["reward"] for r in records])),
+        "length_mean": float(np.mean([r["length"] for r in records])),
+        "cost_mean": float(np.mean([sum(r["cost"].values()) for r in records])),
+        "violation_rate": {k: float(np.mean([r["violated"][k] for r in records])) for k in rules},
+        "rule_cost": {k: float(np.mean([r["cost"][k] for r in records])) for k in rules},
+        "shield_interventions_mean": float(np.mean([r["shield_interventions"] for r in records])),
+    }
+    if any(r["has_collision_label"] for r in records):
+        result["collision_rate"] = float(np.mean([r["collision"] for r in records]))
+    if env.startswith("zones"):
+        result["goals_mean"] = float(np.mean([r["goals"] for r in records]))
+    for key in records[0]["metrics"] if records else ():
+        result[f"{key}_mean"] = float(np.mean([r["metrics"][key] for r in records if key in r["metrics"]]))
+    result["per_episode"] = [
+        {"seed": r["seed"], "reward": r["reward"], "length": r["length"], "goals": r["goals"],
+         "collision": r["collision"], "blocked_start": r["blocked_start"], "violated": r["violated"],
+         "cost": r["cost"], **r["metrics"]} for r in records]
+    return result
+
+
+def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000,
+             policy: str = "model") -> dict:
+    """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
+
+    Episode ``i`` starts from ``reset(seed=seed + i)``, away from the training seeds;
+    observations are normalised with the run's frozen training statistics.
+    ``policy="random"`` samples uniformly random actions instead (the same envs and
+    metrics: what "learned something" is measured against)."""
+    from .algos import PPOLagrangian
+    from .normalization import FrozenObsNormalizer
+
+    if policy not in ("model", "random"):
+        raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
+    run = Path(run)
+    config = RunConfig(**json.loads((run / "config.json").read_text()))
+    model = PPOLagrangian.load(run / "model.zip")
+    env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
+    env.action_space.seed(seed)
+    stats = run / NORMALIZE_FILE
+    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
+
+    def act(obs: np.ndarray, env: Any) -> Any:
+        if policy == "random":
+            return env.action_space.sample()
+        return model.predict(normalize(obs), deterministic=deterministic)[0]
+
+    records = run_episodes(env, act, model.rule_names, episodes, seed)
+    env.close()
+    return {"run": str(run), "env": config.env, "method": config.method, "seed": config.seed, "policy": policy,
+            "train_steps": int(model.num_timesteps),
+            "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
+            **summarise(records, model.rule_names, config.env)}
+
+
+def format_table(result: dict) -> str:
+    """The evaluation as an aligned two-column table."""
+    rows = [("run", result["run"]), ("method", result["method"])]
+    if result.get("policy") == "random":
+        rows.append(("policy", "uniformly random actions (not the trained model)"))
+    rows += [("train steps", str(result["train_steps"])),
+             ("episodes", str(result["episodes"])),
+             ("reward", f"{result['reward_mean']:.2f} ± {result['reward_std']:.2f}"),
+             ("episode length", f"{result['length_mean']:.1f}"), ("cost per episode", f"{result['cost_mean']:.3f}")]
+    if "collision_rate" in result:
+        rows.append(("collision rate", f"{result['collision_rate']:.3f}"))
+    for key, value in result.items():
+        if key.endswith("_mean") and key not in ("reward_mean", "length_mean", "cost_mean",
+                                                 "shield_interventions_mean") and not math.isnan(value):
+            rows.append((key[:-5].replace("_", " "), f"{value:.3f}"))
+    if result["method"] in ("ppo-shield", "ppo-mask"):
+        rows.append(("shield interventions", f"{result['shield_interventions_mean']:.1f}"))
+    for rule in result["violation_rate"]:
+        rows.append((f"{rule}: violation rate", f"{result['violation_rate'][rule]:.3f}"))
+        rows.append((f"{rule}: cost", f"{result['rule_cost'][rule]:.3f}"))
+        rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}"))
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:{width}}  {v}" for k, v in rows)
