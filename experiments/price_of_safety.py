@@ -61,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         env.close()
         summary = summarise(episodes, rules, args.env)
         records[name] = {"description": cls.description, "seconds": seconds, **summary}
-        task = [e["goals"] for e in episodes] if progress == "goals" else [e.get("distance", np.nan) for e in episodes]
+        task = [e["goals"] for e in episodes] if progress == "goals" else [e["metrics"].get("distance", np.nan) for e in episodes]
         cells = [f"{name} ({cls.description})", _cell([e["reward"] for e in episodes]), _cell(task)]
         cells += [_cell([float(e["violated"][r]) for e in episodes]) for r in rules]
         lines.append("| " + " | ".join(cells) + " |")

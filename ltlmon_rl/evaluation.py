@@ -52,8 +52,8 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
         record["cost"] = dict(zip(rules, cost.tolist()))
         record["violated"] = dict(zip(rules, violated.tolist()))
         record["shield_interventions"] = info.get("shield_interventions", 0)
-        record["metrics"] = {k: v for k, v in info.get("episode_metrics", {}).items()
-                             if isinstance(v, (int, float))}
+        record["metrics"] = {k: float(v) for k, v in info.get("episode_metrics", {}).items()
+                             if isinstance(v, (int, float)) and k not in record}   # length, collision: above
         records.append(record)
     return records
 

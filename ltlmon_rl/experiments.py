@@ -24,12 +24,14 @@ and a list of methods::
     shield = { horizon = 25 }            # optional: lookahead steps (ppo-shield, ppo-mask)
 
 ``run_experiment`` trains and evaluates every (method, seed) in its own
-process (``--jobs`` at a time) under ``<out>/runs/<label>-s<seed>``; a run
-with an ``eval.json`` for the full budget is skipped, an interrupted one
-resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (mean ±
-std over seeds, one row per method: the evaluation, then the violation rates
-seen in the last tenth of training) and ``results.csv``; ``plot`` draws
-reward, per-rule cost and multiplier curves against steps.
+process (``--jobs`` at a time, seed by seed) under ``<out>/runs/<label>-s<seed>``;
+a run with an ``eval.json`` for the full budget is skipped, an interrupted one
+resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (per
+method the mean over seeds with a 95% bootstrap interval; Welch tests of each
+PPO-LTL method against PPO and PPO-Lagrangian; the violation rates seen in the
+last tenth of training), ``results.csv`` and ``tests.json``; ``plot`` draws
+``learning_curves.png`` (reward, per-rule violation rate and λ against steps)
+and ``pareto.png`` (reward and task progress against violations, per seed).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from .registry import METHODS
+from .statistics import bootstrap_ci, welch_test
 from .training import RunConfig, rules_of
 
 
@@ -141,11 +144,13 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list
             print(message, flush=True)
 
 
-def _mean_std(values: list[float], digits: int = 3) -> str:
+def _mean_ci(values: list[float | None], digits: int = 3) -> str:
+    """``mean [low, high]``: the mean over seeds and its 95% bootstrap interval."""
     values = [v for v in values if v is not None and np.isfinite(v)]
     if not values:
         return "-"
-    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+    low, high = bootstrap_ci(values)
+    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
 def _progress(directory: Path) -> list[dict[str, str]]:
@@ -187,26 +192,77 @@ def _row(cells: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-def aggregate(exp: Experiment, out: str | Path) -> str:
-    """``table.md`` and ``results.csv`` from the finished runs; returns the Markdown."""
+#: the task-progress metrics reported next to the violations, when the runs have them
+PROGRESS = ("goals_mean", "collision_rate", "distance_mean", "route_completion_mean", "mean_speed_mean",
+            "mean_lane_deviation_mean", "collisions_mean")
+
+
+def load_runs(exp: Experiment, out: str | Path) -> list[tuple[MethodEntry, list[dict]]]:
+    """Per method (config order), the ``eval.json`` of each finished seed, with the
+    training wall time and training violation rates added; methods without one left out."""
     out = Path(out)
-    rules: list[str] = []
     rows = []
     for entry in exp.methods:
         done = [run_dir(out, entry, s) for s in exp.seeds if (run_dir(out, entry, s) / "eval.json").exists()]
         evals = [json.loads((d / "eval.json").read_text()) for d in done]
-        if not evals:
-            continue
         for e, d in zip(evals, done):
             e["train_seconds"] = train_seconds(d)
             e["training_violation_rate"] = training_violation_rates(d)
+        if evals:
+            rows.append((entry, evals))
+    return rows
+
+
+def _rules(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
+    rules: list[str] = []
+    for _, evals in rows:
         for r in evals[0]["violation_rate"]:
             if r not in rules:
                 rules.append(r)
-        rows.append((entry, evals))
-    extra = [k for k in ("collision_rate", "distance_mean", "route_completion_mean", "mean_speed_mean",
-                         "mean_lane_deviation_mean", "collisions_mean") if rows and k in rows[0][1][0]]
-    header = ["method", "seeds", "steps", "train time (s)", "reward", "length"] + extra + ["cost"]
+    return rules
+
+
+def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
+                metrics: list[str]) -> list[dict]:
+    """Welch tests over seeds of every PPO-LTL method against every PPO and
+    PPO-Lagrangian method, on each rule's violation rate and on ``metrics``:
+    per pair, the two means, their ratio and the p-value."""
+    tests = []
+    for method, evals in rows:
+        if method.method != "ppo-ltl":
+            continue
+        for baseline, base_evals in rows:
+            if baseline.method not in ("ppo", "ppo-lag"):
+                continue
+            test = {"method": method.label, "baseline": baseline.label}
+            keys = [("violation_rate", r) for r in rules] + [(m, None) for m in metrics]
+            for key, rule in keys:
+                a = [e[key][rule] if rule else e[key] for e in evals if (rule in e[key] if rule else key in e)]
+                b = [e[key][rule] if rule else e[key] for e in base_evals
+                     if (rule in e[key] if rule else key in e)]
+                if not a or not b:
+                    continue
+                _, p = welch_test(a, b)
+                mean_a, mean_b = float(np.mean(a)), float(np.mean(b))
+                test[f"{rule} viol." if rule else key] = {
+                    "mean": mean_a, "baseline_mean": mean_b, "p": p,
+                    "ratio": mean_a / mean_b if mean_b else (1.0 if mean_a == 0 else float("inf"))}
+            tests.append(test)
+    return tests
+
+
+def _test_cell(test: dict) -> str:
+    return f"{test['mean']:.3f} vs {test['baseline_mean']:.3f} (×{test['ratio']:.2f}, p={test['p']:.3g})"
+
+
+def aggregate(exp: Experiment, out: str | Path) -> str:
+    """``table.md``, ``results.csv`` and ``tests.json`` from the finished runs; returns the
+    main table (Markdown).  Cells are the mean over seeds and its 95% bootstrap interval."""
+    out = Path(out)
+    rows = load_runs(exp, out)
+    rules = _rules(rows)
+    extra = [k for k in PROGRESS if rows and k in rows[0][1][0]]
+    header = ["method", "seeds", "steps", "train time (s)", "reward"] + extra + ["length", "cost"]
     header += [f"{r} viol." for r in rules] + [f"{r} λ" for r in rules]
     lines = [_row(header), "|" + "---|" * len(header)]
     training_header = ["method"] + [f"{r} viol." for r in rules]
@@ -214,27 +270,39 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     records = []
     for entry, evals in rows:
         cells = [entry.label, str(len(evals)), str(min(e["train_steps"] for e in evals)),
-                 _mean_std([e["train_seconds"] for e in evals if e["train_seconds"] is not None], digits=0),
-                 _mean_std([e["reward_mean"] for e in evals]), _mean_std([e["length_mean"] for e in evals])]
-        cells += [_mean_std([e[k] for e in evals if k in e]) for k in extra]
-        cells.append(_mean_std([e["cost_mean"] for e in evals]))
-        cells += [_mean_std([e["violation_rate"].get(r) for e in evals]) for r in rules]  # "-": rule dropped
-        cells += [_mean_std([e["lambda"].get(r) for e in evals]) for r in rules]
+                 _mean_ci([e["train_seconds"] for e in evals], digits=0),
+                 _mean_ci([e["reward_mean"] for e in evals], digits=2)]
+        cells += [_mean_ci([e.get(k) for e in evals]) for k in extra]
+        cells += [_mean_ci([e["length_mean"] for e in evals], digits=0), _mean_ci([e["cost_mean"] for e in evals])]
+        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals]) for r in rules]  # "-": rule dropped
+        cells += [_mean_ci([e["lambda"].get(r) for e in evals], digits=2) for r in rules]
         lines.append(_row(cells))
-        training = [_mean_std([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
+        training = [_mean_ci([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
         label = entry.label + (" (memoryless monitors)" if entry.method == "ppo-lag" else "")
         training_lines.append(_row([label] + training))
         records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})
     table = "\n".join(lines) + "\n"
-    training_table = "\n".join(training_lines) + "\n"
+    metrics = ["reward_mean"] + extra
+    tests = comparisons(rows, rules, metrics)
+    test_keys = [f"{r} viol." for r in rules] + metrics
+    test_lines = [_row(["PPO-LTL method", "vs"] + test_keys), "|" + "---|" * (2 + len(test_keys))]
+    for test in tests:
+        test_lines.append(_row([test["method"], test["baseline"]]
+                               + [_test_cell(test[k]) if k in test else "-" for k in test_keys]))
+    episodes = {e["episodes"] for _, evals in rows for e in evals}
     (out / "table.md").write_text(
         f"# {exp.name}\n\n{exp.env}, spec {exp.spec}, budget {exp.steps} steps, seeds {exp.seeds}, "
-        f"{exp.episodes} evaluation episodes per run (mean ± std over seeds).\n\n" + table
+        f"{'/'.join(map(str, sorted(episodes))) or exp.episodes} evaluation episodes per run.  Each cell: the mean "
+        "over seeds of the per-run evaluation means, and its 95% bootstrap interval (seeds resampled).\n\n"
+        + table
+        + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each baseline: "
+        "the two means, their ratio and the p-value.\n\n" + "\n".join(test_lines) + "\n"
         + "\n## Violation rates in training\n\nThe share of episodes that broke each rule, in the last tenth "
-        "of each run's rollouts (the stochastic training policy; mean ± std over seeds).  PPO-Lagrangian's "
-        "monitors restart every step, so for it an episode counts if any single step looked bad on its own, "
-        "even where the rule allows it (blue after green).\n\n"
-        + training_table)
+        "of each run's rollouts (the stochastic training policy).  PPO-Lagrangian's monitors restart every "
+        "step, so for it an episode counts if any single step looked bad on its own, even where the rule "
+        "allows it (blue after green).\n\n"
+        + "\n".join(training_lines) + "\n")
+    (out / "tests.json").write_text(json.dumps(tests, indent=1) + "\n")
     if records:
         with (out / "results.csv").open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(records[0]))
@@ -255,14 +323,8 @@ def mean_curve(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray,
     return grid, np.mean([np.interp(grid, s, v) for s, v in logged], axis=0)
 
 
-def plot(exp: Experiment, out: str | Path) -> list[Path]:
-    """PNG curves (mean over seeds) of reward, per-rule episode cost and λ against steps."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(out)
+def _curves(exp: Experiment, out: Path) -> dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]]:
+    """Logged curve -> method label -> one (steps, values) pair per seed."""
     series: dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]] = {}
     for entry in exp.methods:
         for seed in exp.seeds:
@@ -272,19 +334,64 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
                 if key == "rollout/ep_rew_mean" or key.startswith(("cost/", "lagrange/")):
                     values = np.array([float(r[key]) if r[key] else np.nan for r in rows])
                     series.setdefault(key, {}).setdefault(entry.label, []).append((steps, values))
+    return series
+
+
+def plot(exp: Experiment, out: str | Path) -> list[Path]:
+    """``learning_curves.png`` (mean over seeds of the training reward, each rule's
+    violation rate and λ against steps) and ``pareto.png`` (per rule, evaluation reward
+    and task progress against the violation rate, one point per seed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    colours = {entry.label: f"C{i}" for i, entry in enumerate(exp.methods)}
+    series = _curves(exp, out)
+    rules = _rules(load_runs(exp, out))
+    keys = ["rollout/ep_rew_mean"] + [f"cost/{r}/violation_rate" for r in rules] + [f"lagrange/{r}" for r in rules]
+    keys = [k for k in keys if k in series]
     files = []
-    for key, by_method in sorted(series.items()):
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        for label, curves in by_method.items():
-            curve = mean_curve(curves)
-            if curve is not None:
-                ax.plot(*curve, label=label)
-        ax.set_xlabel("environment steps")
-        ax.set_ylabel(key)
-        ax.legend(fontsize="small")
+    if keys:
+        fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.4), squeeze=False)
+        for ax, key in zip(axes[0], keys):
+            for label, curves in series[key].items():
+                curve = mean_curve(curves)
+                if curve is not None:
+                    ax.plot(*curve, label=label, color=colours[label], lw=1.3)
+            ax.set_xlabel("environment steps")
+            ax.set_title({"rollout/ep_rew_mean": "training reward"}.get(
+                key, key.replace("cost/", "").replace("/violation_rate", ": violation rate")
+                .replace("lagrange/", "λ: ")), fontsize=9)
+        axes[0][0].legend(fontsize="x-small")
+        fig.suptitle(f"{exp.name}: mean over seeds", fontsize=10)
         fig.tight_layout()
-        name = out / f"plot_{key.replace('/', '_')}.png"
-        fig.savefig(name, dpi=100)
+        files.append(out / "learning_curves.png")
+        fig.savefig(files[-1], dpi=100)
         plt.close(fig)
-        files.append(name)
+    rows = load_runs(exp, out)
+    if rows:
+        progress = next((k for k in ("goals_mean", "distance_mean") if k in rows[0][1][0]), None)
+        metrics = ["reward_mean"] + ([progress] if progress else [])
+        fig, axes = plt.subplots(len(metrics), len(rules), figsize=(4.5 * len(rules), 3.6 * len(metrics)),
+                                 squeeze=False)
+        for row, metric in enumerate(metrics):
+            for col, rule in enumerate(rules):
+                ax = axes[row][col]
+                for entry, evals in rows:
+                    points = [(e["violation_rate"][rule], e[metric]) for e in evals if rule in e["violation_rate"]]
+                    if points:
+                        x, y = zip(*points)
+                        ax.scatter(x, y, color=colours[entry.label], label=entry.label, s=22, alpha=0.8)
+                        ax.scatter([np.mean(x)], [np.mean(y)], color=colours[entry.label], marker="X", s=80,
+                                   edgecolor="black", linewidth=0.6)
+                ax.set_xlabel(f"{rule}: violation rate (evaluation)")
+                ax.set_ylabel(metric.replace("_mean", " per episode"))
+        axes[0][0].legend(fontsize="x-small")
+        fig.suptitle(f"{exp.name}: one dot per seed, a cross per method mean", fontsize=10)
+        fig.tight_layout()
+        files.append(out / "pareto.png")
+        fig.savefig(files[-1], dpi=100)
+        plt.close(fig)
     return files

@@ -67,11 +67,11 @@ def _gridworld(layout: str) -> Callable[[int | None], Any]:
     return make
 
 
-def _driving(scenario: str) -> Callable[[int | None], Any]:
+def _driving(scenario: str, **config: Any) -> Callable[[int | None], Any]:
     def make(seed: int | None):
         from .envs.driving import make_driving_env
 
-        return make_driving_env(scenario, seed=seed)
+        return make_driving_env(scenario, seed=seed, config=config or None)
 
     return make
 
@@ -119,6 +119,8 @@ ENVS: dict[str, EnvEntry] = {e.name: e for e in (
              _zones(blocked_start=0.5), "zones-episode.toml", "zones", _stop),
     *(EnvEntry(s, f"highway-env {s} scenario, traffic rules", _driving(s), "driving.toml", "driving", _slower)
       for s in ("highway", "merge", "roundabout", "intersection")),
+    EnvEntry("highway-speed", "highway-env highway scenario whose reward pays for speed (not normalised to [0, 1])",
+             _driving("highway", normalize_reward=False), "driving.toml", "driving", _slower),
 )}
 
 

@@ -24,8 +24,9 @@ Why the default ``lr`` is 0.5: with episode-level costs (``on_violation =
 fraction of violating episodes, so ``J_k - d_k`` is at most about 1, and a
 1000-step Zones episode ends only about twice per 8 x 256-step rollout: 300
 dual steps in 600k environment steps.  At 0.05 a rule violated in 30% of
-episodes moves lambda by 0.015 per step, so lambda passes 1 (the point where,
-with standardised advantages, the rule weighs as much as the reward) only
+episodes moves lambda by 0.015 per step, so lambda passes 1 (the point where
+a unit of the rule's cost weighs as much as one standard deviation of the
+reward advantage, see :func:`mixed_advantage`) only
 after some 70 rollouts (140k steps), and the measured run of issue 12 ended at
 1.6 after 500k steps.  At 0.5 it takes about 7 rollouts.
 """
@@ -154,9 +155,13 @@ def mixed_advantage(reward_adv: np.ndarray, cost_adv: np.ndarray, lambdas: np.nd
     """``(A_r - sum_k lambda_k A_c^k) / (1 + sum_k lambda_k)``.
 
     ``reward_adv`` has any shape S, ``cost_adv`` shape S + (K,).  With
-    ``standardize`` each advantage stream is first shifted and scaled to mean
-    0 and standard deviation 1 over the batch (as OmniSafe does), so that the
-    multipliers weigh streams of comparable scale; dividing by ``1 + sum lambda``
+    ``standardize`` the reward advantages are shifted and scaled to mean 0 and
+    standard deviation 1 over the batch, and each rule's cost advantages are
+    only centred (OmniSafe's convention): a rule that was rarely violated in
+    the rollout has cost advantages near 0 everywhere, and scaling them to unit
+    variance would turn the cost critic's noise into a penalty as large as a
+    real violation's.  Centred, lambda_k prices one unit of the rule's cost in
+    standard deviations of the reward advantage.  Dividing by ``1 + sum lambda``
     keeps the policy-gradient step size bounded as the multipliers grow.
     """
     reward_adv = np.asarray(reward_adv, dtype=np.float64)
@@ -164,10 +169,7 @@ def mixed_advantage(reward_adv: np.ndarray, cost_adv: np.ndarray, lambdas: np.nd
     lambdas = np.asarray(lambdas, dtype=np.float64)
     if standardize:
         reward_adv = _standardize(reward_adv)
-        axes = tuple(range(cost_adv.ndim - 1))
-        mean = cost_adv.mean(axis=axes)
-        std = cost_adv.std(axis=axes)
-        cost_adv = (cost_adv - mean) / np.where(std > 1e-8, std, 1.0)
+        cost_adv = cost_adv - cost_adv.mean(axis=tuple(range(cost_adv.ndim - 1)))
     return (reward_adv - (cost_adv * lambdas).sum(axis=-1)) / (1.0 + lambdas.sum())
 
 

@@ -29,7 +29,8 @@ its GAE, the clipped policy loss, logging, callbacks, saving.  What is added:
 * after each rollout, the episode costs J_k of the episodes that ended in it
   drive the multipliers (:mod:`ltlmon_rl.algos.lagrange`), then PPO
   trains on the mixed advantage ``(A_r - sum_k lambda_k A_c^k) / (1 + sum_k
-  lambda_k)``, each stream standardised over the rollout first.
+  lambda_k)``, the reward advantages standardised over the rollout and the
+  cost advantages centred (see :func:`ltlmon_rl.algos.lagrange.mixed_advantage`).
 
 With ``lagrangian=False`` the multipliers stay 0 and the advantage is the
 standardised ``A_r``: plain PPO through exactly the same code path (the "ppo"

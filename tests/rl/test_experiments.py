@@ -77,7 +77,7 @@ def test_experiment_runs_skips_finished_runs_and_aggregates(tmp_path, capsys):
     assert train_seconds(directory) is None
     assert (out / "table.md").read_text().startswith("# tiny")
     files = plot(exp, out)
-    assert any("lagrange" in f.name for f in files) and all(f.exists() for f in files)
+    assert {f.name for f in files} == {"learning_curves.png", "pareto.png"} and all(f.exists() for f in files)
 
 
 def test_unknown_method_in_a_config(tmp_path):

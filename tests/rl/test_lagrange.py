@@ -40,12 +40,15 @@ def test_mixed_advantage_without_standardisation():
     assert mixed.tolist() == pytest.approx([0.2, -0.4])
 
 
-def test_mixed_advantage_standardises_each_stream():
+def test_mixed_advantage_standardises_the_reward_and_centres_each_cost():
     reward = np.array([0.0, 10.0])          # -> [-1, 1]
-    cost = np.array([[5.0], [7.0]])         # -> [-1, 1]
+    cost = np.array([[5.0], [7.0]])         # -> [-1, 1]: centred, not scaled
     mixed = mixed_advantage(reward, cost, np.array([1.0]))
     assert mixed.tolist() == pytest.approx([0.0, 0.0])
     assert mixed_advantage(reward, cost, np.array([0.0])).tolist() == pytest.approx([-1.0, 1.0])
+    # a rarely violated rule: tiny cost advantages stay tiny instead of being blown up to unit variance
+    quiet = np.array([[1e-3], [-1e-3]])
+    assert mixed_advantage(reward, quiet, np.array([1.0])).tolist() == pytest.approx([-0.5005, 0.5005])
 
 
 def test_dual_ascent_rises_falls_clips_and_caps():

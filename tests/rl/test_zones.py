@@ -13,16 +13,7 @@ gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from ltlmon_rl.envs.zones import COLOURS, ENV_ID, ZonesEnv, register_zones  # noqa: E402
-
-
-def steer_towards(env: ZonesEnv, target: np.ndarray) -> np.ndarray:
-    """Proportional controller: turn towards ``target``, throttle when roughly facing it."""
-    delta = np.asarray(target) - env.robot_position
-    error = np.arctan2(delta[1], delta[0]) - env.robot_heading
-    error = (error + np.pi) % (2 * np.pi) - np.pi
-    steering = np.clip(3.0 * error - 0.3 * env.data.qvel[2], -1.0, 1.0)
-    throttle = np.clip(np.cos(error), 0.0, 1.0) if abs(error) < np.pi / 3 else 0.0
-    return np.array([throttle, steering], dtype=np.float32)
+from ltlmon_rl.envs.zones_controllers import steer as steer_towards  # noqa: E402
 
 
 def test_check_env_passes_on_the_registered_env():
@@ -199,3 +190,28 @@ def test_rgb_array_render_shape():
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
     assert frame.std() > 10                               # zones and walls are visible
     env.close()
+
+
+def test_blocked_starts_put_blue_midway_between_robot_and_goal():
+    env = ZonesEnv(blocked_start=1.0)
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        assert info["blocked_start"]
+        robot, goal = env.robot_position, env.goal_position
+        blue = env.zone_centres_of("blue")[0]
+        assert np.allclose(blue, (robot + goal) / 2)
+        assert np.linalg.norm(goal - robot) >= 2 * env.goal_min_distance
+        gaps = np.linalg.norm(env.zone_centres[:, None] - env.zone_centres[None], axis=-1)
+        assert np.all(gaps[~np.eye(env.n_zones, dtype=bool)] >= 2 * env.zone_radius)
+        assert np.all(np.linalg.norm(env.zone_centres - robot, axis=1) > env.zone_radius)
+        assert np.all(np.linalg.norm(env.zone_centres - goal, axis=1) >= env.zone_radius + env.goal_radius)
+        assert np.allclose(env.model.geom_pos[env._zone_geoms, :2], env.zone_centres)
+
+
+def test_blocked_start_probability_and_its_default():
+    half = ZonesEnv(blocked_start=0.5)
+    blocked = sum(half.reset(seed=s)[1]["blocked_start"] for s in range(200))
+    assert 70 <= blocked <= 130                      # binomial(200, 0.5): 100 ± 7 (1 sd)
+    assert not any(ZonesEnv().reset(seed=s)[1]["blocked_start"] for s in range(20))
+    with pytest.raises(ValueError, match="probability"):
+        ZonesEnv(blocked_start=1.5)

@@ -1,0 +1,75 @@
+"""Cost of one shield prediction: snapshot/restore of the simulator vs deepcopy of the env.
+
+Usage: python benchmarks/shield_lookahead.py [predictions]
+
+A prediction (``ShieldWrapper.predicted_cost``) brings a twin of the environment
+(with its cost wrapper and monitors) to the real one's state and steps it
+``horizon`` times.  Zones restores a snapshot of MuJoCo's integration state
+(``mj_getState``/``mj_setState``) plus the layout; the alternative is a
+``copy.deepcopy`` of the whole wrapper chain per prediction.  highway-env has no
+snapshot, so its shield deep-copies.  Both paths are timed in one run on the same
+states, and their predictions are checked to agree.  Results:
+``benchmarks/results/shield_lookahead.txt``.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+import time
+
+import numpy as np
+
+from ltlmon_rl.training import RunConfig, make_env
+
+
+def _deepcopy_prediction(shield, action, horizon: int) -> float:
+    twin = copy.deepcopy(shield.env)
+    total = 0.0
+    for step in range(horizon):
+        _, _, terminated, truncated, info = twin.step(action if step == 0 else shield.fallback)
+        total += float(info["cost"])
+        if terminated or truncated:
+            break
+    return total
+
+
+def measure(env_name: str, spec: str, horizon: int, predictions: int, deepcopy_only: bool = False) -> None:
+    env = make_env(RunConfig(env_name, "ppo-shield", spec, seed=3, shield={"horizon": horizon}))
+    shield = env.env                      # Monitor -> ShieldWrapper
+    rng = np.random.default_rng(0)
+    env.reset(seed=3)
+    times = {"snapshot": [], "deepcopy": []}
+    disagreements = 0
+    for _ in range(predictions):
+        action = env.action_space.sample()
+        if not deepcopy_only:
+            start = time.perf_counter()
+            fast = shield.predicted_cost(action)
+            times["snapshot"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        slow = _deepcopy_prediction(shield, action, horizon)
+        times["deepcopy"].append(time.perf_counter() - start)
+        if not deepcopy_only:
+            disagreements += fast != slow
+        _, _, terminated, truncated, _ = env.step(action if rng.random() < 0.9 else env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    line = f"{env_name:14} horizon {horizon:3}: "
+    if not deepcopy_only:
+        line += f"snapshot/restore {1e6 * np.median(times['snapshot']):8.0f} us, "
+    line += f"deepcopy {1e6 * np.median(times['deepcopy']):8.0f} us per prediction (median of {predictions})"
+    if not deepcopy_only:
+        line += f", {disagreements} disagreements"
+    print(line, flush=True)
+
+
+def main() -> None:
+    predictions = int(sys.argv[1]) if len(sys.argv) > 1 else 300
+    for horizon in (1, 10, 25):
+        measure("zones-blocked", "specs/zones-safety.toml", horizon, predictions)
+    measure("highway", "specs/driving.toml", 1, max(20, predictions // 10), deepcopy_only=True)
+
+
+if __name__ == "__main__":
+    main()

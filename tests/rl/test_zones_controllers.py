@@ -1,0 +1,46 @@
+"""The scripted Zones controllers behind the price-of-safety table."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("stable_baselines3")
+
+from ltlmon_rl.envs.zones_controllers import (  # noqa: E402
+    AvoidingController, CompliantController, GreedyController, detour)
+from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
+from ltlmon_rl.training import RunConfig, make_env, rules_of  # noqa: E402
+
+
+def test_detour_keeps_a_clear_line_and_sidesteps_a_blocking_circle():
+    start, target = np.zeros(2), np.array([4.0, 0.0])
+    assert np.array_equal(detour(start, target, np.array([[2.0, 2.0]]), 0.5), target)   # off the line
+    assert np.array_equal(detour(start, target, np.array([[-1.0, 0.0]]), 0.5), target)  # behind the start
+    waypoint = detour(start, target, np.array([[2.0, 0.1]]), 0.5)
+    assert waypoint[0] == pytest.approx(2.0) and waypoint[1] == pytest.approx(0.1 - 0.6)  # away from the centre
+    first = detour(start, target, np.array([[3.0, 0.0], [1.0, 0.0]]), 0.5)
+    assert first[0] == pytest.approx(1.0)                                                  # the nearer one
+
+
+def _play(env_name, controller, spec, episodes=12):
+    config = RunConfig(env_name, "ppo", spec, seed=10_000)
+    rules = [r.name for r in rules_of(config)]
+    env = make_env(config, evaluation=True)
+    return summarise(run_episodes(env, controller, rules, episodes, 10_000), rules, env_name)
+
+
+def test_greedy_breaks_the_safety_rule_where_avoiding_keeps_it_at_similar_reward():
+    greedy = _play("zones-blocked", GreedyController(), "specs/zones-safety.toml")
+    avoiding = _play("zones-blocked", AvoidingController(), "specs/zones-safety.toml")
+    assert greedy["violation_rate"]["blue-before-green"] >= 0.3
+    assert avoiding["violation_rate"]["blue-before-green"] <= greedy["violation_rate"]["blue-before-green"] / 2
+    assert avoiding["goals_mean"] >= 0.85 * greedy["goals_mean"] >= 3
+
+
+def test_compliant_controller_keeps_the_papers_rule_at_a_price():
+    greedy = _play("zones-blocked", GreedyController(), "specs/zones-episode.toml")
+    compliant = _play("zones-blocked", CompliantController(), "specs/zones-episode.toml")
+    rule = "blue-until-green-then-yellow"
+    assert compliant["violation_rate"][rule] <= 0.1 < greedy["violation_rate"][rule]
+    assert 2 <= compliant["goals_mean"] < greedy["goals_mean"]
+    assert len(compliant["per_episode"]) == 12 and {"seed", "goals", "violated"} <= set(compliant["per_episode"][0])
