@@ -1,14 +1,14 @@
 """The price of safety: scripted controllers that ignore or keep the rules, on the
 environments and evaluation seeds of the main tables.
 
-    python experiments/price_of_safety.py zones-blocked --episodes 50
-    python experiments/price_of_safety.py highway --episodes 50
+    python experiments/price_of_safety.py zones-blocked --spec specs/zones-safety.toml --episodes 50
+    python experiments/price_of_safety.py highway-speed --episodes 50
 
 Each controller plays ``--episodes`` episodes from ``reset(seed=10000 + i)`` (the
 seeds ``ltlmon-rl eval`` uses) through the same cost wrapper and spec as the
 learners; the table (reward, task progress, per-rule violation rate with 95%
 bootstrap intervals over episodes) goes to stdout and to
-``results/price-of-safety/<env>.md`` with the per-episode records in ``.json``.
+``results/price-of-safety/<env>-<spec>.md`` with the per-episode records in ``.json``.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ltlmon_rl.evaluation import run_episodes, summarise
+from ltlmon_rl.registry import default_spec, resolve_spec
 from ltlmon_rl.statistics import bootstrap_ci
 from ltlmon_rl.training import RunConfig, make_env, rules_of
 
@@ -72,8 +73,9 @@ def main(argv: list[str] | None = None) -> int:
             f"Command: `{command}`\n\n" + "\n".join(lines) + "\n")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / f"{args.env}.md").write_text(text)
-    (out / f"{args.env}.json").write_text(json.dumps(records, indent=1) + "\n")
+    stem = f"{args.env}-{resolve_spec(args.spec or default_spec(args.env)).stem}"
+    (out / f"{stem}.md").write_text(text)
+    (out / f"{stem}.json").write_text(json.dumps(records, indent=1) + "\n")
     print(text)
     return 0
 
