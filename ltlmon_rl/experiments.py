@@ -17,6 +17,7 @@ and a list of methods::
     limits = { "no-wall" = 0.05 }        # optional: override rule limits
     algo = { lambda_lr = 0.1 }           # optional: PPOLagrangian options
     drop = ["no-wall"]                   # optional: rules left out (ablations)
+    spec = "specs/other.toml"            # optional: this method's own spec (cost variants)
 
     [[methods]]
     label = "PPO-Shielding-25"
@@ -60,6 +61,10 @@ class MethodEntry:
     algo: dict = field(default_factory=dict)
     drop: list[str] = field(default_factory=list)
     shield: dict = field(default_factory=dict)
+    spec: str = ""          # another spec than the experiment's (cost variants of a rule)
+
+    def spec_of(self, exp: "Experiment") -> str:
+        return self.spec or exp.spec
 
 
 @dataclass
@@ -83,7 +88,7 @@ class Experiment:
             if m.method not in METHODS:
                 raise ValueError(f"{path}: method {m.method!r} of {m.label!r} is not one of {', '.join(METHODS)}")
             try:  # rule names in limits and drop must exist, before hours of training start
-                config = RunConfig(exp.env, m.method, exp.spec, exp.steps, limits=m.limits, drop_rules=m.drop,
+                config = RunConfig(exp.env, m.method, m.spec_of(exp), exp.steps, limits=m.limits, drop_rules=m.drop,
                                    shield=m.shield)
                 config.validate()
                 rules_of(config)
@@ -106,7 +111,7 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     if _finished(directory, exp.steps):
         return f"{directory.name}: done already"
     directory.mkdir(parents=True, exist_ok=True)
-    cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", exp.spec,
+    cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", entry.spec_of(exp),
            "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory),
            "--resume"]
     if exp.n_envs:
@@ -149,6 +154,8 @@ def _mean_ci(values: list[float | None], digits: int = 3) -> str:
     values = [v for v in values if v is not None and np.isfinite(v)]
     if not values:
         return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
     low, high = bootstrap_ci(values)
     return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
@@ -192,9 +199,10 @@ def _row(cells: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-#: the task-progress metrics reported next to the violations, when the runs have them
-PROGRESS = ("goals_mean", "collision_rate", "distance_mean", "route_completion_mean", "mean_speed_mean",
-            "mean_lane_deviation_mean", "collisions_mean")
+#: the task-progress metrics reported next to the violations, when the runs have them, and their column names
+PROGRESS = {"goals_mean": "goals", "collision_rate": "collision rate", "distance_mean": "distance (m)",
+            "route_completion_mean": "route completion", "mean_speed_mean": "speed (m/s)",
+            "mean_lane_deviation_mean": "lane deviation (m)", "collisions_mean": "collisions"}
 
 
 def load_runs(exp: Experiment, out: str | Path) -> list[tuple[MethodEntry, list[dict]]]:
@@ -262,7 +270,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     rows = load_runs(exp, out)
     rules = _rules(rows)
     extra = [k for k in PROGRESS if rows and k in rows[0][1][0]]
-    header = ["method", "seeds", "steps", "train time (s)", "reward"] + extra + ["length", "cost"]
+    header = ["method", "seeds", "steps", "train time (s)", "reward"] + [PROGRESS[k] for k in extra] + ["length", "cost"]
     header += [f"{r} viol." for r in rules] + [f"{r} λ" for r in rules]
     lines = [_row(header), "|" + "---|" * len(header)]
     training_header = ["method"] + [f"{r} viol." for r in rules]
@@ -285,7 +293,8 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     metrics = ["reward_mean"] + extra
     tests = comparisons(rows, rules, metrics)
     test_keys = [f"{r} viol." for r in rules] + metrics
-    test_lines = [_row(["PPO-LTL method", "vs"] + test_keys), "|" + "---|" * (2 + len(test_keys))]
+    names = [PROGRESS.get(k, k.replace("_mean", "")) for k in test_keys]
+    test_lines = [_row(["PPO-LTL method", "vs"] + names), "|" + "---|" * (2 + len(test_keys))]
     for test in tests:
         test_lines.append(_row([test["method"], test["baseline"]]
                                + [_test_cell(test[k]) if k in test else "-" for k in test_keys]))

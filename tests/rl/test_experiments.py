@@ -68,7 +68,9 @@ def test_experiment_runs_skips_finished_runs_and_aggregates(tmp_path, capsys):
     assert "| PPO | 1 |" in table and "| PPO-LTL-strict | 1 |" in table and "blue-until-green viol." in table
     rates = training_violation_rates(run_dir(out, exp.methods[0], 0))
     assert set(rates) == {"blue-until-green"} and 0.0 <= rates["blue-until-green"] <= 1.0
-    assert "## Violation rates in training" in (out / "table.md").read_text()
+    text = (out / "table.md").read_text()
+    assert "## Violation rates in training" in text and "| PPO-LTL-strict | PPO |" in text   # its Welch test row
+    assert (out / "tests.json").exists()
     directory = run_dir(out, exp.methods[0], 0)
     seconds = train_seconds(directory)
     assert seconds is not None and seconds >= 0 and "train time (s)" in table
@@ -126,3 +128,38 @@ def test_mean_curve_leaves_unlogged_rows_out():
     assert grid.tolist() == steps.tolist()
     assert mean.tolist() == [1.0, 1.0, 3.0, 5.0]        # (0+2)/2 held at the start, 4 interpolated at 3
     assert mean_curve([(steps, np.full(4, np.nan))]) is None
+
+
+def _eval(method, seed, violation, reward):
+    return {"method": method, "seed": seed, "episodes": 50, "train_steps": 100, "reward_mean": reward,
+            "length_mean": 1000.0, "cost_mean": violation, "goals_mean": reward / 4,
+            "violation_rate": {"rule": violation}, "lambda": {"rule": 0.0}}
+
+
+def test_comparisons_test_ppo_ltl_against_each_baseline():
+    from ltlmon_rl.experiments import MethodEntry, comparisons
+
+    rows = [(MethodEntry("PPO", "ppo"), [_eval("ppo", s, v, 20.0 + s) for s, v in enumerate([0.6, 0.5, 0.7])]),
+            (MethodEntry("PPO-Lagrangian", "ppo-lag"), [_eval("ppo-lag", s, 0.4, 18.0 + s) for s in range(3)]),
+            (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, v, 19.0 + s)
+                                                 for s, v in enumerate([0.1, 0.2, 0.15])]),
+            (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)])]
+    tests = comparisons(rows, ["rule"], ["reward_mean", "goals_mean"])
+    assert [(t["method"], t["baseline"]) for t in tests] == [("PPO-LTL", "PPO"), ("PPO-LTL", "PPO-Lagrangian")]
+    versus_ppo = tests[0]["rule viol."]
+    assert versus_ppo["mean"] == pytest.approx(0.15) and versus_ppo["baseline_mean"] == pytest.approx(0.6)
+    assert versus_ppo["ratio"] == pytest.approx(0.25) and versus_ppo["p"] < 0.01
+    # 19, 20, 21 vs 20, 21, 22: t = -1/sqrt(2/3) = -1.225 on 4 degrees of freedom, p = 0.288
+    assert tests[0]["reward_mean"]["p"] == pytest.approx(0.2879, abs=1e-3)
+
+
+def test_methods_filter_and_per_method_spec(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG.replace('label = "PPO-LTL-strict"', 'label = "PPO-LTL-strict"\nspec = "specs/gridworld.toml"'))
+    exp = Experiment.load(path)
+    assert exp.methods[1].spec_of(exp) == "specs/gridworld.toml" and exp.methods[0].spec_of(exp) == exp.spec
+    with pytest.raises(ValueError, match="no methods labelled \\['PPO-Lag'\\]"):
+        run_experiment(exp, tmp_path / "out", labels=["PPO-Lag"])
+    run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO"])
+    assert (run_dir(tmp_path / "out", exp.methods[0], 0) / "eval.json").exists()
+    assert not run_dir(tmp_path / "out", exp.methods[1], 0).exists()
