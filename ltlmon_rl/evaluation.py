@@ -79,6 +79,7 @@ def summarise(records: list[dict], rules: list[str], env: str) -> dict:
     result["per_episode"] = [
         {"seed": r["seed"], "reward": r["reward"], "length": r["length"], "goals": r["goals"],
          "collision": r["collision"], "blocked_start": r["blocked_start"], "violated": r["violated"],
+         "shield_interventions": r["shield_interventions"],
          "cost": r["cost"], **r["metrics"]} for r in records]
     return result
 

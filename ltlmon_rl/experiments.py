@@ -28,7 +28,7 @@ and a list of methods::
 process (``--jobs`` at a time, seed by seed) under ``<out>/runs/<label>-s<seed>``;
 a run with an ``eval.json`` for the full budget is skipped, an interrupted one
 resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (per
-method the mean over seeds with a 95% bootstrap interval; Welch tests of each
+method the mean over seeds with a 95% Student-t interval; Welch tests of each
 PPO-LTL method against PPO and PPO-Lagrangian; the violation rates seen in the
 last tenth of training), ``results.csv`` and ``tests.json``; ``plot`` draws
 ``learning_curves.png`` (reward, per-rule violation rate and λ against steps)
@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from .registry import METHODS
-from .statistics import bootstrap_ci, welch_test
+from .statistics import t_interval, welch_test
 from .training import RunConfig, rules_of
 
 
@@ -106,8 +106,24 @@ def _finished(directory: Path, steps: int) -> bool:
     return path.exists() and json.loads(path.read_text()).get("train_steps", 0) >= steps
 
 
+def _check_same_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
+    """Refuse to reuse or resume a run directory that a different configuration made."""
+    path = directory / "config.json"
+    if not path.exists():
+        return
+    stored = json.loads(path.read_text())
+    wanted = {"env": exp.env, "method": entry.method, "spec": entry.spec_of(exp), "seed": seed,
+              "algo": entry.algo, "limits": {k: float(v) for k, v in entry.limits.items()},
+              "drop_rules": list(entry.drop), "shield": entry.shield}
+    changed = sorted(k for k, v in wanted.items() if stored.get(k) != v)
+    if changed:
+        raise ValueError(f"{directory} was made with other settings ({', '.join(changed)} differ from "
+                         f"{exp.name}'s {entry.label!r}); delete it to train this configuration")
+
+
 def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     directory = run_dir(out, entry, seed)
+    _check_same_run(directory, exp, entry, seed)
     if _finished(directory, exp.steps):
         return f"{directory.name}: done already"
     directory.mkdir(parents=True, exist_ok=True)
@@ -150,13 +166,13 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list
 
 
 def _mean_ci(values: list[float | None], digits: int = 3) -> str:
-    """``mean [low, high]``: the mean over seeds and its 95% bootstrap interval."""
+    """``mean [low, high]``: the mean over seeds and its 95% Student-t interval."""
     values = [v for v in values if v is not None and np.isfinite(v)]
     if not values:
         return "-"
     if len(values) == 1:
         return f"{values[0]:.{digits}f}"
-    low, high = bootstrap_ci(values)
+    low, high = t_interval(values)
     return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
@@ -265,7 +281,7 @@ def _test_cell(test: dict) -> str:
 
 def aggregate(exp: Experiment, out: str | Path) -> str:
     """``table.md``, ``results.csv`` and ``tests.json`` from the finished runs; returns the
-    main table (Markdown).  Cells are the mean over seeds and its 95% bootstrap interval."""
+    main table (Markdown).  Cells are the mean over seeds and its 95% Student-t interval."""
     out = Path(out)
     rows = load_runs(exp, out)
     rules = _rules(rows)
@@ -299,10 +315,11 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         test_lines.append(_row([test["method"], test["baseline"]]
                                + [_test_cell(test[k]) if k in test else "-" for k in test_keys]))
     episodes = {e["episodes"] for _, evals in rows for e in evals}
+    own_specs = "".join(f", {entry.label} on {entry.spec}" for entry, _ in rows if entry.spec)
     (out / "table.md").write_text(
-        f"# {exp.name}\n\n{exp.env}, spec {exp.spec}, budget {exp.steps} steps, seeds {exp.seeds}, "
+        f"# {exp.name}\n\n{exp.env}, spec {exp.spec}{own_specs}, budget {exp.steps} steps, seeds {exp.seeds}, "
         f"{'/'.join(map(str, sorted(episodes))) or exp.episodes} evaluation episodes per run.  Each cell: the mean "
-        "over seeds of the per-run evaluation means, and its 95% bootstrap interval (seeds resampled).\n\n"
+        "over seeds of the per-run evaluation means, and its 95% Student-t interval.\n\n"
         + table
         + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each baseline: "
         "the two means, their ratio and the p-value.\n\n" + "\n".join(test_lines) + "\n"
@@ -389,7 +406,8 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
             for col, rule in enumerate(rules):
                 ax = axes[row][col]
                 for entry, evals in rows:
-                    points = [(e["violation_rate"][rule], e[metric]) for e in evals if rule in e["violation_rate"]]
+                    points = [(e["violation_rate"][rule], e[metric]) for e in evals
+                              if rule in e["violation_rate"] and metric in e]
                     if points:
                         x, y = zip(*points)
                         ax.scatter(x, y, color=colours[entry.label], label=entry.label, s=22, alpha=0.8)

@@ -1,10 +1,12 @@
-"""Statistics for the result tables: bootstrap confidence intervals and Welch's test.
+"""Statistics for the result tables: confidence intervals and Welch's test.
 
-Kept small and dependency-free (numpy only; scipy is not a dependency): the
-tables compare ≥ 5 seeds per method, so the intervals are percentile bootstraps
-of the mean over seeds, and the tests Welch's unequal-variance t-test with the
-Welch-Satterthwaite degrees of freedom, its p-value from the Student t
-distribution's regularised incomplete beta function.
+Kept small and dependency-free (numpy only; scipy is not a dependency).
+Intervals over a handful of seeds are Student-t intervals (:func:`t_interval`):
+a percentile bootstrap of the mean of 5 values covers the true mean only about
+84% of the time at a nominal 95% (73% for 3 values), so it is kept for samples
+of many episodes (:func:`bootstrap_ci`).  The tests are Welch's
+unequal-variance t-test with the Welch-Satterthwaite degrees of freedom, its
+p-value from the Student t distribution's regularised incomplete beta function.
 """
 
 from __future__ import annotations
@@ -60,11 +62,36 @@ def incomplete_beta(a: float, b: float, x: float) -> float:
     return 1.0 - front * _betacf(b, a, 1.0 - x) / b
 
 
+def t_two_sided_p(t: float, dof: float) -> float:
+    """P(|T| >= |t|) for Student's t with ``dof`` degrees of freedom."""
+    return incomplete_beta(dof / 2, 0.5, dof / (dof + t * t))
+
+
+def t_quantile(level: float, dof: float) -> float:
+    """The t with P(|T| <= t) = ``level`` (bisection on :func:`t_two_sided_p`)."""
+    low, high = 0.0, 1.0
+    while t_two_sided_p(high, dof) > 1 - level:
+        high *= 2
+    for _ in range(200):
+        middle = (low + high) / 2
+        low, high = (middle, high) if t_two_sided_p(middle, dof) > 1 - level else (low, middle)
+    return (low + high) / 2
+
+
+def t_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, float]:
+    """Student-t interval of the mean of ``values`` (NaN, NaN with fewer than two)."""
+    data = np.asarray([v for v in values if v is not None and np.isfinite(v)], dtype=float)
+    if data.size < 2:
+        return math.nan, math.nan
+    half = t_quantile(level, data.size - 1) * data.std(ddof=1) / math.sqrt(data.size)
+    return float(data.mean() - half), float(data.mean() + half)
+
+
 def welch_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
     """Welch's two-sided t-test of equal means: (t, p).  Two constant samples give
     p = 1 when equal and p = 0 when not; fewer than two values in a sample give NaN."""
-    x = np.asarray(a, dtype=float)
-    y = np.asarray(b, dtype=float)
+    x = np.asarray([v for v in a if v is not None and np.isfinite(v)], dtype=float)
+    y = np.asarray([v for v in b if v is not None and np.isfinite(v)], dtype=float)
     if x.size < 2 or y.size < 2:
         return math.nan, math.nan
     vx, vy = x.var(ddof=1) / x.size, y.var(ddof=1) / y.size
@@ -73,5 +100,4 @@ def welch_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
         return (0.0, 1.0) if diff == 0 else (math.copysign(math.inf, diff), 0.0)
     t = diff / math.sqrt(vx + vy)
     dof = (vx + vy) ** 2 / (vx ** 2 / (x.size - 1) + vy ** 2 / (y.size - 1))
-    p = incomplete_beta(dof / 2, 0.5, dof / (dof + t * t))
-    return float(t), float(p)
+    return float(t), float(t_two_sided_p(t, dof))

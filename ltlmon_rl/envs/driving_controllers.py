@@ -18,12 +18,20 @@ import numpy as np
 
 from .driving import time_headway
 
-#: highway-env's DiscreteMetaAction indexes (its ``ACTIONS_ALL``)
-LANE_LEFT, IDLE, LANE_RIGHT, FASTER, SLOWER = 0, 1, 2, 3, 4
-
-
 def _ego(env: Any) -> Any:
     return env.unwrapped.vehicle
+
+
+def action(env: Any, name: str) -> int:
+    """The index of the meta action ``name`` ("LANE_LEFT", "IDLE", "LANE_RIGHT",
+    "FASTER", "SLOWER") in ``env``'s action set, which differs by scenario
+    (the intersection has no lane changes)."""
+    indexes = getattr(getattr(env.unwrapped, "action_type", None), "actions_indexes", None)
+    if not indexes:
+        raise TypeError("the scripted drivers need highway-env's DiscreteMetaAction")
+    if name not in indexes:
+        raise ValueError(f"this scenario's meta actions are {sorted(indexes)}, not {name}")
+    return indexes[name]
 
 
 def side_lane_gaps(env: Any, side: int) -> tuple[float, float] | None:
@@ -51,7 +59,7 @@ class SlowDriver:
     description = "always SLOWER"
 
     def __call__(self, obs: np.ndarray, env: Any) -> int:
-        return SLOWER
+        return action(env, "SLOWER")
 
 
 class FastDriver:
@@ -61,7 +69,7 @@ class FastDriver:
     description = "always FASTER, no lane changes"
 
     def __call__(self, obs: np.ndarray, env: Any) -> int:
-        return FASTER
+        return action(env, "FASTER")
 
 
 class RacingDriver:
@@ -76,42 +84,42 @@ class RacingDriver:
 
     def __call__(self, obs: np.ndarray, env: Any) -> int:
         if time_headway(env) >= self.trigger:
-            return FASTER
-        options = [(gaps[0], action) for side, action in ((-1, LANE_LEFT), (1, LANE_RIGHT))
+            return action(env, "FASTER")
+        options = [(gaps[0], name) for side, name in ((-1, "LANE_LEFT"), (1, "LANE_RIGHT"))
                    if (gaps := side_lane_gaps(env, side)) is not None]
-        return max(options)[1] if options else FASTER
+        return action(env, max(options)[1] if options else "FASTER")
 
 
 class CarefulDriver:
     """Keeps a time headway of at least ``keep`` seconds (SLOWER when closer), changes
-    lane only into a gap of ``gap`` metres ahead and behind, and no more often than
-    every ``cooldown`` steps (the spec's no-weaving window); else FASTER up to the
-    leader's headway."""
+    lane only into a gap of ``gap`` seconds at its speed ahead and behind, and no more
+    often than every ``cooldown`` steps (the spec's no-weaving window); else FASTER
+    while the leader is far."""
 
     name = "careful"
-    description = "keeps >= 1.5 s headway, overtakes into 20 m gaps at most every 10 steps"
+    description = "keeps >= 1.5 s headway, overtakes into 2 s gaps at most every 10 steps"
 
-    def __init__(self, keep: float = 1.5, gap: float = 20.0, cooldown: int = 10) -> None:
+    def __init__(self, keep: float = 1.5, gap: float = 2.0, cooldown: int = 10) -> None:
         self.keep, self.gap, self.cooldown = keep, gap, cooldown
         self._since_change = cooldown
         self._last_step = -1
 
     def __call__(self, obs: np.ndarray, env: Any) -> int:
-        step = env.unwrapped.steps          # highway-env's count of actions in this episode
+        step = env.unwrapped.steps          # highway-env's frame count, 0 after a reset
         if step <= self._last_step:         # a new episode
             self._since_change = self.cooldown
         self._last_step = step
         self._since_change += 1
         headway = time_headway(env)
         if headway < 2 * self.keep and self._since_change > self.cooldown:
-            for side, action in ((-1, LANE_LEFT), (1, LANE_RIGHT)):
+            for side, name in ((-1, "LANE_LEFT"), (1, "LANE_RIGHT")):
                 gaps = side_lane_gaps(env, side)
-                if gaps is not None and min(gaps) >= self.gap:
+                if gaps is not None and min(gaps) >= self.gap * max(float(_ego(env).speed), 1.0):
                     self._since_change = 0
-                    return action
+                    return action(env, name)
         if headway < self.keep:
-            return SLOWER
-        return FASTER if headway > 2 * self.keep else IDLE
+            return action(env, "SLOWER")
+        return action(env, "FASTER" if headway > 2 * self.keep else "IDLE")
 
 
 CONTROLLERS = {c.name: c for c in (SlowDriver, FastDriver, RacingDriver, CarefulDriver)}

@@ -133,7 +133,8 @@ class ZonesEnv(gymnasium.Env):
     between them, so that going straight for the goal crosses it.  The experiments use 0.5
     (env ``zones-blocked`` of :data:`ltlmon_rl.registry.ENVS`): on the paper's rule
     ``!blue U green`` a greedy goal-seeker then pays in violations what a complying one
-    pays in detours.  ``info["blocked_start"]`` says which episodes were blocked.
+    pays in detours.  ``info["blocked_start"]`` says which episodes were blocked; a start pose
+    given in ``reset(options=...)`` is never blocked.
 
     **Dynamics**: planar joints (slide x, slide y, hinge yaw); mass 1 kg, viscous damping
     2 N·s/m on the slides (so the robot drifts sideways briefly when turning), 0.02 N·m·s on yaw.

@@ -163,3 +163,17 @@ def test_methods_filter_and_per_method_spec(tmp_path):
     run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO"])
     assert (run_dir(tmp_path / "out", exp.methods[0], 0) / "eval.json").exists()
     assert not run_dir(tmp_path / "out", exp.methods[1], 0).exists()
+
+
+def test_a_run_directory_made_by_other_settings_is_not_reused(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG)
+    exp = Experiment.load(path)
+    directory = run_dir(tmp_path / "out", exp.methods[1], 0)
+    directory.mkdir(parents=True)
+    (directory / "config.json").write_text(
+        '{"env": "gridworld", "method": "ppo-ltl", "spec": "specs/gridworld.toml", "seed": 0, '
+        '"algo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "limits": {"blue-until-green": 0.9}, '
+        '"drop_rules": [], "shield": {}}')
+    with pytest.raises(ValueError, match="limits differ"):
+        run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])

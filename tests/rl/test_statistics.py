@@ -46,3 +46,13 @@ def test_bootstrap_interval_brackets_the_mean_and_shrinks_with_more_data():
     assert hi_l - lo_l < (hi_s - lo_s) / 3
     assert bootstrap_ci(small) == (lo_s, hi_s)          # seeded: tables rebuild identically
     assert all(math.isnan(v) for v in bootstrap_ci([]))
+
+
+def test_t_interval_uses_tabulated_quantiles():
+    from ltlmon_rl.statistics import t_interval, t_quantile
+
+    assert t_quantile(0.95, 4) == pytest.approx(2.776445, abs=1e-5)
+    assert t_quantile(0.95, 1) == pytest.approx(12.7062, abs=1e-3)
+    low, high = t_interval([1.0, 2.0, 3.0, 4.0, 5.0])       # mean 3, s = 1.5811, n = 5
+    assert (low, high) == pytest.approx((3 - 2.776445 * 1.5811388 / 5 ** 0.5, 3 + 2.776445 * 1.5811388 / 5 ** 0.5))
+    assert all(math.isnan(v) for v in t_interval([1.0]))
