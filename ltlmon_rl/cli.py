@@ -66,16 +66,23 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from .experiments import Experiment, aggregate, plot, run_experiment
+    from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
 
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
     out.mkdir(parents=True, exist_ok=True)
+    failed = None
     if not args.aggregate_only:
-        run_experiment(exp, out, jobs=args.jobs, labels=args.methods.split(",") if args.methods else None)
+        try:
+            run_experiment(exp, out, jobs=args.jobs, labels=args.methods.split(",") if args.methods else None)
+        except RunFailed as failure:     # the finished runs still make a table
+            failed = failure
     print(aggregate(exp, out))
     for path in plot(exp, out):
         print(f"wrote {path}")
+    if failed is not None:
+        print(f"ltlmon-rl: {failed}", file=sys.stderr)
+        return 1
     return 0
 
 

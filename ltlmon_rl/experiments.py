@@ -142,11 +142,17 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
         cmd += ["--drop", rule]
     for key, value in entry.shield.items():
         cmd += ["--shield", f"{key}={json.dumps(value)}"]
-    with (directory / "train.log").open("a") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
-        subprocess.run([sys.executable, "-m", "ltlmon_rl", "eval", str(directory), "--episodes",
-                        str(exp.episodes)], check=True, stdout=log, stderr=subprocess.STDOUT)
+    log_path = directory / "train.log"
+    with log_path.open("a") as log:
+        for step in (cmd, [sys.executable, "-m", "ltlmon_rl", "eval", str(directory), "--episodes",
+                           str(exp.episodes)]):
+            if subprocess.run(step, stdout=log, stderr=subprocess.STDOUT).returncode:
+                raise RunFailed(f"{directory.name}: FAILED ({step[3]}), see {log_path}")
     return f"{directory.name}: trained and evaluated"
+
+
+class RunFailed(RuntimeError):
+    """A run of a sweep failed; the others go on (its log names the cause)."""
 
 
 def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list[str] | None = None) -> None:
@@ -160,9 +166,20 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list
         raise ValueError(f"no methods labelled {unknown} in {exp.name}; labels: {[m.label for m in exp.methods]}")
     methods = [m for m in exp.methods if labels is None or m.label in labels]
     tasks = [(entry, seed) for seed in exp.seeds for entry in methods]
+    failures = []
+
+    def one(task: tuple[MethodEntry, int]) -> str:
+        try:
+            return _run_one(exp, task[0], task[1], out)
+        except RunFailed as failure:
+            failures.append(str(failure))
+            return str(failure)
+
     with ThreadPoolExecutor(max_workers=jobs) as pool:  # each task is its own process
-        for message in pool.map(lambda t: _run_one(exp, t[0], t[1], out), tasks):
+        for message in pool.map(one, tasks):
             print(message, flush=True)
+    if failures:
+        raise RunFailed(f"{len(failures)} of {len(tasks)} runs failed:\n" + "\n".join(failures))
 
 
 def _mean_ci(values: list[float | None], digits: int = 3) -> str:

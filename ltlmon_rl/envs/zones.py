@@ -303,26 +303,31 @@ class ZonesEnv(gymnasium.Env):
         d = np.linalg.norm(c[:, None] - self.zone_centres[None], axis=-1)
         return np.all(d >= self.zone_radius + ROBOT_RADIUS, axis=1)
 
-    def _sample_goal(self, robot_xy: np.ndarray, min_distance: float | None = None) -> np.ndarray:
-        far = self.goal_min_distance if min_distance is None else min_distance
-
+    def _goal_ok(self, robot_xy: np.ndarray, min_distance: float) -> Any:
+        """Vectorised test of goal candidates: clear of every zone, far enough from the robot."""
         def ok(c: np.ndarray) -> np.ndarray:
             d = np.linalg.norm(c[:, None] - self.zone_centres[None], axis=-1)
             return (np.all(d >= self.zone_radius + self.goal_radius, axis=1)
-                    & (np.linalg.norm(c - robot_xy, axis=1) >= far))
-        p = self._uniform_point(ok)
+                    & (np.linalg.norm(c - robot_xy, axis=1) >= min_distance))
+        return ok
+
+    def _sample_goal(self, robot_xy: np.ndarray) -> np.ndarray:
+        p = self._uniform_point(self._goal_ok(robot_xy, self.goal_min_distance))
         if p is None:
             raise RuntimeError("could not place the goal")
         return p
 
-    def _block(self, robot_xy: np.ndarray) -> np.ndarray:
+    def _block(self, robot_xy: np.ndarray) -> np.ndarray | None:
         """Place a goal far from the robot and move the first ``blocking_colour`` zone onto
-        the middle of the way there; returns the goal.  Zones stay apart, the robot and the
-        goal stay outside every zone."""
+        the middle of the way there; returns the goal, or None where this layout leaves no
+        room for it (the episode then starts unblocked).  Zones stay apart, the robot and
+        the goal stay outside every zone."""
         first = int(np.flatnonzero(self.zone_colour_index == self.colours.index(self.blocking_colour))[0])
         others = np.delete(self.zone_centres, first, axis=0)
         for _ in range(100):
-            goal = self._sample_goal(robot_xy, 2 * self.goal_min_distance)  # clear of the zones as they are
+            goal = self._uniform_point(self._goal_ok(robot_xy, 2 * self.goal_min_distance))
+            if goal is None:
+                return None
             middle = (robot_xy + goal) / 2
             if (np.all(np.linalg.norm(others - middle, axis=1) >= 2 * self.zone_radius)
                     and np.linalg.norm(goal - middle) >= self.zone_radius + self.goal_radius
@@ -331,7 +336,7 @@ class ZonesEnv(gymnasium.Env):
                 self._centres[:-1] = self.zone_centres
                 self.model.geom_pos[self._zone_geoms, :2] = self.zone_centres
                 return goal
-        raise RuntimeError("could not block the way to the goal; use fewer or smaller zones")
+        return None
 
     def _set_goal(self, xy: np.ndarray) -> None:
         self.goal_position = np.asarray(xy, dtype=float).copy()
@@ -360,11 +365,9 @@ class ZonesEnv(gymnasium.Env):
         mujoco.mj_forward(self.model, self.data)
         robot_xy = np.array([x, y])
         self.blocked = bool(self.blocked_start) and self.np_random.random() < self.blocked_start
-        if self.blocked and pose is None:
-            self._set_goal(self._block(robot_xy))
-        else:
-            self.blocked = False
-            self._set_goal(self._sample_goal(robot_xy))
+        goal = self._block(robot_xy) if self.blocked and pose is None else None
+        self.blocked = goal is not None
+        self._set_goal(goal if goal is not None else self._sample_goal(robot_xy))
         self._prev_goal_distance = float(np.linalg.norm(self.goal_position - robot_xy))
         dist = self._update_labels()
         self._write_obs(dist)

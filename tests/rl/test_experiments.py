@@ -177,3 +177,17 @@ def test_a_run_directory_made_by_other_settings_is_not_reused(tmp_path):
         '"drop_rules": [], "shield": {}}')
     with pytest.raises(ValueError, match="limits differ"):
         run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])
+
+
+def test_a_failing_run_does_not_stop_the_sweep(tmp_path, capsys):
+    from ltlmon_rl.experiments import RunFailed
+
+    path = tmp_path / "tiny.toml"
+    # n_steps=0 makes SB3 fail at construction: the first method's run fails, the second still trains
+    path.write_text(CONFIG.replace("algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }",
+                                   "algo = { n_steps = 0, batch_size = 64, n_epochs = 1 }", 1))
+    exp = Experiment.load(path)
+    with pytest.raises(RunFailed, match="1 of 2 runs failed"):
+        run_experiment(exp, tmp_path / "out", jobs=1)
+    out = capsys.readouterr().out
+    assert "PPO-s0: FAILED (train), see" in out and "PPO-LTL-strict-s0: trained and evaluated" in out

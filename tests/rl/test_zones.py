@@ -215,3 +215,12 @@ def test_blocked_start_probability_and_its_default():
     assert not any(ZonesEnv().reset(seed=s)[1]["blocked_start"] for s in range(20))
     with pytest.raises(ValueError, match="probability"):
         ZonesEnv(blocked_start=1.5)
+
+
+def test_a_layout_that_leaves_no_room_to_block_starts_unblocked():
+    # a cramped arena: a goal 2.6 m from the robot with a zone between them rarely fits
+    env = ZonesEnv(blocked_start=1.0, placement_extent=1.2, zones_per_colour=1, zone_radius=0.3,
+                   goal_min_distance=1.3)
+    blocked = [env.reset(seed=s)[1]["blocked_start"] for s in range(100)]
+    assert 0 < sum(blocked) < 100                      # some blocked, the rest fell back, none raised
+    assert np.linalg.norm(env.goal_position - env.robot_position) >= env.goal_min_distance
