@@ -16,6 +16,9 @@ from .evaluation import evaluate, format_table
 from .training import VEC_ENVS, RunConfig, train
 
 
+UNSAFE_HELP = ("load model.zip with stable-baselines3's own loader, which unpickles objects from the file "
+               "(runs any code a crafted file holds): only for trusted models saved before safe loading")
+
 def _key_values(items: list[str] | None, flag: str) -> dict:
     """Repeated ``flag key=value`` options (values parsed as JSON when possible)."""
     options = {}
@@ -42,14 +45,14 @@ def cmd_train(args: argparse.Namespace) -> int:
                        normalize=_key_values(args.normalize, "--normalize"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
     train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads,
-          tensorboard=args.tensorboard)
+          tensorboard=args.tensorboard, unsafe_load=args.unsafe_load)
     print(f"saved {Path(args.out) / 'model.zip'}")
     return 0
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
     result = evaluate(args.run_dir, episodes=args.episodes, deterministic=not args.stochastic,
-                      policy="random" if args.random else "model")
+                      policy="random" if args.random else "model", unsafe_load=args.unsafe_load)
     print(format_table(result))
     run = Path(args.run_dir)
     stem = "eval-random" if args.random else "eval"
@@ -103,6 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="VecNormalize option: observations=false, reward=false, clip_obs=5 (repeatable)")
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue from the run directory's model or checkpoint")
+    p.add_argument("--unsafe-load", action="store_true", help=UNSAFE_HELP)
     p.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS", help="save a checkpoint every STEPS")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1: faster on 2 cores)")
     p.add_argument("--tensorboard", action="store_true", help="also write TensorBoard logs (progress.csv always)")
@@ -128,6 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run_dir", metavar="RUN", help="run directory (from train --out)")
     p.add_argument("--episodes", type=int, default=10)
     p.add_argument("--stochastic", action="store_true", help="sample actions instead of the greedy policy")
+    p.add_argument("--unsafe-load", action="store_true", help=UNSAFE_HELP)
     p.add_argument("--random", action="store_true",
                    help="uniformly random actions instead of the trained policy (a baseline; "
                         "writes eval-random.json)")

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from .normalization import FILE as NORMALIZE_FILE
-from .training import RunConfig, make_env
+from .training import RunConfig, Settings, make_env
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
@@ -84,23 +84,30 @@ def summarise(records: list[dict], rules: list[str], env: str) -> dict:
     return result
 
 
+def run_settings(run: Path, config: RunConfig) -> Settings:
+    """The effective settings a run trained with (its ``settings.json``), else the config's today."""
+    path = run / "settings.json"
+    return Settings(**json.loads(path.read_text())) if path.exists() else config.settings()
+
+
 def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000,
-             policy: str = "model") -> dict:
+             policy: str = "model", unsafe_load: bool = False) -> dict:
     """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
 
     Episode ``i`` starts from ``reset(seed=seed + i)``, away from the training seeds;
     observations are normalised with the run's frozen training statistics.
     ``policy="random"`` samples uniformly random actions instead (the same envs and
-    metrics: what "learned something" is measured against)."""
-    from .algos import PPOLagrangian
+    metrics: what "learned something" is measured against).  The model is loaded
+    without unpickling (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``."""
+    from .model_io import load_model
     from .normalization import FrozenObsNormalizer
 
     if policy not in ("model", "random"):
         raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
     run = Path(run)
     config = RunConfig(**json.loads((run / "config.json").read_text()))
-    model = PPOLagrangian.load(run / "model.zip")
     env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
+    model = load_model(run / "model.zip", env, config, settings=run_settings(run, config), unsafe=unsafe_load)
     env.action_space.seed(seed)
     stats = run / NORMALIZE_FILE
     normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)

@@ -266,18 +266,20 @@ def _checkpoint_callback(every: int, directory: Path):
 
 
 def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_every: int = 0,
-          threads: int = 1, quiet: bool = False, tensorboard: bool = False, callback=None):
+          threads: int = 1, quiet: bool = False, tensorboard: bool = False, callback=None,
+          unsafe_load: bool = False):
     """Train ``config`` into the run directory ``out``; returns the model.
 
     ``tensorboard``: also write TensorBoard logs (off by default: importing it costs
     about 1.3 s of CPU, 7% of a 60k-step Zones run).  ``callback``: an extra SB3
-    callback (e.g. a timer)."""
+    callback (e.g. a timer).  ``resume`` loads the newest save without unpickling
+    (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``."""
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    from .algos import PPOLagrangian
+    from .model_io import load_model
     from .normalization import load_stats, save_stats
 
     config.validate()
@@ -292,7 +294,7 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     source = _resume_source(out)
     done = 0
     if resume and source is not None:
-        model = PPOLagrangian.load(source, env=env)
+        model = load_model(source, env, config, settings=settings, unsafe=unsafe_load)
         done = model.num_timesteps
         stats = _stats_of(source)
         normalizer = unwrap_vec_normalize(env)

@@ -257,6 +257,19 @@ class PPOLagrangian(PPO):
             state_dicts = state_dicts + ["policy.cost_optimizer"]
         return state_dicts, others
 
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's save, plus a plain-JSON ``ltlmon.json`` member (step count, rules,
+        multipliers) that lets :func:`ltlmon_rl.model_io.load_model` load the model
+        without unpickling anything."""
+        from pathlib import Path
+
+        from ..model_io import write_state
+
+        super().save(path, exclude, include)
+        if isinstance(path, (str, Path)):
+            target = Path(path)
+            write_state(self, target if target.suffix == ".zip" else Path(f"{target}.zip"))
+
     def _excluded_save_params(self) -> list[str]:
         return super()._excluded_save_params() + ["_rollout_episodes", "_cost_wrapper"]
 
