@@ -366,6 +366,16 @@ def mean_curve(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray,
     return grid, np.mean([np.interp(grid, s, v) for s, v in logged], axis=0)
 
 
+def smooth(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average over ``window`` points (fewer at the start): the per-rollout
+    violation rates rest on a handful of episodes each."""
+    if window <= 1:
+        return values
+    sums = np.cumsum(np.insert(values, 0, 0.0))
+    counts = np.minimum(np.arange(1, len(values) + 1), window)
+    return (sums[1:] - sums[np.maximum(0, np.arange(1, len(values) + 1) - window)]) / counts
+
+
 def _curves(exp: Experiment, out: Path) -> dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]]:
     """Logged curve -> method label -> one (steps, values) pair per seed."""
     series: dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]] = {}
@@ -397,18 +407,26 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     keys = [k for k in keys if k in series]
     files = []
     if keys:
-        fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.4), squeeze=False)
-        for ax, key in zip(axes[0], keys):
+        columns = 1 + len(rules)
+        rows = -(-len(keys) // columns)
+        fig, axes = plt.subplots(rows, columns, figsize=(4.4 * columns, 3.3 * rows), squeeze=False)
+        for ax in axes.flat[len(keys):]:
+            ax.axis("off")
+        for ax, key in zip(axes.flat, keys):
             for label, curves in series[key].items():
                 curve = mean_curve(curves)
                 if curve is not None:
-                    ax.plot(*curve, label=label, color=colours[label], lw=1.3)
+                    steps, values = curve
+                    if not key.startswith("lagrange/"):   # multipliers move smoothly already
+                        values = smooth(values, max(1, len(values) // 40))
+                    ax.plot(steps, values, label=label, color=colours[label], lw=1.3)
             ax.set_xlabel("environment steps")
             ax.set_title({"rollout/ep_rew_mean": "training reward"}.get(
                 key, key.replace("cost/", "").replace("/violation_rate", ": violation rate")
                 .replace("lagrange/", "λ: ")), fontsize=9)
         axes[0][0].legend(fontsize="x-small")
-        fig.suptitle(f"{exp.name}: mean over seeds", fontsize=10)
+        fig.suptitle(f"{exp.name}: mean over seeds (reward and violation rates: moving average over 1/40 of "
+                     "the run)", fontsize=10)
         fig.tight_layout()
         files.append(out / "learning_curves.png")
         fig.savefig(files[-1], dpi=100)

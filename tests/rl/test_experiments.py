@@ -191,3 +191,12 @@ def test_a_failing_run_does_not_stop_the_sweep(tmp_path, capsys):
         run_experiment(exp, tmp_path / "out", jobs=1)
     out = capsys.readouterr().out
     assert "PPO-s0: FAILED (train), see" in out and "PPO-LTL-strict-s0: trained and evaluated" in out
+
+
+def test_smooth_is_a_trailing_moving_average():
+    import numpy as np
+
+    from ltlmon_rl.experiments import smooth
+
+    assert smooth(np.array([0.0, 1.0, 0.0, 1.0]), 2).tolist() == [0.0, 0.5, 0.5, 0.5]
+    assert smooth(np.array([1.0, 2.0, 3.0]), 1).tolist() == [1.0, 2.0, 3.0]
