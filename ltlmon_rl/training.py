@@ -308,7 +308,9 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     else:
         model = build_model(config, env)
     formats = ["csv", "tensorboard"] if tensorboard else ["csv"]
+    earlier = _logged_rows(out / "progress.csv", done) if done else []
     model.set_logger(configure(str(out), formats))
+    _replay(model.logger, earlier)
     rollout = model.n_steps * model.n_envs
     total = done + max(0, math.ceil((config.steps - done) / rollout)) * rollout
     if not quiet and total != config.steps and total > done:
@@ -326,6 +328,30 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
         save_stats(normalizer, _stats_of(model_path))
     env.close()
     return model
+
+
+def _logged_rows(path: Path, up_to: int) -> list[dict[str, float]]:
+    """The rows of an earlier ``progress.csv`` up to step ``up_to`` (SB3's logger truncates
+    the file when a resumed run configures it)."""
+    import csv
+
+    if not path.exists():
+        return []
+    with path.open(newline="") as fh:
+        rows = [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(fh)]
+    return [r for r in rows if r.get("time/total_timesteps", 0) <= up_to]
+
+
+def _replay(logger: Any, rows: list[dict[str, float]]) -> None:
+    """Write ``rows`` into the logger's CSV file first, so that a resumed run's log keeps
+    its history even if it is interrupted again."""
+    from stable_baselines3.common.logger import CSVOutputFormat
+
+    for output in logger.output_formats:
+        if isinstance(output, CSVOutputFormat):
+            for row in rows:
+                output.write(row, {})
+            output.file.flush()
 
 
 def _stats_of(model: Path) -> Path:

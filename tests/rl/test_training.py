@@ -246,3 +246,15 @@ def test_dict_observations_are_rejected_up_front():
     env = LTLCostWrapper(DictEnv(), [Rule("r", "G !p")])
     with pytest.raises(ValueError, match="Box observations.*FlattenObservation"):
         PPOLagrangian("MlpPolicy", env)
+
+
+def test_a_resumed_run_keeps_the_log_of_its_first_part(tmp_path):
+    import csv
+
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=256, algo=FAST)
+    train(config, tmp_path, quiet=True)
+    config.steps = 512
+    train(config, tmp_path, resume=True, quiet=True)
+    with (tmp_path / "progress.csv").open(newline="") as fh:
+        steps = [float(r["time/total_timesteps"]) for r in csv.DictReader(fh)]
+    assert steps == sorted(steps) and steps[0] <= 256 < steps[-1] and steps[-1] >= 512
