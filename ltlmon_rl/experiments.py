@@ -377,10 +377,13 @@ def smooth(values: np.ndarray, window: int) -> np.ndarray:
 
 
 def _curves(exp: Experiment, out: Path) -> dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]]:
-    """Logged curve -> method label -> one (steps, values) pair per seed."""
+    """Logged curve -> method label -> one (steps, values) pair per finished seed (as in the
+    tables: a run still training is left out)."""
     series: dict[str, dict[str, list[tuple[np.ndarray, np.ndarray]]]] = {}
     for entry in exp.methods:
         for seed in exp.seeds:
+            if not (run_dir(out, entry, seed) / "eval.json").exists():
+                continue
             rows = _progress(run_dir(out, entry, seed))
             steps = np.array([float(r["time/total_timesteps"]) for r in rows])
             for key in rows[0] if rows else ():
