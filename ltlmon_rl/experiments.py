@@ -405,14 +405,15 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     out = Path(out)
     colours = {entry.label: f"C{i}" for i, entry in enumerate(exp.methods)}
     series = _curves(exp, out)
-    rules = _rules(load_runs(exp, out))
+    rows = load_runs(exp, out)   # every finished run's eval.json, read once for the rules and the Pareto plot
+    rules = _rules(rows)
     keys = ["rollout/ep_rew_mean"] + [f"cost/{r}/violation_rate" for r in rules] + [f"lagrange/{r}" for r in rules]
     keys = [k for k in keys if k in series]
     files = []
     if keys:
         columns = 1 + len(rules)
-        rows = -(-len(keys) // columns)
-        fig, axes = plt.subplots(rows, columns, figsize=(4.4 * columns, 3.3 * rows), squeeze=False)
+        grid_rows = -(-len(keys) // columns)
+        fig, axes = plt.subplots(grid_rows, columns, figsize=(4.4 * columns, 3.3 * grid_rows), squeeze=False)
         for ax in axes.flat[len(keys):]:
             ax.axis("off")
         for ax, key in zip(axes.flat, keys):
@@ -434,7 +435,6 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
         files.append(out / "learning_curves.png")
         fig.savefig(files[-1], dpi=100)
         plt.close(fig)
-    rows = load_runs(exp, out)
     if rows:
         progress = next((k for k in ("goals_mean", "distance_mean") if k in rows[0][1][0]), None)
         metrics = ["reward_mean"] + ([progress] if progress else [])
