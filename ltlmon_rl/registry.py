@@ -117,6 +117,9 @@ ENVS: dict[str, EnvEntry] = {e.name: e for e in (
              "zones", _stop),
     EnvEntry("zones-blocked", "Zones where half of the episodes start with a blue zone midway to the goal",
              _zones(blocked_start=0.5), "zones-episode.toml", "zones", _stop),
+    # the same 20 s episodes at a 10 Hz control rate (5x fewer decisions, each 0.1 s)
+    EnvEntry("zones-blocked-10hz", "zones-blocked with 10 Hz control: 200 steps of 0.1 s per episode",
+             _zones(blocked_start=0.5, frame_skip=50, max_episode_steps=200), "zones-episode.toml", "zones", _stop),
     *(EnvEntry(s, f"highway-env {s} scenario, traffic rules", _driving(s), "driving.toml", "driving", _slower)
       for s in ("highway", "merge", "roundabout", "intersection")),
     EnvEntry("highway-speed", "highway-env highway scenario whose reward pays for speed (not normalised to [0, 1])",
