@@ -50,7 +50,7 @@ import numpy as np
 
 from .registry import METHODS
 from .statistics import t_interval, welch_test
-from .training import RunConfig, rules_of
+from .training import RunConfig, read_progress, rules_of
 
 
 @dataclass
@@ -193,13 +193,13 @@ def _mean_ci(values: list[float | None], digits: int = 3) -> str:
     return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def _progress(directory: Path) -> list[dict[str, str]]:
-    """The rows of a run's SB3 log (``progress.csv``); none when it has no log."""
-    path = directory / "progress.csv"
-    if not path.exists():
-        return []
-    with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+def _progress(directory: Path) -> list[dict[str, float]]:
+    return read_progress(directory / "progress.csv")
+
+
+def _columns(rows: list[dict[str, float]]) -> list[str]:
+    """Every column logged in any of ``rows``, in first-seen order."""
+    return list(dict.fromkeys(key for row in rows for key in row))
 
 
 def train_seconds(directory: Path) -> float | None:
@@ -209,7 +209,7 @@ def train_seconds(directory: Path) -> float | None:
     if log.exists() and "resuming from" in log.read_text():
         return None
     rows = _progress(directory)
-    return float(rows[-1]["time/time_elapsed"]) if rows else None
+    return rows[-1].get("time/time_elapsed") if rows else None
 
 
 def training_violation_rates(directory: Path, fraction: float = 0.1) -> dict[str, float]:
@@ -219,9 +219,9 @@ def training_violation_rates(directory: Path, fraction: float = 0.1) -> dict[str
     than the evaluation's, but of the stochastic training policy."""
     rows = _progress(directory)
     rates: dict[str, float] = {}
-    for key in rows[0] if rows else ():
+    for key in _columns(rows):
         if key.startswith("cost/") and key.endswith("/violation_rate"):
-            logged = [float(r[key]) for r in rows if r[key] != ""]
+            logged = [r[key] for r in rows if key in r]
             if logged:
                 last = logged[-max(1, round(fraction * len(logged))):]
                 rates[key[len("cost/"):-len("/violation_rate")]] = float(np.mean(last))
@@ -385,10 +385,10 @@ def _curves(exp: Experiment, out: Path) -> dict[str, dict[str, list[tuple[np.nda
             if not (run_dir(out, entry, seed) / "eval.json").exists():
                 continue
             rows = _progress(run_dir(out, entry, seed))
-            steps = np.array([float(r["time/total_timesteps"]) for r in rows])
-            for key in rows[0] if rows else ():
+            steps = np.array([r["time/total_timesteps"] for r in rows])
+            for key in _columns(rows):
                 if key == "rollout/ep_rew_mean" or key.startswith(("cost/", "lagrange/")):
-                    values = np.array([float(r[key]) if r[key] else np.nan for r in rows])
+                    values = np.array([r.get(key, np.nan) for r in rows])
                     series.setdefault(key, {}).setdefault(entry.label, []).append((steps, values))
     return series
 

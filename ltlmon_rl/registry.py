@@ -81,15 +81,14 @@ def _stop(env: Any) -> np.ndarray:
 
 
 def _slower(env: Any):
-    # highway-env's meta actions: SLOWER (its index depends on the scenario's action set)
-    indexes = getattr(getattr(env.unwrapped, "action_type", None), "actions_indexes", None)
-    if indexes and "SLOWER" in indexes:
-        return indexes["SLOWER"]
+    """highway-env's SLOWER meta action, or no throttle and no steering for continuous control."""
     import gymnasium
 
-    if isinstance(env.action_space, gymnasium.spaces.Box):  # continuous control: no throttle, no steering
+    if isinstance(env.action_space, gymnasium.spaces.Box):
         return _stop(env)
-    raise ValueError("no fallback action known for this driving action space")
+    from .envs.driving_controllers import action   # imports highway-env: only for driving envs
+
+    return action(env, "SLOWER")
 
 
 @dataclass(frozen=True)

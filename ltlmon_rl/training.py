@@ -330,16 +330,22 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     return model
 
 
-def _logged_rows(path: Path, up_to: int) -> list[dict[str, float]]:
-    """The rows of an earlier ``progress.csv`` up to step ``up_to`` (SB3's logger truncates
-    the file when a resumed run configures it)."""
+def read_progress(path: Path) -> list[dict[str, float]]:
+    """The rows of an SB3 ``progress.csv`` as floats, each row holding only the columns
+    logged in it (SB3 leaves a cell empty when a key was not recorded that rollout);
+    none when there is no log."""
     import csv
 
     if not path.exists():
         return []
     with path.open(newline="") as fh:
-        rows = [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(fh)]
-    return [r for r in rows if r.get("time/total_timesteps", 0) <= up_to]
+        return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(fh)]
+
+
+def _logged_rows(path: Path, up_to: int) -> list[dict[str, float]]:
+    """The rows of an earlier ``progress.csv`` up to step ``up_to`` (SB3's logger truncates
+    the file when a resumed run configures it)."""
+    return [r for r in read_progress(path) if r.get("time/total_timesteps", 0) <= up_to]
 
 
 def _replay(logger: Any, rows: list[dict[str, float]]) -> None:
