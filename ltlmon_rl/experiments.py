@@ -49,6 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from .registry import METHODS
+from .run_lock import holder
 from .statistics import t_interval, welch_test
 from .training import RunConfig, read_progress, rules_of
 
@@ -126,6 +127,9 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     _check_same_run(directory, exp, entry, seed)
     if _finished(directory, exp.steps):
         return f"{directory.name}: done already"
+    pid = holder(directory)
+    if pid is not None:     # another sweep over the same folder trains it now
+        return f"{directory.name}: skipped, being trained by process {pid}"
     directory.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", entry.spec_of(exp),
            "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory),

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from .registry import ENVS, METHODS, default_spec, load_preset, resolve_spec
+from .run_lock import run_lock
 from .normalization import FILE as NORMALIZE_FILE
 
 VEC_ENVS = ("dummy", "subproc")
@@ -273,7 +274,20 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     ``tensorboard``: also write TensorBoard logs (off by default: importing it costs
     about 1.3 s of CPU, 7% of a 60k-step Zones run).  ``callback``: an extra SB3
     callback (e.g. a timer).  ``resume`` loads the newest save without unpickling
-    (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``."""
+    (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``.  The run directory
+    is locked while training (:mod:`ltlmon_rl.run_lock`): a second trainer of the same
+    directory is refused."""
+    config.validate()
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: not a directory")
+    out.mkdir(parents=True, exist_ok=True)
+    with run_lock(out):
+        return _train(config, out, resume, checkpoint_every, threads, quiet, tensorboard, callback, unsafe_load)
+
+
+def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, threads: int, quiet: bool,
+           tensorboard: bool, callback, unsafe_load: bool):
     import torch
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.logger import configure
@@ -282,11 +296,8 @@ def train(config: RunConfig, out: str | Path, resume: bool = False, checkpoint_e
     from .model_io import load_model
     from .normalization import load_stats, save_stats
 
-    config.validate()
     settings = config.settings()
     torch.set_num_threads(threads)  # 2 threads made SB3 PPO ~5x slower on 2 cores
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(asdict(config), indent=2) + "\n")
     (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
     env = make_vec_env(config, settings)

@@ -200,3 +200,23 @@ def test_smooth_is_a_trailing_moving_average():
 
     assert smooth(np.array([0.0, 1.0, 0.0, 1.0]), 2).tolist() == [0.0, 0.5, 0.5, 0.5]
     assert smooth(np.array([1.0, 2.0, 3.0]), 1).tolist() == [1.0, 2.0, 3.0]
+
+
+def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG)
+    exp = Experiment.load(path)
+    directory = run_dir(tmp_path / "out", exp.methods[0], 0)
+    directory.mkdir(parents=True)
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (directory / ".lock").write_text(f"{other.pid}\n")
+        run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO"])
+    finally:
+        other.kill()
+        other.wait()
+    assert f"PPO-s0: skipped, being trained by process {other.pid}" in capsys.readouterr().out
+    assert not (directory / "config.json").exists()
