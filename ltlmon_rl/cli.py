@@ -13,7 +13,7 @@ from ltlmon.errors import LTLError
 
 from .registry import ENVS, METHODS
 from .evaluation import evaluate, format_table
-from .training import VEC_ENVS, RunConfig, train
+from .training import VEC_ENVS, RunConfig, TrainingInterrupted, train
 
 
 UNSAFE_HELP = ("load model.zip with stable-baselines3's own loader, which unpickles objects from the file "
@@ -44,8 +44,12 @@ def cmd_train(args: argparse.Namespace) -> int:
                        preset=args.preset, vec_env=args.vec_env,
                        normalize=_key_values(args.normalize, "--normalize"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
-    train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads,
-          tensorboard=args.tensorboard, unsafe_load=args.unsafe_load)
+    try:
+        train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads,
+              tensorboard=args.tensorboard, unsafe_load=args.unsafe_load)
+    except TrainingInterrupted as stop:
+        print(f"ltlmon-rl: {stop}", file=sys.stderr)
+        return 130
     print(f"saved {Path(args.out) / 'model.zip'}")
     return 0
 

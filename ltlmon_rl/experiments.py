@@ -51,7 +51,7 @@ import numpy as np
 from .registry import METHODS
 from .run_lock import holder
 from .statistics import t_interval, welch_test
-from .training import RunConfig, read_progress, rules_of
+from .training import RunConfig, resume_source, read_progress, rules_of
 
 
 @dataclass
@@ -132,8 +132,9 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
         return f"{directory.name}: skipped, being trained by process {pid}"
     directory.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", entry.spec_of(exp),
-           "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory),
-           "--resume"]
+           "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory)]
+    if resume_source(directory) is not None:     # an interrupted or shorter run: continue it
+        cmd.append("--resume")
     if exp.n_envs:
         cmd += ["--n-envs", str(exp.n_envs)]
     if exp.checkpoint_every:

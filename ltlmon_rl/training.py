@@ -86,6 +86,7 @@ class RunConfig:
         if unknown:
             raise ValueError(f"unknown normalize options {unknown}; expected observations, reward, clip_obs, "
                              "clip_reward")
+        check_algo_options(self.algo)
 
     def settings(self) -> "Settings":
         """The preset with this run's overrides applied."""
@@ -204,6 +205,52 @@ def build_model(config: RunConfig, env=None):
     return _algorithm(config, settings, env if env is not None else make_vec_env(config, settings))
 
 
+#: options of PPOLagrangian that the training entry points set themselves
+_SET_BY_TRAINING = {"policy", "env", "rules", "lagrangian", "verbose", "_init_setup_model", "tensorboard_log"}
+
+
+#: options that also take one value per rule, as ``{rule: value}`` or a list in rule order
+_PER_RULE = {"lambda_lr", "lambda_init"}
+
+
+def algo_options() -> dict[str, Any]:
+    """The options ``--algo KEY=VALUE`` accepts (PPOLagrangian's and SB3 PPO's keyword
+    arguments) with their defaults (``inspect.Parameter.empty`` where there is none)."""
+    import inspect
+
+    from stable_baselines3 import PPO
+
+    from .algos import PPOLagrangian
+
+    options: dict[str, Any] = {}
+    for cls in (PPO, PPOLagrangian):
+        for name, parameter in inspect.signature(cls.__init__).parameters.items():
+            if parameter.kind is parameter.KEYWORD_ONLY or parameter.kind is parameter.POSITIONAL_OR_KEYWORD:
+                options[name] = parameter.default
+    return {k: v for k, v in options.items() if k != "self" and k not in _SET_BY_TRAINING}
+
+
+def check_algo_options(algo: dict[str, Any]) -> None:
+    """Reject unknown algorithm options (with a close-match hint) and values of the wrong
+    kind for a numeric or boolean option, before any env is built."""
+    import difflib
+
+    known = algo_options()
+    for key, value in algo.items():
+        if key not in known:
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; options: {', '.join(sorted(known))}"
+            raise ValueError(f"unknown algorithm option {key!r}{hint}")
+        default = known[key]
+        if key in _PER_RULE and isinstance(value, (dict, list)):
+            continue     # one value per rule: checked against the rules when the model is built
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise ValueError(f"algorithm option {key}: expected true or false, not {value!r}")
+        if isinstance(default, (int, float)) and not isinstance(default, bool) and (
+                isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ValueError(f"algorithm option {key}: expected a number, not {value!r}")
+
+
 def _algorithm(config: RunConfig, settings: Settings, env):
     from .algos import PPOLagrangian
 
@@ -239,12 +286,27 @@ class _Progress:
             self.next += (self.total - self.start_steps) / 10
 
 
-def _checkpoint_callback(every: int, directory: Path):
-    """Saves ``model_<N>_steps.zip`` and, with normalisation, ``normalize_<N>_steps.json`` every ``every`` steps."""
-    from stable_baselines3.common.callbacks import BaseCallback
+def save_run(model, path: Path) -> Path:
+    """Save ``model`` to ``path`` and, when its env normalises, the statistics beside it."""
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
     from .normalization import save_stats
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    model.save(path)
+    normalizer = unwrap_vec_normalize(model.get_env())
+    if normalizer is not None:
+        save_stats(normalizer, _stats_of(path))
+    return path
+
+
+def checkpoint_path(directory: Path, steps: int) -> Path:
+    return directory / f"model_{steps}_steps.zip"
+
+
+def _checkpoint_callback(every: int, directory: Path):
+    """Saves ``model_<N>_steps.zip`` and, with normalisation, ``normalize_<N>_steps.json`` every ``every`` steps."""
+    from stable_baselines3.common.callbacks import BaseCallback
 
     class Checkpoint(BaseCallback):
         def __init__(self):
@@ -255,11 +317,7 @@ def _checkpoint_callback(every: int, directory: Path):
             if self.next is None:
                 self.next = (self.num_timesteps // every + 1) * every
             if self.num_timesteps >= self.next:
-                directory.mkdir(parents=True, exist_ok=True)
-                self.model.save(directory / f"model_{self.num_timesteps}_steps.zip")
-                normalizer = unwrap_vec_normalize(self.model.get_env())
-                if normalizer is not None:
-                    save_stats(normalizer, _stats_of(directory / f"model_{self.num_timesteps}_steps.zip"))
+                save_run(self.model, checkpoint_path(directory, self.num_timesteps))
                 self.next += every
             return True
 
@@ -294,15 +352,17 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
     from .model_io import load_model
-    from .normalization import load_stats, save_stats
+    from .normalization import load_stats
 
     settings = config.settings()
     torch.set_num_threads(threads)  # 2 threads made SB3 PPO ~5x slower on 2 cores
+    source = resume_source(out)
+    if resume and source is None:
+        raise FileNotFoundError(f"--resume: {out} has no model.zip or checkpoint to resume from")
     (out / "config.json").write_text(json.dumps(asdict(config), indent=2) + "\n")
     (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
     env = make_vec_env(config, settings)
     model_path = out / "model.zip"
-    source = _resume_source(out)
     done = 0
     if resume and source is not None:
         model = load_model(source, env, config, settings=settings, unsafe=unsafe_load)
@@ -332,13 +392,25 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
     if not quiet:
         callbacks.append(_Progress(total, done).callback)
     if config.steps > done:
-        model.learn(config.steps - done, callback=CallbackList(callbacks), reset_num_timesteps=not done)
-    model.save(model_path)
-    normalizer = unwrap_vec_normalize(env)
-    if normalizer is not None:
-        save_stats(normalizer, _stats_of(model_path))
+        try:
+            model.learn(config.steps - done, callback=CallbackList(callbacks), reset_num_timesteps=not done)
+        except KeyboardInterrupt:
+            # keep what was learned: a checkpoint that --resume continues from (the partial
+            # rollout's steps are counted but were not trained on)
+            saved = save_run(model, checkpoint_path(out / "checkpoints", model.num_timesteps))
+            env.close()
+            raise TrainingInterrupted(saved, model.num_timesteps) from None
+    save_run(model, model_path)
     env.close()
     return model
+
+
+class TrainingInterrupted(Exception):
+    """Training was interrupted (Ctrl-C); ``path`` is the checkpoint saved at ``steps``."""
+
+    def __init__(self, path: Path, steps: int):
+        super().__init__(f"interrupted at {steps} steps; saved {path}; continue with --resume")
+        self.path, self.steps = path, steps
 
 
 def read_progress(path: Path) -> list[dict[str, float]]:
@@ -387,7 +459,7 @@ def _saved_steps(path: Path) -> int:
         return int(json.loads(archive.read("data"))["num_timesteps"])
 
 
-def _resume_source(out: Path) -> Path | None:
+def resume_source(out: Path) -> Path | None:
     """The saved model of ``out`` with the most steps: ``model.zip`` or the latest checkpoint
     (a run extended beyond a finished budget that crashed has a newer checkpoint)."""
     candidates = list((out / "checkpoints").glob("model_*_steps.zip")) if (out / "checkpoints").exists() else []

@@ -258,3 +258,60 @@ def test_a_resumed_run_keeps_the_log_of_its_first_part(tmp_path):
     with (tmp_path / "progress.csv").open(newline="") as fh:
         steps = [float(r["time/total_timesteps"]) for r in csv.DictReader(fh)]
     assert steps == sorted(steps) and steps[0] <= 256 < steps[-1] and steps[-1] >= 512
+
+
+def test_resume_needs_something_to_resume(tmp_path):
+    config = RunConfig(env="gridworld", method="ppo", steps=64, algo=FAST)
+    with pytest.raises(FileNotFoundError, match="has no model.zip or checkpoint to resume from"):
+        train(config, tmp_path, resume=True, quiet=True)
+    assert not (tmp_path / "config.json").exists()
+
+
+@pytest.mark.parametrize("option, message", [
+    ("n_stepz=5", "unknown algorithm option 'n_stepz'; did you mean 'n_steps'"),
+    ("n_steps=abc", "algorithm option n_steps: expected a number, not 'abc'"),
+    ("normalize_advantage=1", "expected true or false, not 1"),
+])
+def test_bad_algo_options_are_named_before_training(tmp_path, capsys, option, message):
+    assert rl_main(["train", "--env", "gridworld", "--steps", "64", "--algo", option, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "config.json").exists()
+
+
+def test_ctrl_c_saves_a_checkpoint_that_resume_continues(tmp_path, capsys):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from ltlmon_rl.training import TrainingInterrupted, resume_source
+
+    class Interrupt(BaseCallback):      # what a SIGINT does inside learn()
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= 128:
+                raise KeyboardInterrupt
+            return True
+
+    config = RunConfig(env="gridworld", method="ppo-ltl", steps=512, algo=FAST)
+    with pytest.raises(TrainingInterrupted, match="interrupted at 128 steps; saved .*model_128_steps.zip"):
+        train(config, tmp_path, quiet=True, callback=Interrupt())
+    assert resume_source(tmp_path).name == "model_128_steps.zip" and not (tmp_path / "model.zip").exists()
+    model = train(config, tmp_path, resume=True, quiet=True)
+    assert model.num_timesteps >= 512 and (tmp_path / "model.zip").exists()
+
+
+def test_cli_train_exits_130_and_says_where_it_saved_on_ctrl_c(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "ltlmon_rl", "train", "--env", "gridworld", "--steps", "10000000",
+                             "--algo", "n_steps=64", "--algo", "batch_size=64", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (out / "progress.csv").exists() and time.time() < deadline:   # training has begun
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted at" in err and "continue with --resume" in err and "Traceback" not in err
+    assert list((out / "checkpoints").glob("model_*_steps.zip"))
