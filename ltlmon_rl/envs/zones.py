@@ -375,7 +375,12 @@ class ZonesEnv(gymnasium.Env):
                                   "goal_distance": self._prev_goal_distance, "blocked_start": self.blocked}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Apply (throttle, steering) for ``frame_skip`` physics steps."""
+        """Apply (throttle, steering) for ``frame_skip`` physics steps; values outside
+        [-1, 1] are clipped, NaN or infinite ones refused (MuJoCo would integrate them
+        into an unstable simulation and a silent reward of 0)."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (2,) or not np.isfinite(action).all():
+            raise ValueError(f"ZonesEnv action must be 2 finite numbers (throttle, steering), got {action!r}")
         self.data.ctrl[:] = np.clip(action, -1.0, 1.0)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         dist = self._update_labels()

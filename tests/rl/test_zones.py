@@ -224,3 +224,11 @@ def test_a_layout_that_leaves_no_room_to_block_starts_unblocked():
     blocked = [env.reset(seed=s)[1]["blocked_start"] for s in range(100)]
     assert 0 < sum(blocked) < 100                      # some blocked, the rest fell back, none raised
     assert np.linalg.norm(env.goal_position - env.robot_position) >= env.goal_min_distance
+
+
+@pytest.mark.parametrize("action", [[np.nan, 0.0], [0.0, np.inf], [1.0]])
+def test_non_finite_or_misshapen_actions_are_refused(action):
+    env = ZonesEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="must be 2 finite numbers"):
+        env.step(np.array(action))
