@@ -15,8 +15,7 @@ import csv
 import time
 from pathlib import Path
 
-from ltlmon import translate
-from ltlmon.monitor import Verdict, monitor_automaton
+from ltlmon import Verdict, monitor_automaton, translate
 
 DATA = Path(__file__).resolve().parent / "data"
 

@@ -15,12 +15,13 @@ from pathlib import Path
 from ltlmon import parse, translate
 
 ROOT = Path(__file__).resolve().parent.parent
-DATA = ROOT / "benchmarks" / "data"  # copied from ../shared/benchmarks
+DATA = ROOT / "benchmarks" / "data"  # Spot's reference sizes, copied from ../shared/benchmarks
+FORMULAS = ROOT / "tests" / "data" / "literature.ltl"  # the literature set, also the tests' data
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--formulas", type=Path, default=DATA / "literature.ltl")
+    ap.add_argument("--formulas", type=Path, default=FORMULAS)
     ap.add_argument("--reference", type=Path, default=DATA / "spot-reference-literature.csv")
     ap.add_argument("--worst", type=int, default=15, help="how many of the largest gaps to list")
     args = ap.parse_args()

@@ -16,7 +16,7 @@ import tracemalloc
 
 import numpy as np
 
-from ltlmon.runtime import Monitor, MonitorBank
+from ltlmon import Monitor, MonitorBank
 
 RULES = [
     "G !collision",

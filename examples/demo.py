@@ -5,11 +5,7 @@ Run with ``bash scripts/demo.sh``, which then trains PPO-LTL on these rules.
 
 from pathlib import Path
 
-from ltlmon import translate
-from ltlmon.costs import CostModel
-from ltlmon.monitor import monitor_automaton
-from ltlmon.semantics import holds
-from ltlmon.spec import load_spec
+from ltlmon import CostModel, holds, load_spec, monitor_automaton, translate
 
 SPEC = Path(__file__).resolve().parent.parent / "specs" / "zones-episode.toml"
 PAPER_RULES = ["G !collision", "G(intersection -> F green)", "(!blue U green) & F yellow"]
@@ -41,7 +37,7 @@ def main() -> None:
     print(f"\nThe lasso word {word[0]} · {word[1]}^ω satisfies {f}: "
           f"semantics={holds(f, *word)}, automaton={translate(f).accepts(*word)}")
     print("\nHOA of its Büchi automaton:")
-    print(translate(f).to_hoa())
+    print(translate(f).to_str("hoa"))
 
 
 if __name__ == "__main__":

@@ -15,11 +15,17 @@ from pathlib import Path
 from typing import Sequence
 
 from . import __version__
-from .errors import LTLError, LTLSyntaxError
-from .formula import Formula
-from .parser import parse
+from .algorithms.decompose import reach_avoid
+from .algorithms.hierarchy import classify
+from .algorithms.monitor import monitor_automaton
+from .algorithms.translate import TYPES, translate
+from .errors import LetterError, LTLError, LTLSyntaxError
+from .io import render, to_dot, to_json
+from .logic.formula import Formula
+from .logic.parser import parse
+from .runtime.costs import CostModel
+from .runtime.spec import load_spec
 
-TYPES = ("buchi", "tba", "tgba", "ldba", "monitor")
 FORMATS = ("hoa", "dot", "json", "svg", "png")
 
 
@@ -54,8 +60,6 @@ def _parse_at(text: str, where: str) -> Formula:
 
 def _items(args: argparse.Namespace) -> list[Item]:
     """Formulas from the positional argument (formula or spec), -f and -F."""
-    from .spec import load_spec
-
     items: list[Item] = []
     if args.input is not None:
         if args.input.endswith(".toml"):
@@ -85,11 +89,6 @@ def _add_inputs(p: argparse.ArgumentParser) -> None:
 
 # -- building --------------------------------------------------------------------
 def _build(item: Item, kind: str, jumps: str):
-    from .monitor import monitor_automaton
-    from .translate import translate
-
-    if kind == "monitor":
-        return monitor_automaton(item.formula)
     return translate(item.formula, kind, jumps=jumps)
 
 
@@ -111,16 +110,12 @@ def _emit(data: str | bytes, out: str | None) -> None:
 
 
 def _export(automata: list, fmt: str) -> str | bytes:
-    from .export import render, to_dot, to_json
-
     if fmt in ("svg", "png"):
         if len(automata) != 1:
             raise CLIError(f"{fmt} output holds one automaton; got {len(automata)} (use --format hoa, dot or json)")
         return render(to_dot(automata[0]), fmt)
-    if fmt == "hoa":
-        return "".join(a.to_hoa() for a in automata)
-    if fmt == "dot":
-        return "".join(to_dot(a) for a in automata)
+    if fmt in ("hoa", "dot"):
+        return "".join(a.to_str(fmt) for a in automata)
     docs = [json.loads(to_json(a)) for a in automata]
     return json.dumps(docs[0] if len(docs) == 1 else docs, indent=2, ensure_ascii=False) + "\n"
 
@@ -175,10 +170,6 @@ def _read_trace(path: str) -> list[tuple[int, object]]:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from .costs import CostModel
-    from .runtime import LetterError
-    from .spec import load_spec
-
     spec = load_spec(args.spec)
     model = CostModel(spec.rules, missing_as_false=args.missing_as_false)
     trace = _read_trace(args.trace)
@@ -214,10 +205,6 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 # -- info, decompose -----------------------------------------------------------------
 def cmd_info(args: argparse.Namespace) -> int:
-    from .classify import classify
-    from .monitor import monitor_automaton
-    from .translate import translate
-
     for item in _items(args):
         f = item.formula
         c = classify(f)
@@ -240,8 +227,6 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_decompose(args: argparse.Namespace) -> int:
-    from .decompose import reach_avoid
-
     items = _items(args)
     for item in items:
         sequences = reach_avoid(item.formula, state=args.state, max_sequences=args.max)

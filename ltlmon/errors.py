@@ -1,4 +1,26 @@
-"""Exceptions raised by ltlmon."""
+"""Every exception ltlmon raises, in one tree.
+
+::
+
+    LTLError                        root: ``except ltlmon.LTLError`` catches them all
+    ├── PositionedError (ValueError)   input text with a position in it
+    │   ├── LTLSyntaxError             a formula that does not parse
+    │   ├── HOASyntaxError             HOA text that cannot be read
+    │   └── SpecError                  an invalid spec file
+    ├── TranslationError (ValueError)  a valid formula that cannot be translated
+    │   └── TooLarge                   a construction went past its state budget
+    ├── JSONFormatError (ValueError)   a JSON document that is not an ltlmon automaton
+    ├── RenderError (RuntimeError)     Graphviz missing or failing
+    ├── LetterError (ValueError)       a letter a monitor cannot read
+    ├── EmptyTraceError (ValueError)   an LTLf verdict asked of the empty trace
+    └── NoFiniteOutputError (ValueError)  an LTLf verdict asked of an LTL3-only machine
+
+A :class:`PositionedError` carries ``message`` (what is wrong, without the
+position), ``line`` and ``column`` (1-based, or None when unknown),
+``snippet`` (the offending line with a caret under the column, or None) and
+``source`` (where the text came from: a file name, ``"<string>"``, or None).
+Each subclass keeps the wording of its own messages.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +29,27 @@ class LTLError(Exception):
     """Base class of all ltlmon errors."""
 
 
-class LTLSyntaxError(LTLError, ValueError):
+class PositionedError(LTLError, ValueError):
+    """An error at a position in some input text (see the module docstring)."""
+
+    def __init__(self, message: str, line: int | None = None, column: int | None = None, *,
+                 text: str | None = None, source: str | None = None, snippet: str | None = None):
+        self.message = message
+        self.line = line
+        self.column = column
+        self.source = source
+        if snippet is None and text is not None and line is not None and column is not None:
+            snippet = _snippet(text, line, column)
+        self.snippet = snippet
+        super().__init__(self._render())
+
+    def _render(self) -> str:
+        """The text of ``str(error)``: the message, the position, the snippet."""
+        where = f"{self.message} (line {self.line}, column {self.column})"
+        return where + ("\n" + self.snippet if self.snippet else "")
+
+
+class LTLSyntaxError(PositionedError):
     """A formula could not be parsed.
 
     Attributes: ``message`` (what is wrong), ``line`` and ``column`` (1-based
@@ -15,17 +57,66 @@ class LTLSyntaxError(LTLError, ValueError):
     offending line with a caret under the column).
     """
 
-    def __init__(self, message: str, text: str, line: int, column: int):
-        self.message = message
+    def __init__(self, message: str, text: str, line: int, column: int, source: str | None = None):
         self.text = text
-        self.line = line
-        self.column = column
-        self.snippet = _snippet(text, line, column)
-        super().__init__(f"{message} (line {line}, column {column})\n{self.snippet}")
+        super().__init__(message, line, column, text=text, source=source)
+
+
+class HOASyntaxError(PositionedError):
+    """HOA text that cannot be read as an ltlmon automaton.
+
+    Attributes: ``message`` (what is wrong), ``line`` and ``column`` (1-based
+    position of the offending token) and ``snippet`` (that line with a caret
+    under the column, or ``None`` when the text is not known).
+    """
+
+    def __init__(self, message: str, line: int, column: int, text: str | None = None,
+                 source: str | None = None):
+        super().__init__(message, line, column, text=text, source=source)
+
+
+class SpecError(PositionedError):
+    """A spec file is invalid.  ``file`` (also ``source``), ``line`` (or None),
+    ``rule`` (or None); ``column`` and ``snippet`` are None (a formula's
+    column is in the message)."""
+
+    def __init__(self, message: str, file: str, line: int | None = None, rule: str | None = None):
+        self.file = file
+        self.rule = rule
+        super().__init__(message, line, None, source=file)
+
+    def _render(self) -> str:
+        where = f"{self.file}:{self.line}" if self.line else self.file
+        who = f" rule {self.rule!r}:" if self.rule else ""
+        return f"{where}:{who} {self.message}"
 
 
 class TranslationError(LTLError, ValueError):
     """A formula is valid but cannot be translated (for instance too many atoms)."""
+
+
+class TooLarge(TranslationError):
+    """A construction (the subset construction) exceeded its state budget."""
+
+
+class JSONFormatError(LTLError, ValueError):
+    """A JSON document is not a valid ltlmon automaton."""
+
+
+class RenderError(LTLError, RuntimeError):
+    """Graphviz is missing or failed."""
+
+
+class LetterError(LTLError, ValueError):
+    """A letter names unknown atoms, misses atoms, or is out of range."""
+
+
+class EmptyTraceError(LTLError, ValueError):
+    """``finish`` was asked for the verdict of the empty trace, which LTLf leaves undefined."""
+
+
+class NoFiniteOutputError(LTLError, ValueError):
+    """``finish`` on a monitor whose machine has no LTLf output (an LTL3-only machine)."""
 
 
 def _snippet(text: str, line: int, column: int) -> str:

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from ltlmon.errors import LTLError
+from ltlmon import LTLError
 
 from .registry import ENVS, METHODS
 from .evaluation import evaluate, format_table

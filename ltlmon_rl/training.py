@@ -120,7 +120,7 @@ def fallback_action(env_name: str, env=None):
 
 def rules_of(config: RunConfig):
     """The spec's rules without ``config.drop_rules``, with ``config.limits`` overriding limits."""
-    from ltlmon.spec import load_spec
+    from ltlmon import load_spec
 
     rules = load_spec(resolve_spec(config.spec)).rules
     unknown = sorted((set(config.limits) | set(config.drop_rules)) - {r.name for r in rules})

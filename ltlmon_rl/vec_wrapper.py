@@ -28,9 +28,7 @@ from pathlib import Path
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from ltlmon.costs import Rule, VectorCostModel
-from ltlmon.runtime import VERDICT_CODES, LetterEncoder
-from ltlmon.spec import Spec
+from ltlmon import VERDICT_CODES, LetterEncoder, Rule, Spec, VectorCostModel
 
 from .wrapper import _rules, extended_space
 

@@ -37,8 +37,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from ltlmon.costs import CostModel, Rule
-from ltlmon.spec import Spec, load_spec
+from ltlmon import CostModel, Rule, Spec, load_spec
 
 from .labelers import Labeler, SelfLabeler, make_labeler
 

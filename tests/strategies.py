@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hypothesis import strategies as st
 
-from ltlmon import formula as fm
+from ltlmon.logic import formula as fm
 
 ATOM_POOL = ("p0", "p1", "p2", "p3")
 

@@ -6,11 +6,12 @@ import pytest
 from hypothesis import given, settings
 
 from ltlmon import translate
-from ltlmon.classify import classify, is_obligation, is_safety, safety_closure
-from ltlmon.decompose import reach_avoid
-from ltlmon.export import JSONFormatError, from_json, render, to_dot, to_json
-from ltlmon.monitor import monitor_automaton
-from ltlmon.semantics import holds
+from ltlmon.algorithms.hierarchy import classify, is_obligation, is_safety, safety_closure
+from ltlmon.algorithms.decompose import reach_avoid
+from ltlmon.io.json_format import JSONFormatError, from_json, to_json
+from ltlmon.io.dot import render, to_dot
+from ltlmon.algorithms.monitor import monitor_automaton
+from ltlmon.logic.semantics import holds
 from strategies import formula_with_atoms, lassos
 
 from conftest import DATA

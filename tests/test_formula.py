@@ -3,7 +3,7 @@ import pickle
 
 import pytest
 
-from ltlmon import formula as fm
+from ltlmon.logic import formula as fm
 from ltlmon import parse
 
 

@@ -3,7 +3,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ltlmon import translate
-from ltlmon.guards import Alphabet
+from ltlmon.automata.guards import Alphabet
 
 
 def cover(alpha, cubes):

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 
 from conftest import DATA
 from ltlmon import LTLError, parse, translate
-from ltlmon.guards import Alphabet
-from ltlmon.hoa_reader import HOASyntaxError, read_hoa, read_hoa_all
-from ltlmon.semantics import holds
+from ltlmon.automata.guards import Alphabet
+from ltlmon.io.hoa_reader import HOASyntaxError, read_hoa, read_hoa_all
+from ltlmon.logic.semantics import holds
 
 LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 

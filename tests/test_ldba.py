@@ -6,8 +6,8 @@ from hypothesis import strategies as st
 
 from conftest import DATA
 from ltlmon import translate
-from ltlmon.ldba import deterministic_states, is_semi_deterministic, semi_determinize
-from ltlmon.semantics import holds
+from ltlmon.algorithms.ldba import deterministic_states, is_semi_deterministic, semi_determinize
+from ltlmon.logic.semantics import holds
 from strategies import formula_with_atoms, lassos
 
 # Its transition-based Büchi automaton is not semi-deterministic.

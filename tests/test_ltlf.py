@@ -10,13 +10,13 @@ from hypothesis import strategies as st
 
 from conftest import DATA
 from machines import distinguishable
-from ltlmon import formula as fm
+from ltlmon.logic import formula as fm
 from ltlmon import parse
-from ltlmon.costs import CostModel, Rule, VectorCostModel
-from ltlmon.monitor import Verdict, monitor_automaton
-from ltlmon.runtime import EmptyTraceError, Monitor, MonitorBank, NoFiniteOutputError
-from ltlmon.semantics import holds_finite
-from ltlmon.spec import SpecError, parse_spec
+from ltlmon.runtime.costs import CostModel, Rule, VectorCostModel
+from ltlmon.algorithms.monitor import Verdict, monitor_automaton
+from ltlmon.runtime.monitor import EmptyTraceError, Monitor, MonitorBank, NoFiniteOutputError
+from ltlmon.logic.semantics import holds_finite
+from ltlmon.runtime.spec import SpecError, parse_spec
 from strategies import ATOM_POOL, formula_with_atoms, formulas, letters
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED

@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from conftest import DATA
 from machines import distinguishable
 from ltlmon import parse
-from ltlmon.monitor import Verdict, monitor_automaton
-from ltlmon.semantics import holds
+from ltlmon.algorithms.monitor import Verdict, monitor_automaton
+from ltlmon.logic.semantics import holds
 from strategies import formula_with_atoms, letters
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED
@@ -144,8 +144,8 @@ def test_safety_monitor_size_equals_spot_without_the_violation_sink(text):
 
 @pytest.mark.parametrize("text", SAFETY[::3])
 def test_spot_monitors_read_from_hoa_work_as_ltlmon_monitors(text):
-    from ltlmon.hoa_reader import read_hoa
-    from ltlmon.monitor import monitor_from_automaton
+    from ltlmon.io.hoa_reader import read_hoa
+    from ltlmon.algorithms.monitor import monitor_from_automaton
 
     spot_monitor = read_hoa(spot.translate(text, "monitor", "det").to_str("hoa"))
     theirs = monitor_from_automaton(spot_monitor)

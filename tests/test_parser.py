@@ -2,7 +2,7 @@ import pytest
 from hypothesis import given
 
 from ltlmon import LTLSyntaxError, parse
-from ltlmon import formula as fm
+from ltlmon.logic import formula as fm
 from strategies import formulas
 
 a, b, c = fm.Atom("a"), fm.Atom("b"), fm.Atom("c")

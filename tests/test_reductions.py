@@ -5,15 +5,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, translate
-from ltlmon.guards import Alphabet
-from ltlmon.minimize import minimize_moore
-from ltlmon.powerset import split_letters, subset_construction
-from ltlmon.product import product
-from ltlmon.reduce import direct_simulation, simulation_reduce
-from ltlmon.semantics import holds
-from ltlmon.simplify import simplify
-from ltlmon.classes import is_syntactic_obligation
-from ltlmon.wdba import weak_dba
+from ltlmon.automata.guards import Alphabet
+from ltlmon.algorithms.minimize import minimize_moore
+from ltlmon.algorithms.powerset import split_letters, subset_construction
+from ltlmon.algorithms.product import product
+from ltlmon.algorithms.reduce import direct_simulation, simulation_reduce
+from ltlmon.logic.semantics import holds
+from ltlmon.logic.simplify import simplify
+from ltlmon.logic.syntactic import is_syntactic_obligation
+from ltlmon.algorithms.wdba import weak_dba
 from strategies import formulas, lassos
 
 ATOMS = ("p0", "p1")
@@ -26,7 +26,7 @@ def from_state(aut: Automaton, q: int) -> Automaton:
 
 
 def with_alphabet(f, alphabet):
-    from ltlmon.tableau import tableau_tgba
+    from ltlmon.algorithms.tableau import tableau_tgba
     return tableau_tgba(simplify(f), alphabet)
 
 

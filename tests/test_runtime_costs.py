@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlmon.costs import CostModel, Rule, VectorCostModel
-from ltlmon.monitor import Verdict, monitor_automaton
-from ltlmon.runtime import LetterError, Monitor, MonitorBank
+from ltlmon.runtime.costs import CostModel, Rule, VectorCostModel
+from ltlmon.algorithms.monitor import Verdict, monitor_automaton
+from ltlmon.runtime.monitor import LetterError, Monitor, MonitorBank
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED
 PAPER_RULES = ["G !collision", "(!blue U green) & F yellow", "G(intersection -> F green)"]

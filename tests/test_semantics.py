@@ -1,6 +1,6 @@
 import pytest
 
-from ltlmon.semantics import holds
+from ltlmon.logic.semantics import holds
 
 E = frozenset()
 A = {"a"}

@@ -1,12 +1,12 @@
 import pytest
 from hypothesis import given
 
-from ltlmon import formula as fm
+from ltlmon.logic import formula as fm
 from ltlmon import parse
-from ltlmon.nnf import negate, nnf
-from ltlmon.semantics import holds
-from ltlmon.classes import is_eventual, is_universal
-from ltlmon.simplify import simplify
+from ltlmon.logic.nnf import negate, nnf
+from ltlmon.logic.semantics import holds
+from ltlmon.logic.syntactic import is_eventual, is_universal
+from ltlmon.logic.simplify import simplify
 from strategies import formula_with_atoms, lassos
 
 NNF_OPS = {fm.TRUE_OP, fm.FALSE_OP, fm.AP, fm.NOT, fm.AND, fm.OR, fm.X_OP, fm.F_OP, fm.G_OP,

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from ltlmon.spec import SpecError, load_spec, parse_spec
+from ltlmon.runtime.spec import SpecError, load_spec, parse_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 

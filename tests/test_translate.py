@@ -3,8 +3,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, Edge, TranslationError, parse, translate
-from ltlmon.guards import Alphabet
-from ltlmon.semantics import holds
+from ltlmon.automata.guards import Alphabet
+from ltlmon.logic.semantics import holds
 from strategies import ATOM_POOL, formula_with_atoms, lassos
 
 TYPES = ["buchi", "tba", "tgba"]
@@ -109,7 +109,7 @@ def test_hand_built_automaton_queries():
 
 
 def test_deep_nesting_is_a_translation_error_not_a_traceback():
-    from ltlmon import formula as fm
+    from ltlmon.logic import formula as fm
 
     f = fm.Atom("b")
     for _ in range(5000):

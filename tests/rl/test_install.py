@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_the_wheel_trains_zones_from_another_directory(tmp_path):
     # built from a copy of the sources: a build/ folder left in the checkout would keep stale files
     source = tmp_path / "source"
-    for name in ("ltlmon", "ltlmon_rl", "specs"):
+    for name in ("ltlmon", "ltlmon_rl", "specs", "grammars"):
         shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     for name in ("pyproject.toml", "README.md"):
         shutil.copy(ROOT / name, source / name)

@@ -4,7 +4,7 @@ import pytest
 
 pytest.importorskip("gymnasium")
 
-from ltlmon.costs import Rule  # noqa: E402
+from ltlmon.runtime.costs import Rule  # noqa: E402
 from ltlmon_rl import LTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
 from ltlmon_rl.shield import MaskWrapper, ShieldWrapper  # noqa: E402

@@ -232,7 +232,7 @@ def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_
 def test_dict_observations_are_rejected_up_front():
     import gymnasium as gym
 
-    from ltlmon.costs import Rule
+    from ltlmon.runtime.costs import Rule
     from ltlmon_rl import LTLCostWrapper
 
     class DictEnv(gym.Env):

@@ -7,7 +7,7 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
 
-from ltlmon.costs import Rule  # noqa: E402
+from ltlmon.runtime.costs import Rule  # noqa: E402
 from ltlmon_rl import LTLCostWrapper, VecLTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
 from ltlmon_rl.wrapper import LabelInfoWrapper  # noqa: E402

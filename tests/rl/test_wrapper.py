@@ -5,8 +5,8 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-from ltlmon.costs import Rule  # noqa: E402
-from ltlmon.spec import parse_spec  # noqa: E402
+from ltlmon.runtime.costs import Rule  # noqa: E402
+from ltlmon.runtime.spec import parse_spec  # noqa: E402
 from ltlmon_rl import FunctionLabeler, LTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
 

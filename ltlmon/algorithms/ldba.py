@@ -1,0 +1,247 @@
+"""Limit-deterministic Büchi automata (LDBA) by semi-determinisation.
+
+Input: a transition-based Büchi automaton A.  If A is already
+semi-deterministic (every state reachable from an accepting SCC is
+deterministic) it is kept as it is.  Otherwise (Courcoubetis & Yannakakis's
+breakpoint construction, restricted to SCCs as in Seminator):
+
+* the initial part is never accepting.  With ``jumps="letter"`` it is A
+  itself and every edge of A into an accepting SCC C also jumps, on the same
+  letters, to the deterministic state ``(C, {q}, ∅)`` of its target q (a plain
+  Büchi automaton).  With ``jumps="epsilon"`` it is the subset construction of
+  A, deterministic as the product MDPs of LDBA-based RL need, and a subset S
+  jumps without reading a letter to ``(C, {q}, ∅)`` for each q in S;
+* where A is deterministic inside C, the jump goes to a copy of C instead
+  (a single run needs no breakpoint);
+* a deterministic state ``(C, L, R)`` follows all runs of A from L that stay
+  in C; R holds the states reached by runs that took an accepting edge since
+  the last breakpoint.  When R catches up with L, the edge is accepting and R
+  restarts empty.
+
+An accepting run eventually stays in one accepting SCC; jumping there late
+enough makes the breakpoint run accept, and breakpoints infinitely often
+imply an accepting run of A inside C (König's lemma).
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from ..automata.automaton import Automaton, Edge
+from ..errors import TranslationError
+from .powerset import split_letters
+from .reduce import scc_info, simulation_reduce
+
+JUMP_STYLES = ("letter", "epsilon")
+MAX_STATES = 20_000
+
+
+def deterministic_states(aut: Automaton) -> set[int]:
+    """States reachable from an accepting SCC (they must all be deterministic in an LDBA)."""
+    scc_of, accepting = scc_info(aut)
+    graph = aut.graph()
+    seeds = {q for q in aut.states() if accepting[scc_of[q]]}
+    closure = set(seeds)
+    for q in seeds:
+        closure |= nx.descendants(graph, q)
+    return closure
+
+
+def is_semi_deterministic(aut: Automaton) -> bool:
+    """Every state reachable from an accepting SCC is deterministic, and no
+    ε-transition leaves such a state."""
+    for q in deterministic_states(aut):
+        seen = 0
+        for e in aut.edges[q]:
+            if seen & e.guard:
+                return False
+            seen |= e.guard
+        if aut.epsilon is not None and aut.epsilon[q]:
+            return False
+    return True
+
+
+def semi_determinize(aut: Automaton, jumps: str = "letter") -> Automaton:
+    """An equivalent LDBA of the transition-based Büchi automaton ``aut``."""
+    if jumps not in JUMP_STYLES:
+        raise ValueError(f"unknown jump style {jumps!r}; expected one of {', '.join(JUMP_STYLES)}")
+    if aut.num_sets != 1 or aut.state_based:
+        raise ValueError("semi_determinize expects a transition-based Büchi automaton (one acceptance set)")
+    if is_semi_deterministic(aut):
+        result = Automaton(aut.alphabet, aut.edges, initial=aut.initial, num_sets=1,
+                           state_names=aut.state_names, name=aut.name)
+        result.jumps = "letter"
+        result.deterministic_part = frozenset(deterministic_states(result))
+        return result
+    built = _Builder(aut, jumps).build()
+    if jumps == "letter":
+        # Simulation-based reductions may merge states; keep their result
+        # only if it is still semi-deterministic (and smaller).
+        reduced = simulation_reduce(built)
+        if reduced.num_states() < built.num_states() and is_semi_deterministic(reduced):
+            reduced.jumps = "letter"
+            reduced.deterministic_part = frozenset(deterministic_states(reduced))
+            return reduced
+    return built
+
+
+class _Builder:
+    def __init__(self, aut: Automaton, jumps: str):
+        self.aut = aut
+        self.jumps = jumps
+        self.full = aut.alphabet.full
+        self.scc_of, accepting = scc_info(aut)
+        self.targets = {q for q in aut.states() if accepting[self.scc_of[q]]}
+        # Inside an SCC where A is deterministic a single run needs no breakpoint.
+        self.deterministic_scc = {c for c in set(self.scc_of) if self._deterministic_inside(c)}
+        self.index: dict[tuple, int] = {}
+        self.order: list[tuple] = []
+
+    def _deterministic_inside(self, scc: int) -> bool:
+        for q in self.aut.states():
+            if self.scc_of[q] != scc:
+                continue
+            seen = 0
+            for e in self.aut.edges[q]:
+                if self.scc_of[e.dst] == scc:
+                    if seen & e.guard:
+                        return False
+                    seen |= e.guard
+        return True
+
+    def state(self, key: tuple) -> int:
+        i = self.index.get(key)
+        if i is None:
+            if len(self.order) >= MAX_STATES:
+                raise TranslationError(f"the LDBA would have more than {MAX_STATES} states")
+            i = self.index[key] = len(self.order)
+            self.order.append(key)
+        return i
+
+    def jump_target(self, q: int) -> int:
+        if self.scc_of[q] in self.deterministic_scc:
+            return self.state(("C", q))
+        return self.state(("D", self.scc_of[q], frozenset((q,)), frozenset()))
+
+    def build(self) -> Automaton:
+        aut = self.aut
+        # With letter jumps the initial part may stay nondeterministic: it is
+        # A itself.  ε-jumps come with a deterministic initial part (the
+        # subset construction), as the product MDPs of LDBA-based RL need.
+        self.state(("N", frozenset((aut.initial,))) if self.jumps == "epsilon" else ("A", aut.initial))
+        edges: list[list[Edge]] = []
+        epsilon: list[list[int]] = []
+        i = 0
+        while i < len(self.order):
+            key = self.order[i]
+            if key[0] == "N":
+                row, eps = self.expand_initial(key[1])
+            elif key[0] == "A":
+                row, eps = self.expand_original(key[1]), []
+            elif key[0] == "C":
+                row, eps = self.expand_copy(key[1]), []
+            else:
+                row, eps = self.expand_deterministic(*key[1:]), []
+            edges.append(row)
+            epsilon.append(eps)
+            i += 1
+        names = [self.describe(k) for k in self.order]
+        result = Automaton(aut.alphabet, edges, num_sets=1, state_names=names, name=aut.name,
+                           epsilon=epsilon if self.jumps == "epsilon" else None)
+        det = {i for i, k in enumerate(self.order) if k[0] in ("C", "D")}
+        return _prune(result, det, self.jumps)
+
+    def expand_initial(self, subset: frozenset[int]) -> tuple[list[Edge], list[int]]:
+        out = [e for q in sorted(subset) for e in self.aut.edges[q]]
+        row: list[Edge] = []
+        successors: dict[frozenset[int], int] = {}
+        for part, members in split_letters([e.guard for e in out], self.full):
+            target = frozenset(out[m].dst for m in members)
+            successors[target] = successors.get(target, 0) | part
+            if self.jumps == "letter":
+                for q in sorted({out[m].dst for m in members} & self.targets):
+                    row.append(Edge(self.jump_target(q), part, 0))
+        for target, guard in successors.items():
+            if target:
+                row.append(Edge(self.state(("N", target)), guard, 0))
+        eps = [self.jump_target(q) for q in sorted(subset & self.targets)] if self.jumps == "epsilon" else []
+        return _join(row), eps
+
+    def expand_original(self, q: int) -> list[Edge]:
+        """A state of the nondeterministic initial part: A's edges, without
+        acceptance, plus a letter jump along every edge into an accepting SCC."""
+        row = []
+        for e in self.aut.edges[q]:
+            row.append(Edge(self.state(("A", e.dst)), e.guard, 0))
+            if e.dst in self.targets:
+                row.append(Edge(self.jump_target(e.dst), e.guard, 0))
+        return _join(row)
+
+    def expand_copy(self, q: int) -> list[Edge]:
+        """A state of a deterministic accepting SCC, followed as it is."""
+        c = self.scc_of[q]
+        return _join([Edge(self.state(("C", e.dst)), e.guard, e.marks)
+                      for e in self.aut.edges[q] if self.scc_of[e.dst] == c])
+
+    def expand_deterministic(self, scc: int, tracked: frozenset[int], seen: frozenset[int]) -> list[Edge]:
+        out = [(e, q in seen) for q in sorted(tracked) for e in self.aut.edges[q] if self.scc_of[e.dst] == scc]
+        row = []
+        for part, members in split_letters([e.guard for e, _ in out], self.full):
+            if not members:
+                continue
+            nxt = frozenset(out[m][0].dst for m in members)
+            caught = frozenset(out[m][0].dst for m in members if out[m][0].marks or out[m][1])
+            if caught == nxt:
+                row.append(Edge(self.state(("D", scc, nxt, frozenset())), part, 1))
+            else:
+                row.append(Edge(self.state(("D", scc, nxt, caught)), part, 0))
+        return _join(row)
+
+    def describe(self, key: tuple) -> str:
+        names = self.aut.state_names
+        if key[0] in ("A", "C"):
+            label = names[key[1]] if names is not None else str(key[1])
+            return label if key[0] == "A" else f"[{label}]"
+        if key[0] == "N":
+            return "{" + ",".join(map(str, sorted(key[1]))) + "}"
+        _, _, tracked, seen = key
+        return "({" + ",".join(map(str, sorted(tracked))) + "}, {" + ",".join(map(str, sorted(seen))) + "})"
+
+
+def _join(row: list[Edge]) -> list[Edge]:
+    merged: dict[tuple[int, int], int] = {}
+    for e in row:
+        merged[(e.dst, e.marks)] = merged.get((e.dst, e.marks), 0) | e.guard
+    return [Edge(d, g, m) for (d, m), g in merged.items()]
+
+
+def _prune(aut: Automaton, det: set[int], jumps: str) -> Automaton:
+    """Keep the states that are reachable and can reach an accepting cycle."""
+    graph = aut.graph()
+    if aut.epsilon is not None:
+        for q, eps in enumerate(aut.epsilon):
+            graph.add_edges_from((q, t, {"marks": 0}) for t in eps)
+    reachable = nx.descendants(graph, aut.initial) | {aut.initial}
+    good = set()
+    for scc in nx.strongly_connected_components(graph):
+        if any(v in scc and data["marks"] for u in scc for v, data in graph[u].items()):
+            good |= scc
+    useful = set(good)
+    for q in good:
+        useful |= nx.ancestors(graph, q)
+    keep = [aut.initial] + sorted((reachable & useful) - {aut.initial})
+    if aut.initial not in useful:
+        empty = Automaton(aut.alphabet, [[]], num_sets=1, name=aut.name,
+                          epsilon=[[]] if aut.epsilon is not None else None)
+        empty.jumps, empty.deterministic_part = jumps, frozenset()
+        return empty
+    number = {q: i for i, q in enumerate(keep)}
+    edges = [[Edge(number[e.dst], e.guard, e.marks) for e in aut.edges[q] if e.dst in number] for q in keep]
+    epsilon = None
+    if aut.epsilon is not None:
+        epsilon = [[number[t] for t in aut.epsilon[q] if t in number] for q in keep]
+    result = Automaton(aut.alphabet, edges, num_sets=1, name=aut.name, epsilon=epsilon,
+                       state_names=[aut.state_names[q] for q in keep])
+    result.jumps = jumps
+    result.deterministic_part = frozenset(number[q] for q in keep if q in det)
+    return result

@@ -1,0 +1,316 @@
+"""LTL3 monitors: the minimal deterministic Moore machine of a formula's verdicts.
+
+For a finite prefix ``u`` the LTL3 verdict (Bauer, Leucker & Schallhart,
+TOSEM 2011) is ``violated`` when no infinite extension of ``u`` satisfies the
+formula, ``satisfied`` when every extension does, ``undecided`` otherwise.
+
+Construction: Büchi automata for ``f`` and ``!f`` with every state of empty
+language removed (so a set of states is non-empty exactly when some
+extension is accepted), each subset-constructed, their product labelled with
+the verdict, then Moore-minimised.  The machine reports every verdict at the
+earliest possible step, and has the fewest states of any machine that does.
+
+With ``finite=True`` each state also says whether the finite trace read so
+far satisfies the formula under finite-trace LTL (LTLf, :mod:`ltlmon.ltlf`):
+the product of the LTL3 monitor with the LTLf DFA, Moore-minimised for the
+pair of outputs.  That machine can have more states than the LTL3 one (it
+must tell apart prefixes with the same LTL3 verdict but different LTLf ones).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from enum import Enum
+
+from ..automata.automaton import Automaton, Edge, Writable
+from ..automata.guards import Alphabet
+from ..logic.formula import Formula, Not
+from ..logic.parser import as_formula
+from .ltlf import ltlf_dfa
+from .minimize import minimize_moore
+from .pipeline import omega_automaton
+from .powerset import split_letters, subset_construction
+from .reduce import prune
+
+
+class Verdict(str, Enum):
+    """An LTL3 verdict; compares equal to its string value."""
+
+    UNDECIDED = "undecided"
+    SATISFIED = "satisfied"
+    VIOLATED = "violated"
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def final(self) -> bool:
+        """Satisfied and violated are final: no extension changes them."""
+        return self is not Verdict.UNDECIDED
+
+
+@dataclass
+class MonitorAutomaton(Writable):
+    """A complete deterministic Moore machine over the letters of ``alphabet``.
+
+    ``delta[q]`` lists ``(guard, successor)`` pairs with disjoint guards
+    covering every letter; ``verdicts[q]`` is the verdict after reaching ``q``.
+    State 0 is the initial state (the verdict of the empty prefix).
+
+    ``finite`` (None unless built with ``monitor_automaton(f, finite=True)``):
+    ``finite[q]`` is whether every non-empty finite trace reaching ``q``
+    satisfies the formula under LTLf.  LTLf gives the empty trace no verdict,
+    so ``finite[0]`` speaks only for the non-empty traces that return to state
+    0 (its value was chosen to keep the machine smallest).
+    """
+
+    alphabet: Alphabet
+    delta: list[list[tuple[int, int]]]
+    verdicts: list[Verdict]
+    formula: str = ""
+    finite: list[bool] | None = None
+
+    @property
+    def atoms(self) -> tuple[str, ...]:
+        return self.alphabet.atoms
+
+    @property
+    def initial(self) -> int:
+        return 0
+
+    def num_states(self) -> int:
+        """Number of states, the verdict sinks included."""
+        return len(self.delta)
+
+    def num_edges(self) -> int:
+        return sum(len(row) for row in self.delta)
+
+    def successor(self, state: int, letter: int) -> int:
+        """The state reached from ``state`` on the letter with index ``letter``."""
+        for guard, t in self.delta[state]:
+            if guard >> letter & 1:
+                return t
+        raise ValueError(f"letter {letter} out of range for {len(self.atoms)} atoms")  # pragma: no cover
+
+    def run(self, letters: list[int]) -> list[Verdict]:
+        """Verdicts after each prefix of ``letters`` (letter indices)."""
+        q, out = 0, []
+        for x in letters:
+            q = self.successor(q, x)
+            out.append(self.verdicts[q])
+        return out
+
+    def table(self) -> list[list[int]]:
+        """The dense transition table ``table[state][letter]``."""
+        width = self.alphabet.num_letters
+        rows = []
+        for row in self.delta:
+            dense = [0] * width
+            for guard, t in row:
+                g, v = guard, 0
+                while g:
+                    low = g & -g
+                    v = low.bit_length() - 1
+                    dense[v] = t
+                    g ^= low
+            rows.append(dense)
+        return rows
+
+    def ltl3(self) -> MonitorAutomaton:
+        """The minimal machine of the LTL3 verdicts alone (``self`` when it has
+        no LTLf output): what a pure LTL3 user, its sizes and HOA, should see."""
+        if self.finite is None:
+            return self
+        return _quotient(self.alphabet, self.delta, self.verdicts,
+                         minimize_moore(self.delta, self.verdicts), self.formula)
+
+    def safety_automaton(self):
+        """The words none of whose prefixes is violated, as an :class:`Automaton`
+        with trivial acceptance: the violated sink is dropped (Spot's monitor
+        convention).  Built from :meth:`ltl3`."""
+        if self.finite is not None:
+            return self.ltl3().safety_automaton()
+        keep = [q for q, v in enumerate(self.verdicts) if v is not Verdict.VIOLATED]
+        if not keep:
+            return Automaton(self.alphabet, [[]], num_sets=0, state_names=["violated"])
+        number = {q: i for i, q in enumerate(keep)}
+        edges = [[Edge(number[t], g) for g, t in self.delta[q] if t in number] for q in keep]
+        names = [f"{q}: {self.verdicts[q]}" for q in keep]
+        return Automaton(self.alphabet, edges, num_sets=0, state_names=names,
+                         name=f"monitor for {self.formula}" if self.formula else None)
+
+    def to_hoa(self) -> str:
+        """HOA of :meth:`safety_automaton` (every remaining state accepting): ``to_str("hoa")``."""
+        return self.to_str("hoa")
+
+
+def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> MonitorAutomaton:
+    """The minimal LTL3 monitor of ``formula``.
+
+    ``finite=True``: the minimal machine for the pair (LTL3 verdict, LTLf
+    verdict of the trace read so far), see :class:`MonitorAutomaton`.
+    """
+    f = as_formula(formula)
+    alphabet = Alphabet(f.atoms())
+    positive = omega_automaton(f, "tgba")  # pruned: no state has an empty language
+    negative = omega_automaton(Not(f), "tgba")
+    # Both automata use the atoms of f in the same order.
+    assert positive.atoms == negative.atoms == alphabet.atoms
+    start = (frozenset(_live_initial(positive)), frozenset(_live_initial(negative)))
+    index = {start: 0}
+    order = [start]
+    delta: list[list[tuple[int, int]]] = []
+    i = 0
+    while i < len(order):
+        pos, neg = order[i]
+        edges = [(e, 0) for q in sorted(pos) for e in positive.edges[q]]
+        edges += [(e, 1) for q in sorted(neg) for e in negative.edges[q]]
+        successors: dict[tuple[frozenset[int], frozenset[int]], int] = {}
+        for part, members in split_letters([e.guard for e, _ in edges], alphabet.full):
+            p = frozenset(edges[m][0].dst for m in members if edges[m][1] == 0)
+            n = frozenset(edges[m][0].dst for m in members if edges[m][1] == 1)
+            successors[(p, n)] = successors.get((p, n), 0) | part
+        row = []
+        for key, guard in successors.items():
+            j = index.get(key)
+            if j is None:
+                j = index[key] = len(order)
+                order.append(key)
+            row.append((guard, j))
+        delta.append(row)
+        i += 1
+    verdicts = [_verdict(p, n) for p, n in order]
+    classes = minimize_moore(delta, verdicts)
+    machine = _quotient(alphabet, delta, verdicts, classes, str(f))
+    return _with_finite_output(machine, f) if finite else machine
+
+
+def _with_finite_output(machine: MonitorAutomaton, f: Formula) -> MonitorAutomaton:
+    """The product of the LTL3 ``machine`` with the LTLf DFA of ``f``, minimised
+    for the pair of outputs."""
+    dfa, accepting = ltlf_dfa(f, machine.alphabet)
+    # Minimise the DFA first (the initial state keeps its own class, having no
+    # output yet) so that the product explores fewer pairs.
+    dfa_class = minimize_moore([[(1 << x, t) for x, t in enumerate(row)] for row in dfa], accepting)
+    ltl3 = machine.table()
+    start = (0, dfa_class[0])
+    index = {start: 0}
+    order = [start]
+    delta: list[list[tuple[int, int]]] = []
+    representative = {c: q for q, c in reversed(list(enumerate(dfa_class)))}
+    i = 0
+    while i < len(order):
+        q3, c = order[i]
+        row3, row = ltl3[q3], dfa[representative[c]]
+        guards: dict[int, int] = {}
+        for x in range(machine.alphabet.num_letters):
+            key = (row3[x], dfa_class[row[x]])
+            j = index.get(key)
+            if j is None:
+                j = index[key] = len(order)
+                order.append(key)
+            guards[j] = guards.get(j, 0) | 1 << x
+        delta.append([(g, j) for j, g in guards.items()])
+        i += 1
+    verdicts = [machine.verdicts[q3] for q3, _ in order]
+    accept = [accepting[representative[c]] for _, c in order]
+    # The initial state's LTLf output is free (no verdict on the empty trace):
+    # take whichever value gives the smaller minimal machine.  Any machine
+    # right on non-empty traces outputs one of the two there, so this is the
+    # minimum over all of them.
+    best = None
+    for empty in (False, True):
+        outputs = [(v, empty if a is None else a) for v, a in zip(verdicts, accept)]
+        classes = minimize_moore(delta, outputs)
+        if best is None or max(classes) < max(best[0]):
+            best = classes, outputs
+    classes, outputs = best
+    return _quotient(machine.alphabet, delta, verdicts, classes, machine.formula,
+                     [a for _, a in outputs])
+
+
+def _live_initial(aut) -> list[int]:
+    """The initial state, unless the automaton is empty (its language is ∅)."""
+    return [] if aut.is_empty() else [aut.initial]
+
+
+def _verdict(pos: frozenset[int], neg: frozenset[int]) -> Verdict:
+    if not pos:
+        return Verdict.VIOLATED
+    if not neg:
+        return Verdict.SATISFIED
+    return Verdict.UNDECIDED
+
+
+def _quotient(alphabet, delta, verdicts, classes, text, finite=None) -> MonitorAutomaton:
+    # Number classes in BFS order from the initial state.
+    order = {classes[0]: 0}
+    representative = {classes[0]: 0}
+    queue = deque([0])
+    while queue:
+        q = queue.popleft()
+        for _, t in delta[q]:
+            c = classes[t]
+            if c not in order:
+                order[c] = len(order)
+                representative[c] = t
+                queue.append(t)
+    new_delta: list[list[tuple[int, int]]] = [[] for _ in order]
+    new_verdicts: list[Verdict] = [Verdict.UNDECIDED] * len(order)
+    for c, q in representative.items():
+        merged: dict[int, int] = {}
+        for guard, t in delta[q]:
+            d = order[classes[t]]
+            merged[d] = merged.get(d, 0) | guard
+        new_delta[order[c]] = [(g, d) for d, g in merged.items()]
+        new_verdicts[order[c]] = verdicts[q]
+    new_finite = None if finite is None else [bool(finite[representative[c]]) for c in order]
+    return MonitorAutomaton(alphabet, new_delta, new_verdicts, text, new_finite)
+
+
+def monitor_from_automaton(aut) -> MonitorAutomaton:
+    """An LTL3-style monitor for the language of any automaton (for example
+    one read from HOA written by Spot or Owl).
+
+    ``violated`` is exact and earliest: no accepting run remains possible.
+    ``satisfied`` needs the complement language, which is only cheap for
+    automata whose acceptance is trivial (every infinite run accepts, as in
+    Spot's monitors): for those it is exact too; for other acceptance
+    conditions the monitor never says ``satisfied``.
+    """
+    live = prune(aut) if aut.epsilon is None else aut
+    if live.epsilon is not None:
+        raise ValueError("monitor_from_automaton does not handle ε-jumps; use a letter-jump automaton")
+    empty = live.is_empty()
+    start = frozenset() if empty else frozenset((live.initial,))
+    sub = subset_construction(live, start=start)
+    trivial = live.num_sets == 0
+    reaches_empty = _reaches_empty(sub) if trivial else None
+    verdicts = []
+    for i, subset in enumerate(sub.subsets):
+        if not subset:
+            verdicts.append(Verdict.VIOLATED)
+        elif trivial and not reaches_empty[i]:
+            verdicts.append(Verdict.SATISFIED)
+        else:
+            verdicts.append(Verdict.UNDECIDED)
+    classes = minimize_moore(sub.delta, verdicts)
+    return _quotient(aut.alphabet, sub.delta, verdicts, classes, aut.name or "")
+
+
+def _reaches_empty(sub) -> list[bool]:
+    """For each subset state, whether the empty subset is reachable from it."""
+    preds: dict[int, set[int]] = {}
+    for q, row in enumerate(sub.delta):
+        for _, t in row:
+            preds.setdefault(t, set()).add(q)
+    hit = [not s for s in sub.subsets]
+    todo = [q for q, h in enumerate(hit) if h]
+    while todo:
+        t = todo.pop()
+        for q in preds.get(t, ()):
+            if not hit[q]:
+                hit[q] = True
+                todo.append(q)
+    return hit

@@ -1,0 +1,139 @@
+"""The translation pipeline to ω-automata: formula → simplified NNF → TGBA → (Büchi, LDBA).
+
+:func:`ltlmon.translate` is the front door; it sends ``type="monitor"`` to
+:mod:`.monitor` (which itself starts from this pipeline's TGBAs) and every
+other type here.
+"""
+
+from __future__ import annotations
+
+from ..automata.automaton import Automaton, Edge
+from .degeneralize import degeneralize
+from ..logic.formula import Formula
+from ..errors import TranslationError
+from ..automata.guards import Alphabet
+from .ldba import semi_determinize
+from ..logic.parser import as_formula
+from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from ..logic.nnf import negate
+from .product import product
+from ..logic.simplify import simplify
+from .tableau import tableau_tgba
+from ..logic.syntactic import is_syntactic_obligation
+from .wdba import WeakDBA, weak_dba
+
+TYPES = ("buchi", "tba", "tgba", "ldba")
+
+
+def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "letter") -> Automaton:
+    """Translate an LTL formula (text or :class:`Formula`) to an automaton.
+
+    ``type="buchi"``: state-based Büchi automaton (the textbook kind);
+    ``type="tba"``: transition-based Büchi automaton (what Spot's
+    ``translate(f, "BA")`` returns); ``type="tgba"``: transition-based
+    generalised Büchi automaton; ``type="ldba"``: limit-deterministic
+    (transition-based) Büchi automaton, with ``jumps="letter"`` (a plain
+    Büchi automaton) or ``jumps="epsilon"`` (ε-jumps into the deterministic
+    part, see :mod:`ltlmon.algorithms.ldba`).  The automaton's atoms are
+    those of the formula as written, in order of appearance, even when
+    simplification removes some of them.
+    """
+    if type not in TYPES:
+        raise ValueError(f"unknown automaton type {type!r}; expected one of {', '.join(TYPES)}")
+    f = as_formula(formula)
+    try:
+        return _translate(f, type, jumps)
+    except RecursionError:
+        raise TranslationError(f"formula nested too deeply to translate (size {f.size})") from None
+
+
+def _translate(f: Formula, type: str, jumps: str) -> Automaton:
+    if type == "ldba":
+        # Any candidate that is already semi-deterministic is kept as it is;
+        # the others are semi-determinised; the smallest result wins.
+        candidates = [semi_determinize(a, jumps=jumps) for a in _candidates(f, "tba")]
+    else:
+        candidates = _candidates(f, type)
+    result = min(candidates, key=_size)
+    result.name = str(f)
+    return result
+
+
+def _candidates(f: Formula, type: str) -> list[Automaton]:
+    """Correct automata of the requested type from the construction variants;
+    the minimal WDBA, when there is one, comes first (preferred on ties)."""
+    alphabet = Alphabet(f.atoms())
+    g = simplify(f)
+    tgbas = _tgbas(g, alphabet)
+    if type == "tgba":
+        candidates = list(tgbas)
+    else:
+        # Degeneralisation variants: neither is always smaller either.
+        variants = [dict(state_based=True)] if type == "buchi" else [dict(state_based=False, carry=c)
+                                                                      for c in (False, True)]
+        candidates = [simulation_reduce(prune(degeneralize(a, **v))) for a in tgbas for v in variants]
+    wdba = _checked_wdba(g, min(tgbas, key=_size))
+    if wdba is not None:
+        candidates.insert(0, _wdba_as(wdba, type))
+    return candidates
+
+
+def _size(aut: Automaton) -> tuple[int, int]:
+    return aut.num_states(), aut.num_edges()
+
+
+def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
+    """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
+    (neither is always smaller)."""
+    return [reduce_tgba(tableau_tgba(g, alphabet, merge_successors=m)) for m in (True, False)]
+
+
+# Subset constructions beyond this many states are abandoned: a WDBA that
+# large is rarely smaller than the Büchi automaton it would replace.
+WDBA_LIMIT = 512
+
+
+def checked_wdba(formula: Formula | str) -> WeakDBA | None:
+    """The minimal weak DBA of ``formula``, or None when the formula is not
+    an obligation property (or its subset construction is too large)."""
+    f = as_formula(formula)
+    g = simplify(f)
+    return _checked_wdba(g, min(_tgbas(g, Alphabet(f.atoms())), key=_size))
+
+
+def _checked_wdba(g: Formula, tgba: Automaton) -> WeakDBA | None:
+    """The minimal WDBA of ``g`` when it provably recognises ``g``."""
+    wdba = weak_dba(tgba, limit=WDBA_LIMIT)
+    if wdba is None or not wdba.is_weak():
+        return None
+    if is_syntactic_obligation(g):
+        return wdba
+    # Not syntactically an obligation: keep the WDBA only if it is exact.
+    negation = min(_tgbas(negate(g), tgba.alphabet), key=_size)
+    if not product(wdba.to_automaton(), negation).is_empty():
+        return None
+    if not product(tgba, wdba.to_automaton(complement=True)).is_empty():
+        return None
+    return wdba
+
+
+def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
+    aut = prune(wdba.to_automaton())
+    if type == "buchi":
+        return merge_edges(aut)
+    edges = [[Edge(e.dst, e.guard, e.marks) for e in out] for out in aut.edges]
+    all_accepting = all(e.marks for out in edges for e in out)
+    if type == "tgba" and all_accepting:
+        edges = [[Edge(e.dst, e.guard, 0) for e in out] for out in edges]
+        return merge_edges(Automaton(aut.alphabet, edges, num_sets=0))
+    return merge_edges(Automaton(aut.alphabet, edges, num_sets=1))
+
+
+def reduce_tgba(aut: Automaton) -> Automaton:
+    """Prune, clean acceptance and reduce by simulation until nothing changes."""
+    aut = cleanup_acceptance(prune(merge_edges(aut)))
+    while True:
+        before = (aut.num_states(), aut.num_edges())
+        aut = cleanup_acceptance(simulation_reduce(aut))
+        if (aut.num_states(), aut.num_edges()) == before:
+            return aut

@@ -1,0 +1,352 @@
+"""Language-preserving reductions of generalised Büchi automata.
+
+* :func:`prune` removes unreachable states and states from which no
+  accepting cycle can be reached (SCC analysis with networkx), and clears
+  acceptance marks that cannot matter (edges between SCCs, edges inside
+  SCCs that are not accepting).
+* :func:`merge_edges` joins the guards of parallel edges with equal marks.
+* :func:`simulation_reduce` merges states that simulate each other (direct
+  simulation), redirects transient states into language-equivalent states,
+  and drops "little brothers": letters of an edge that another edge of the
+  same state also reads, into a state that simulates the target, with at
+  least the same marks.
+* :func:`cleanup_acceptance` removes acceptance sets implied by others.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import networkx as nx
+
+from ..automata.automaton import Automaton, Edge
+
+
+def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int, num_sets: int | None = None) -> Automaton:
+    """A copy of ``aut`` restricted to ``keep`` (in that order), renumbered."""
+    number = {q: i for i, q in enumerate(keep)}
+    edges = []
+    for q in keep:
+        row = [Edge(number[e.dst], e.guard, e.marks) for e in edges_of(q) if e.dst in number]
+        edges.append(row)
+    names = [aut.state_names[q] for q in keep] if aut.state_names is not None else None
+    return Automaton(aut.alphabet, edges, initial=number[initial],
+                     num_sets=aut.num_sets if num_sets is None else num_sets,
+                     state_based=aut.state_based, state_names=names, name=aut.name)
+
+
+def _empty_like(aut: Automaton) -> Automaton:
+    return Automaton(aut.alphabet, [[]], num_sets=aut.num_sets, state_based=aut.state_based,
+                     state_names=["false"] if aut.state_names is not None else None, name=aut.name)
+
+
+def scc_info(aut: Automaton) -> tuple[list[int], list[bool]]:
+    """For each state its SCC number, and for each SCC whether it is accepting."""
+    g = aut.graph()
+    comps = list(nx.strongly_connected_components(g))
+    scc_of = [0] * aut.num_states()
+    for i, comp in enumerate(comps):
+        for q in comp:
+            scc_of[q] = i
+    accepting = [False] * len(comps)
+    marks = [0] * len(comps)
+    cyclic = [False] * len(comps)
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if scc_of[e.dst] == scc_of[q]:
+                cyclic[scc_of[q]] = True
+                marks[scc_of[q]] |= e.marks
+    for i in range(len(comps)):
+        accepting[i] = cyclic[i] and marks[i] & aut.all_marks == aut.all_marks
+    return scc_of, accepting
+
+
+def prune(aut: Automaton) -> Automaton:
+    """Drop states that are unreachable or cannot reach an accepting cycle."""
+    g = aut.graph()
+    reachable = nx.descendants(g, aut.initial) | {aut.initial}
+    scc_of, accepting = scc_info(aut)
+    good = {q for q in aut.states() if accepting[scc_of[q]]}
+    if not good & reachable:
+        return _empty_like(aut)
+    useful = set(good)
+    for q in good:
+        useful |= nx.ancestors(g, q)
+    keep = sorted(reachable & useful)
+    if aut.initial in keep:
+        keep.remove(aut.initial)
+    keep.insert(0, aut.initial)
+
+    full = aut.all_marks
+    weak = _weak_accepting_sccs(aut, scc_of, accepting)
+
+    def edges_of(q: int) -> list[Edge]:
+        out = []
+        for e in aut.edges[q]:
+            if scc_of[e.dst] != scc_of[q]:
+                marks = 0  # a run takes a transient edge once: its marks are irrelevant
+            elif not accepting[scc_of[q]]:
+                marks = 0
+            elif scc_of[q] in weak:
+                marks = full  # every cycle of this SCC is accepting
+            else:
+                marks = e.marks
+            if aut.state_based:
+                marks = e.marks
+            out.append(Edge(e.dst, e.guard, marks))
+        return out
+
+    return _rebuild(aut, keep, edges_of, aut.initial)
+
+
+def _weak_accepting_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool]) -> set[int]:
+    """Accepting SCCs in which every cycle is accepting: for each acceptance
+    set, the SCC without that set's edges has no cycle."""
+    internal: dict[int, list[tuple[int, int, int]]] = {}
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if scc_of[e.dst] == scc_of[q] and accepting[scc_of[q]]:
+                internal.setdefault(scc_of[q], []).append((q, e.dst, e.marks))
+    weak = set()
+    for s, edges in internal.items():
+        for k in range(aut.num_sets):
+            g = nx.DiGraph()
+            g.add_edges_from((u, v) for u, v, m in edges if not m >> k & 1)
+            if g.number_of_edges() and not nx.is_directed_acyclic_graph(g):
+                break
+        else:
+            weak.add(s)
+    return weak
+
+
+def merge_edges(aut: Automaton) -> Automaton:
+    """Join edges with the same source, destination and marks."""
+    edges = []
+    for out in aut.edges:
+        joined: dict[tuple[int, int], int] = {}
+        for e in out:
+            key = (e.dst, e.marks)
+            joined[key] = joined.get(key, 0) | e.guard
+        edges.append([Edge(d, g, m) for (d, m), g in joined.items() if g])
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
+                     state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def _relaxed_marks(aut: Automaton, scc_of: list[int]) -> tuple[list[list[int]], list[list[int]]]:
+    """Marks of each edge as seen from the simulated side (``low``) and from
+    the simulating side (``high``).
+
+    A run takes an edge between two SCCs at most once, so such an edge's
+    marks cannot matter: it may count as carrying no set when it must be
+    matched and every set when it matches another edge.
+    """
+    low, high = [], []
+    for q, out in enumerate(aut.edges):
+        internal = [scc_of[e.dst] == scc_of[q] for e in out]
+        low.append([e.marks if i else 0 for e, i in zip(out, internal)])
+        high.append([e.marks if i else aut.all_marks for e, i in zip(out, internal)])
+    return low, high
+
+
+def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
+    """``sim[q]``: the states that directly simulate ``q`` (``q`` included).
+
+    ``r`` simulates ``q`` when every edge ``q -(g, M)-> q'`` is matched, on
+    each letter of ``g``, by edges ``r -(g', M')-> r'`` with ``M ⊆ M'`` and
+    ``r'`` simulating ``q'``.  This implies L(q) ⊆ L(r).  With ``relaxed``,
+    marks of edges between SCCs are relaxed as in :func:`_relaxed_marks`:
+    each pair still gives L(q) ⊆ L(r), but the relation is not transitive,
+    so it may justify neither a quotient nor removing edges, only the
+    redirection of transient states (:func:`_redirect_transients`).  Computed as the
+    greatest fixpoint by repeated refinement.
+    """
+    if relaxed:
+        scc_of, _ = scc_info(aut)
+        low, high = _relaxed_marks(aut, scc_of)
+    else:
+        low = high = [[e.marks for e in out] for out in aut.edges]
+    n = aut.num_states()
+    enabled = [0] * n
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            enabled[q] |= e.guard
+    sim = [{r for r in range(n) if enabled[q] & ~enabled[r] == 0} for q in range(n)]
+    changed = True
+    while changed:
+        changed = False
+        for q in range(n):
+            for r in list(sim[q]):
+                if r == q:
+                    continue
+                for i, e in enumerate(aut.edges[q]):
+                    covered = 0
+                    need = low[q][i]
+                    for j, f in enumerate(aut.edges[r]):
+                        if need & ~high[r][j] == 0 and f.dst in sim[e.dst]:
+                            covered |= f.guard
+                    if e.guard & ~covered:
+                        sim[q].discard(r)
+                        changed = True
+                        break
+    return sim
+
+
+def simulation_reduce(aut: Automaton) -> Automaton:
+    """Merge simulation-equivalent states, redirect transient states into
+    equivalent ones, then remove little brothers."""
+    if aut.num_states() == 1 and not aut.edges[0]:
+        return aut
+    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut)))))
+    return prune(merge_edges(_prune_little_brothers(merged)))
+
+
+def _quotient(aut: Automaton) -> Automaton:
+    """Merge states that directly simulate each other.
+
+    The relation is the genuine one: a preorder, so a class's representative
+    simulates every member and its edges suffice.  Representatives are the
+    members in the SCC that comes last in topological order.
+    """
+    sim = direct_simulation(aut, relaxed=False)
+    scc_of, _ = scc_info(aut)
+    depth = _topological_depth(aut, scc_of)
+    n = aut.num_states()
+
+    def preference(q: int) -> tuple[int, int]:
+        return (-depth[scc_of[q]], q)
+
+    rep = list(range(n))
+    for q in range(n):
+        for r in sim[q]:
+            if q in sim[r] and preference(r) < preference(rep[q]):
+                rep[q] = r
+    classes = sorted(set(rep), key=lambda q: (q != rep[aut.initial], q))
+    if len(classes) == n:
+        return aut
+
+    def edges_of(c: int) -> list[Edge]:
+        return [Edge(rep[e.dst], e.guard, e.marks) for e in aut.edges[c]]
+
+    return _rebuild(aut, classes, edges_of, rep[aut.initial])
+
+
+def _redirect_transients(aut: Automaton) -> Automaton:
+    """Send the edges into a transient state q (one on no cycle) to a state r
+    on a cycle with the same language, and drop q.
+
+    Mutual *relaxed* simulation proves L(q) = L(r) (each direction is a valid
+    inclusion, though the relation is not transitive, so it cannot justify a
+    quotient).  A run visits q at most once, so replacing "enter q" by "enter
+    r" keeps the language, provided no new cycle appears: r must not reach
+    any predecessor of q.  Redirections are made one at a time, each checked
+    on the current graph.
+    """
+    sim = direct_simulation(aut, relaxed=True)
+    scc_of, _ = scc_info(aut)
+    graph = aut.graph()
+    scc_size = Counter(scc_of)
+    cyclic = {q for q in aut.states() if graph.has_edge(q, q) or scc_size[scc_of[q]] > 1}
+    target: dict[int, int] = {}
+    for q in aut.states():
+        if q in cyclic:
+            continue
+        for r in sorted(sim[q] & cyclic):
+            if q not in sim[r]:
+                continue
+            preds = set(graph.predecessors(q))
+            if preds & (nx.descendants(graph, r) | {r}):
+                continue
+            for u in preds:
+                graph.remove_edge(u, q)
+                graph.add_edge(u, r)
+            target[q] = r
+            break
+    if not target:
+        return aut
+
+    def edges_of(c: int) -> list[Edge]:
+        return [Edge(target.get(e.dst, e.dst), e.guard, e.marks) for e in aut.edges[c]]
+
+    keep = [q for q in aut.states() if q not in target]
+    initial = target.get(aut.initial, aut.initial)
+    keep.remove(initial)
+    return _rebuild(aut, [initial] + keep, edges_of, initial)
+
+
+def _prune_little_brothers(aut: Automaton) -> Automaton:
+    """Remove letters of an edge that a strictly better edge of the same state
+    reads: one into a strictly simulating state with at least the same marks,
+    or into the same state with more marks (Clemente & Mayr's pruning with
+    direct simulation, which needs the unrelaxed relation)."""
+    sim = direct_simulation(aut, relaxed=False)
+    edges = []
+    for out in aut.edges:
+        row = []
+        for i, e in enumerate(out):
+            guard = e.guard
+            for j, f in enumerate(out):
+                if i == j or not guard & f.guard or e.marks & ~f.marks:
+                    continue
+                better_target = f.dst in sim[e.dst] and e.dst not in sim[f.dst]
+                same_target_more_marks = f.dst == e.dst and f.marks != e.marks
+                identical = f.dst == e.dst and f.marks == e.marks and j < i  # keep the first
+                if better_target or same_target_more_marks or identical:
+                    guard &= ~f.guard
+            if guard:
+                row.append(Edge(e.dst, guard, e.marks))
+        edges.append(row)
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
+                     state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def _topological_depth(aut: Automaton, scc_of: list[int]) -> dict[int, int]:
+    """Position of every SCC in a topological order of the SCC graph."""
+    dag = nx.DiGraph()
+    dag.add_nodes_from(set(scc_of))
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if scc_of[e.dst] != scc_of[q]:
+                dag.add_edge(scc_of[q], scc_of[e.dst])
+    return {s: i for i, s in enumerate(nx.topological_sort(dag))}
+
+
+def cleanup_acceptance(aut: Automaton) -> Automaton:
+    """Remove acceptance sets that every accepting run visits anyway.
+
+    Set ``k`` is redundant when, in every SCC, each internal edge in some
+    other kept set ``j`` is also in ``k`` (Inf(j) implies Inf(k) there), or
+    when ``k`` is on every internal edge of the SCC.
+    """
+    if aut.num_sets <= 1 or aut.state_based:
+        return aut
+    scc_of, _ = scc_info(aut)
+    internal: list[list[int]] = {}
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if scc_of[e.dst] == scc_of[q]:
+                internal.setdefault(scc_of[q], []).append(e.marks)
+    kept = list(range(aut.num_sets))
+    for k in range(aut.num_sets):
+        others = [j for j in kept if j != k]
+
+        def redundant_in(marks_list: list[int]) -> bool:
+            if all(m >> k & 1 for m in marks_list):
+                return True
+            return any(all(m >> k & 1 for m in marks_list if m >> j & 1) for j in others)
+
+        if others and all(redundant_in(ms) for ms in internal.values()):
+            kept.remove(k)
+    if len(kept) == aut.num_sets:
+        return aut
+    remap = {k: i for i, k in enumerate(kept)}
+
+    def squash(m: int) -> int:
+        out = 0
+        for k, i in remap.items():
+            if m >> k & 1:
+                out |= 1 << i
+        return out
+
+    edges = [[Edge(e.dst, e.guard, squash(e.marks)) for e in out] for out in aut.edges]
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=len(kept),
+                     state_based=False, state_names=aut.state_names, name=aut.name)

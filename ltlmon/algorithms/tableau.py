@@ -1,0 +1,259 @@
+"""LTL to transition-based generalised Büchi automata by tableau expansion.
+
+A state is a set of NNF formulas (their conjunction must hold from here on).
+Expanding a state gives *terms* ``(guard, next, postponed)``: on the letters
+of ``guard`` the automaton moves to the state ``next``, having postponed the
+eventualities (``U``, ``F``, ``M`` subformulas) in ``postponed``.  Each
+eventuality owns one acceptance set, made of the edges that do not postpone
+it, so an accepting run cannot postpone an eventuality forever (the
+construction of Couvreur, FM'99, with Spot's transition-based acceptance).
+
+Successor states drop eventuality-free obligations implied by others
+(:meth:`Tableau.without_implied`).
+
+Two sound reductions happen during expansion: terms with equal ``next`` and
+``postponed`` are merged, and a term is removed on the letters where another
+term asks for a subset of its obligations while postponing a subset of its
+eventualities (any run through the first can use the second instead).
+"""
+
+from __future__ import annotations
+
+from ..logic import formula as fm
+from ..automata.automaton import Automaton, Edge
+from ..logic.formula import Formula
+from ..logic.syntactic import is_syntactic_safety
+from ..automata.guards import Alphabet
+from ..logic.simplify import _Simplifier
+
+Obligations = frozenset[Formula]
+Term = tuple[int, Obligations, Obligations]
+
+_EMPTY: Obligations = frozenset()
+
+
+def conjuncts(f: Formula) -> Obligations | None:
+    """``f`` as a set of conjuncts; None when ``f`` is false."""
+    if f is fm.FALSE:
+        return None
+    if f is fm.TRUE:
+        return _EMPTY
+    return frozenset(f.children) if f.op == fm.AND else frozenset((f,))
+
+
+class Tableau:
+    """Expansion of NNF formulas into terms, memoised per formula."""
+
+    def __init__(self, alphabet: Alphabet):
+        self.alphabet = alphabet
+        self.memo: dict[Formula, list[Term]] = {}
+        self.names: dict[Formula, str] = {}
+        self.implication = _Simplifier()
+        self.reduced: dict[Obligations, Obligations] = {}
+
+    def without_implied(self, obligations: Obligations) -> Obligations:
+        """Drop obligations without eventualities that another such obligation
+        implies (syntactically): ``b | X b`` makes ``b | X(b | X b)`` redundant.
+
+        Restricted to eventuality-free formulas, whose truth needs no
+        acceptance condition, so no eventuality ever loses its tracking.  This
+        keeps bounded response rules (``G(a -> F[0..k] b)``) linear in k
+        instead of exponential.
+        """
+        cached = self.reduced.get(obligations)
+        if cached is not None:
+            return cached
+        safe = sorted((f for f in obligations if is_syntactic_safety(f)), key=self.sort_key)
+        dropped = set()
+        if len(safe) > 1:
+            implies = self.implication.implies
+            for i, x in enumerate(safe):
+                for j, y in enumerate(safe):
+                    if i != j and y not in dropped and implies(y, x) and (j < i or not implies(x, y)):
+                        dropped.add(x)
+                        break
+        result = obligations - dropped if dropped else obligations
+        self.reduced[obligations] = result
+        return result
+
+    def sort_key(self, f: Formula) -> str:
+        """A deterministic order on formulas (hashes vary between runs)."""
+        name = self.names.get(f)
+        if name is None:
+            name = self.names[f] = str(f)
+        return name
+
+    def terms(self, f: Formula) -> list[Term]:
+        cached = self.memo.get(f)
+        if cached is None:
+            cached = self.memo[f] = self._expand(f)
+        return cached
+
+    # -- expansion rules -----------------------------------------------------
+    def _expand(self, f: Formula) -> list[Term]:
+        A = self.alphabet
+        op, kids = f.op, f.children
+        if op == fm.TRUE_OP:
+            return [(A.full, _EMPTY, _EMPTY)]
+        if op == fm.FALSE_OP:
+            return []
+        if op == fm.AP:
+            return [(A.literal(f.name), _EMPTY, _EMPTY)]
+        if op == fm.NOT:
+            return [(A.literal(kids[0].name, False), _EMPTY, _EMPTY)]
+        if op == fm.AND:
+            result = [(A.full, _EMPTY, _EMPTY)]
+            for k in kids:
+                result = self._product(result, self.terms(k))
+            return result
+        if op == fm.OR:
+            return self._normalise([t for k in kids for t in self.terms(k)])
+        if op == fm.X_OP:
+            nxt = conjuncts(kids[0])
+            return [] if nxt is None else [(A.full, nxt, _EMPTY)]
+        me = frozenset((f,))
+        wait = [(A.full, me, _EMPTY)]           # f again at the next step
+        postpone = [(A.full, me, me)]           # ... and f is postponed
+        if op == fm.F_OP:
+            return self._normalise(self.terms(kids[0]) + postpone)
+        if op == fm.G_OP:
+            return self._product(self.terms(kids[0]), wait)
+        a, b = kids
+        if op == fm.U_OP:
+            return self._normalise(self.terms(b) + self._product(self.terms(a), postpone))
+        if op == fm.W_OP:
+            return self._normalise(self.terms(b) + self._product(self.terms(a), wait))
+        if op == fm.R_OP:
+            return self._product(self.terms(b), self._normalise(self.terms(a) + wait))
+        if op == fm.M_OP:
+            return self._product(self.terms(b), self._normalise(self.terms(a) + postpone))
+        raise ValueError(f"formula not in negation normal form: {f}")  # pragma: no cover
+
+    def _product(self, left: list[Term], right: list[Term]) -> list[Term]:
+        out: list[Term] = []
+        for g1, n1, p1 in left:
+            for g2, n2, p2 in right:
+                g = g1 & g2
+                if not g:
+                    continue
+                nxt = n1 | n2
+                if _contradictory(nxt):
+                    continue
+                out.append((g, nxt, p1 | p2))
+        return self._normalise(out)
+
+    @staticmethod
+    def _normalise(terms: list[Term]) -> list[Term]:
+        """Merge terms with equal obligations, then remove dominated letters."""
+        grouped: dict[tuple[Obligations, Obligations], int] = {}
+        for g, n, p in terms:
+            key = (n, p)
+            grouped[key] = grouped.get(key, 0) | g
+        if len(grouped) < 2:
+            return [(g, n, p) for (n, p), g in grouped.items()]
+        keys = list(grouped)
+        out: list[Term] = []
+        for key in keys:
+            n1, p1 = key
+            g = grouped[key]
+            for other in keys:
+                if other is not key and other[0] <= n1 and other[1] <= p1:
+                    g &= ~grouped[other]
+                    if not g:
+                        break
+            if g:
+                out.append((g, n1, p1))
+        return out
+
+
+def _contradictory(obligations: Obligations) -> bool:
+    for f in obligations:
+        if f.op == fm.NOT and f.children[0] in obligations:
+            return True
+        if f is fm.FALSE:
+            return True
+    return False
+
+
+def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
+    """The state formula ``∨_i ∧ N_i`` in a canonical form."""
+    key = tab.sort_key
+    conj = sorted({fm.And(*sorted(tab.without_implied(n), key=key)) for n in obligation_sets}, key=key)
+    return fm.Or(*conj)
+
+
+def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+    """Per letter and postponed set, one successor: the disjunction of the
+    obligations of all terms that read the letter (Couvreur's construction
+    with "exprop", as in Spot).  Guards of the result are disjoint per
+    postponed set."""
+    by_postponed: dict[Obligations, list[tuple[int, Obligations]]] = {}
+    for g, n, p in terms:
+        by_postponed.setdefault(p, []).append((g, n))
+    out = []
+    for p, group in by_postponed.items():
+        parts: list[tuple[int, tuple[int, ...]]] = [(-1, ())]  # -1: all letters
+        for i, (g, _) in enumerate(group):
+            split = []
+            for part, members in parts:
+                inside = part & g
+                outside = part & ~g
+                if inside:
+                    split.append((inside, members + (i,)))
+                if outside:
+                    split.append((outside, members))
+            parts = split
+        for part, members in parts:
+            if members:
+                out.append((part, _successor([group[i][1] for i in members], tab), p))
+    return out
+
+
+def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+    """One edge per term, to the conjunction of its obligations."""
+    return [(g, _successor([n], tab), p) for g, n, p in terms]
+
+
+def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors: bool = True) -> Automaton:
+    """The (unreduced) TGBA of an NNF formula ``f``; states are formulas.
+
+    With ``merge_successors`` the terms that read the same letter and postpone
+    the same eventualities lead to one state, the disjunction of their
+    obligations; without it every term has its own edge.  Neither is always
+    smaller, so :func:`ltlmon.translate` builds both and keeps the smaller.
+    """
+    alphabet = alphabet or Alphabet(f.atoms())
+    tab = Tableau(alphabet)
+    if f is fm.FALSE:
+        return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
+    index: dict[Formula, int] = {f: 0}
+    order: list[Formula] = [f]
+    raw_edges: list[list[tuple[int, int, Obligations]]] = []
+    eventualities: set[Formula] = set()
+    i = 0
+    while i < len(order):
+        state = order[i]
+        out = []
+        successors = _combine if merge_successors else _separate
+        for guard, nxt, postponed in successors(tab.terms(state), tab):
+            j = index.get(nxt)
+            if j is None:
+                j = index[nxt] = len(order)
+                order.append(nxt)
+            out.append((j, guard & alphabet.full, postponed))
+            eventualities |= postponed
+        raw_edges.append(out)
+        i += 1
+    sets = {e: k for k, e in enumerate(sorted(eventualities, key=tab.sort_key))}
+    full = (1 << len(sets)) - 1
+    edges = []
+    for out in raw_edges:
+        row = []
+        for dst, guard, postponed in out:
+            pending = 0
+            for e in postponed:
+                pending |= 1 << sets[e]
+            row.append(Edge(dst, guard, full & ~pending))
+        edges.append(row)
+    names = [str(s) for s in order]
+    return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names)

@@ -1,0 +1,172 @@
+"""Minimal weak deterministic Büchi automata (WDBA) for obligation properties.
+
+Construction (Dax, Eisinger & Klaedtke, ATVA 2007): subset-construct any
+Büchi automaton of the property; an SCC of the subset automaton is accepting
+when one of its cycles, read as a lasso word, is accepted by the source
+automaton.  For obligation languages (Boolean combinations of safety and
+guarantee properties) this is exact.  The result is made canonical with
+Löding's colouring (FSTTCS 2001): colours never increase along edges and are
+even exactly on accepting cycles; then Moore minimisation with "colour is
+even" as output gives the minimal WDBA.
+
+For a formula that is not syntactically an obligation, :func:`translate`
+keeps the WDBA only after checking, with products against the automaton of
+the negation, that it accepts the right language.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import networkx as nx
+
+from ..automata.automaton import Automaton, Edge
+from .minimize import minimize_moore
+from ..errors import TooLarge
+from .powerset import SubsetAutomaton, subset_construction
+
+
+class WeakDBA:
+    """A complete weak DBA: ``delta`` as in :class:`SubsetAutomaton`, ``accepting`` per state."""
+
+    def __init__(self, alphabet, delta: list[list[tuple[int, int]]], accepting: list[bool]):
+        self.alphabet = alphabet
+        self.delta = delta
+        self.accepting = accepting
+
+    def num_states(self) -> int:
+        return len(self.delta)
+
+    def is_weak(self) -> bool:
+        """Every SCC is entirely accepting or entirely rejecting."""
+        graph = nx.DiGraph()
+        graph.add_nodes_from(range(len(self.delta)))
+        graph.add_edges_from((q, t) for q, row in enumerate(self.delta) for _, t in row)
+        return all(len({self.accepting[q] for q in scc}) == 1
+                   for scc in nx.strongly_connected_components(graph))
+
+    def to_automaton(self, complement: bool = False) -> Automaton:
+        """As a state-based Büchi automaton (of the complement language if asked)."""
+        edges = []
+        for q, row in enumerate(self.delta):
+            mark = 1 if self.accepting[q] != complement else 0
+            edges.append([Edge(t, g, mark) for g, t in row])
+        return Automaton(self.alphabet, edges, num_sets=1, state_based=True)
+
+
+def _cycle_word(sub: SubsetAutomaton, scc: set[int], paths_from_start) -> tuple[list[int], list[int]]:
+    """A lasso word that reaches a state of ``scc`` and then loops inside it."""
+    s = min(scc)
+    prefix = paths_from_start(s)
+    # shortest cycle through s inside the SCC
+    parent: dict[int, tuple[int, int]] = {}
+    queue = deque()
+    for guard, t in sub.delta[s]:
+        if t in scc and t not in parent:
+            parent[t] = (s, guard)
+            queue.append(t)
+    while s not in parent:
+        u = queue.popleft()
+        for guard, t in sub.delta[u]:
+            if t in scc and t not in parent:
+                parent[t] = (u, guard)
+                queue.append(t)
+    loop = []
+    node = s
+    while True:
+        prev, guard = parent[node]
+        loop.append(_some_letter(guard))
+        node = prev
+        if node == s:
+            break
+    loop.reverse()
+    return prefix, loop
+
+
+def _some_letter(guard: int) -> int:
+    return (guard & -guard).bit_length() - 1
+
+
+def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
+    """The minimal WDBA of ``L(aut)`` if that language is an obligation one
+    (otherwise a WDBA whose language must be checked).  None when the subset
+    construction exceeds ``limit`` states."""
+    try:
+        sub = subset_construction(aut, limit=limit)
+    except TooLarge:
+        return None
+    n = sub.num_states()
+    graph = nx.DiGraph()
+    graph.add_nodes_from(range(n))
+    for q, row in enumerate(sub.delta):
+        for _, t in row:
+            graph.add_edge(q, t)
+    # shortest letter paths from the start, for the lasso prefixes
+    parent: dict[int, tuple[int, int]] = {0: (-1, 0)}
+    queue = deque([0])
+    while queue:
+        u = queue.popleft()
+        for guard, t in sub.delta[u]:
+            if t not in parent:
+                parent[t] = (u, guard)
+                queue.append(t)
+
+    def path_to(s: int) -> list[int]:
+        letters = []
+        while s != 0:
+            u, guard = parent[s]
+            letters.append(_some_letter(guard))
+            s = u
+        letters.reverse()
+        return letters
+
+    cond = nx.condensation(graph)
+    members = cond.graph["mapping"]
+    colour_of_scc: dict[int, int] = {}
+    for c in reversed(list(nx.topological_sort(cond))):
+        scc = cond.nodes[c]["members"]
+        succ = [colour_of_scc[d] for d in cond.successors(c)]
+        m = max(succ, default=-1)
+        some = next(iter(scc))
+        cyclic = len(scc) > 1 or graph.has_edge(some, some)
+        if not cyclic:
+            colour_of_scc[c] = max(m, 0)
+            continue
+        accepting = aut.accepts_letters(*_cycle_word(sub, scc, path_to))
+        want = 0 if accepting else 1
+        colour = max(m, 0)
+        if colour % 2 != want:
+            colour += 1
+        colour_of_scc[c] = colour
+    colours = [colour_of_scc[members[q]] for q in range(n)]
+    classes = minimize_moore(sub.delta, [c % 2 == 0 for c in colours])
+    count = max(classes) + 1
+    delta: list[list[tuple[int, int]] | None] = [None] * count
+    accepting = [False] * count
+    order = _bfs_order(classes, sub.delta)
+    for q in range(n):
+        c = order[classes[q]]
+        if delta[c] is None:
+            merged: dict[int, int] = {}
+            for guard, t in sub.delta[q]:
+                d = order[classes[t]]
+                merged[d] = merged.get(d, 0) | guard
+            delta[c] = [(g, d) for d, g in merged.items()]
+            accepting[c] = colours[q] % 2 == 0
+    return WeakDBA(aut.alphabet, delta, accepting)
+
+
+def _bfs_order(classes: list[int], delta) -> dict[int, int]:
+    """Renumber classes so that the initial one is 0 and numbering follows BFS."""
+    order = {classes[0]: 0}
+    queue = deque([0])
+    seen = {0}
+    while queue:
+        q = queue.popleft()
+        for _, t in delta[q]:
+            if classes[t] not in order:
+                order[classes[t]] = len(order)
+            if t not in seen:
+                seen.add(t)
+                queue.append(t)
+    return order

@@ -1,0 +1,254 @@
+"""The ω-automaton type shared by every construction in ltlmon.
+
+An :class:`Automaton` has numbered states, one initial state, and edges
+``(dst, guard, marks)`` where ``guard`` is a truth table over the alphabet
+(see :mod:`ltlmon.guards`) and ``marks`` a bitmask of acceptance sets.  The
+acceptance condition is generalised Büchi: a run is accepting when it takes
+an edge of every set infinitely often (with zero sets every run is).  A
+state-based automaton is stored the same way, with all outgoing edges of an
+accepting state carrying its marks; ``state_based`` records the promise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import networkx as nx
+
+from .guards import Alphabet
+
+Letter = Iterable[str] | Mapping[str, bool]
+
+# Text formats of automata, by name.  The writers live in :mod:`ltlmon.io`,
+# a layer above this one, which registers them (``"hoa"``, ``"dot"``,
+# ``"json"``) when ``ltlmon`` is imported; this layer imports nothing from it.
+WRITERS: dict[str, Callable[[object], str]] = {}
+SUFFIXES = {".hoa": "hoa", ".dot": "dot", ".gv": "dot", ".json": "json"}
+
+
+def register_writer(fmt: str, writer: Callable[[object], str]) -> None:
+    """Make ``writer(machine) -> str`` the output format ``fmt`` of :meth:`Writable.to_str`."""
+    WRITERS[fmt] = writer
+
+
+class Writable:
+    """``to_str(fmt)`` and ``save(path, fmt)`` for automata and monitors, as in Spot."""
+
+    def to_str(self, fmt: str = "hoa") -> str:
+        """The machine as text: ``"hoa"`` (HOA v1), ``"dot"`` (Graphviz) or ``"json"``."""
+        writer = WRITERS.get(fmt)
+        if writer is None:
+            raise ValueError(f"unknown format {fmt!r}; expected one of {', '.join(sorted(WRITERS))}")
+        return writer(self)
+
+    def save(self, path: str | Path, fmt: str | None = None) -> None:
+        """Write :meth:`to_str` to ``path``; ``fmt`` defaults to the one its
+        suffix names (``.hoa``, ``.dot``/``.gv``, ``.json``), else HOA."""
+        path = Path(path)
+        text = self.to_str(fmt or SUFFIXES.get(path.suffix.lower(), "hoa"))
+        path.write_text(text, encoding="utf-8")
+
+
+@dataclass(frozen=True, slots=True)
+class Edge:
+    """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``."""
+
+    dst: int
+    guard: int
+    marks: int = 0
+
+
+class Automaton(Writable):
+    """A generalised Büchi automaton over the letters of ``alphabet``."""
+
+    def __init__(
+        self,
+        alphabet: Alphabet,
+        edges: Sequence[Sequence[Edge]],
+        initial: int = 0,
+        num_sets: int = 1,
+        state_based: bool = False,
+        state_names: Sequence[str] | None = None,
+        name: str | None = None,
+        epsilon: Sequence[Sequence[int]] | None = None,
+    ):
+        self.alphabet = alphabet
+        self.edges: list[list[Edge]] = [list(out) for out in edges]
+        self.initial = initial
+        self.num_sets = num_sets
+        self.state_based = state_based
+        self.state_names = list(state_names) if state_names is not None else None
+        self.name = name
+        # ε-transitions (LDBA jumps): epsilon[q] lists the states q reaches
+        # without reading a letter.  None for ordinary automata.
+        self.epsilon: list[list[int]] | None = [list(x) for x in epsilon] if epsilon is not None else None
+        # Set by the LDBA construction: how jumps are made ("letter" or
+        # "epsilon") and which states form the deterministic part.
+        self.jumps: str | None = None
+        self.deterministic_part: frozenset[int] | None = None
+        if not self.edges:
+            raise ValueError("an automaton needs at least one state")
+        if not 0 <= initial < len(self.edges):
+            raise ValueError(f"initial state {initial} out of range")
+
+    # -- basic facts ---------------------------------------------------------
+    @property
+    def atoms(self) -> tuple[str, ...]:
+        """The atomic propositions, in the order of the alphabet."""
+        return self.alphabet.atoms
+
+    @property
+    def all_marks(self) -> int:
+        return (1 << self.num_sets) - 1
+
+    def num_states(self) -> int:
+        """Number of states."""
+        return len(self.edges)
+
+    def num_edges(self) -> int:
+        """Number of edges (each edge carries a guard that may cover many letters)."""
+        return sum(len(out) for out in self.edges)
+
+    def states(self) -> range:
+        return range(len(self.edges))
+
+    def is_accepting_state(self, q: int) -> bool:
+        """For state-based automata: does ``q`` belong to every acceptance set?"""
+        if not self.state_based:
+            raise ValueError("state acceptance is only defined for state-based automata")
+        return self.state_marks(q) == self.all_marks
+
+    def state_marks(self, q: int) -> int:
+        """Marks of a state-based automaton's state (those of its outgoing edges)."""
+        out = self.edges[q]
+        if self.num_sets == 0:
+            return 0
+        return out[0].marks if out else 0
+
+    @property
+    def acceptance_name(self) -> str:
+        if self.num_sets == 0:
+            return "all"
+        if self.num_sets == 1:
+            return "Buchi"
+        return f"generalized-Buchi {self.num_sets}"
+
+    # -- queries -----------------------------------------------------------
+    def is_deterministic(self) -> bool:
+        """One initial state, no ε-transitions, and pairwise disjoint guards on
+        the edges of every state."""
+        if self.epsilon is not None and any(self.epsilon):
+            return False
+        for out in self.edges:
+            seen = 0
+            for e in out:
+                if seen & e.guard:
+                    return False
+                seen |= e.guard
+        return True
+
+    def is_complete(self) -> bool:
+        """Every state has an edge for every letter."""
+        full = self.alphabet.full
+        for out in self.edges:
+            union = 0
+            for e in out:
+                union |= e.guard
+            if union != full:
+                return False
+        return True
+
+    def accepts(self, prefix: Sequence[Letter], loop: Sequence[Letter]) -> bool:
+        """Whether the lasso word ``prefix · loop^ω`` is accepted.
+
+        Letters are sets of true atoms (or mappings atom → bool); atoms that
+        are not in the automaton's alphabet are ignored.
+        """
+        if len(loop) == 0:
+            raise ValueError("the loop of a lasso word must not be empty")
+        return self.accepts_letters([self.alphabet.letter(x) for x in prefix],
+                                    [self.alphabet.letter(x) for x in loop])
+
+    def accepts_letters(self, prefix: Sequence[int], loop: Sequence[int]) -> bool:
+        """:meth:`accepts` for letters given as indices (bitmasks over ``atoms``)."""
+        if len(loop) == 0:
+            raise ValueError("the loop of a lasso word must not be empty")
+        letters = list(prefix) + list(loop)
+        n, start = len(letters), len(prefix)
+        graph = nx.DiGraph()
+        origin = (self.initial, 0)
+        graph.add_node(origin)
+        todo = [origin]
+        eps = self.epsilon
+        while todo:
+            q, i = node = todo.pop()
+            if eps is not None:
+                for t in eps[q]:  # an ε-jump reads no letter
+                    succ = (t, i)
+                    if succ not in graph:
+                        todo.append(succ)
+                        graph.add_node(succ)
+                    if not graph.has_edge(node, succ):
+                        graph.add_edge(node, succ, marks=0)
+            j = i + 1 if i + 1 < n else start
+            for e in self.edges[q]:
+                if e.guard >> letters[i] & 1:
+                    succ = (e.dst, j)
+                    if succ not in graph:
+                        todo.append(succ)
+                        graph.add_node(succ)
+                    if graph.has_edge(node, succ):
+                        graph[node][succ]["marks"] |= e.marks
+                    else:
+                        graph.add_edge(node, succ, marks=e.marks)
+        return _has_accepting_cycle(graph, self.all_marks)
+
+    def is_empty(self) -> bool:
+        """Whether the automaton accepts no word at all."""
+        return not _has_accepting_cycle(self.graph(reachable_only=True), self.all_marks)
+
+    # -- graph views ---------------------------------------------------------
+    def graph(self, reachable_only: bool = False) -> nx.DiGraph:
+        """The state graph as a networkx DiGraph; edge attribute ``marks`` is the
+        union of the marks of the automaton edges between the two states."""
+        g = nx.DiGraph()
+        g.add_nodes_from(self.states())
+        for q, out in enumerate(self.edges):
+            for e in out:
+                if g.has_edge(q, e.dst):
+                    g[q][e.dst]["marks"] |= e.marks
+                else:
+                    g.add_edge(q, e.dst, marks=e.marks)
+            for t in self.epsilon[q] if self.epsilon is not None else ():
+                if not g.has_edge(q, t):
+                    g.add_edge(q, t, marks=0)
+        if reachable_only:
+            g = g.subgraph(nx.descendants(g, self.initial) | {self.initial}).copy()
+        return g
+
+    def to_hoa(self) -> str:
+        """The automaton in the Hanoi Omega-Automata format, version 1: ``to_str("hoa")``."""
+        return self.to_str("hoa")
+
+    def __repr__(self) -> str:
+        kind = "state-based" if self.state_based else "transition-based"
+        if self.epsilon is not None:
+            kind += f", {sum(map(len, self.epsilon))} ε-jumps"
+        return (f"<Automaton {self.num_states()} states, {self.num_edges()} edges, "
+                f"{self.acceptance_name} ({kind}), atoms={list(self.atoms)}>")
+
+
+def _has_accepting_cycle(graph: nx.DiGraph, all_marks: int) -> bool:
+    """Is there a strongly connected component whose internal edges cover all marks?"""
+    for scc in nx.strongly_connected_components(graph):
+        marks, cyclic = 0, False
+        for u in scc:
+            for v, data in graph[u].items():
+                if v in scc:
+                    cyclic = True
+                    marks |= data["marks"]
+        if cyclic and marks & all_marks == all_marks:
+            return True
+    return False

@@ -1,0 +1,242 @@
+"""Immutable, hash-consed LTL formulas.
+
+Every formula is interned: building the same formula twice returns the same
+object, so equality is identity and hashing is a stored integer.  Constructors
+only flatten nested ``&``/``|`` (associativity) so that printing and parsing
+round-trip; all other rewriting lives in :mod:`ltlmon.simplify`.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Iterable, Iterator
+
+from .operators import (  # noqa: F401  (re-exported: fm.AND, fm.U_OP, ...)
+    AND, AP, BINARY_OPS, EQUIV, F_OP, FALSE_OP, G_OP, IMPLIES, M_OP, NARY_OPS, NOT, OR, R_OP,
+    TEMPORAL_BINARY_OPS, TRUE_OP, U_OP, UNARY_OPS, W_OP, X_OP, XOR,
+)
+from .printer import to_spot
+
+_interned: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
+
+
+class Formula:
+    """An LTL formula node.  Build formulas with the constructor functions
+    (:func:`Atom`, :func:`And`, :func:`U`, ...) or with :func:`ltlmon.parse`."""
+
+    __slots__ = ("op", "children", "name", "_hash", "_size", "__weakref__")
+
+    op: str
+    children: tuple["Formula", ...]
+    name: str | None
+
+    def __new__(cls, op: str, children: tuple["Formula", ...] = (), name: str | None = None) -> "Formula":
+        key = (op, name, children)
+        node = _interned.get(key)
+        if node is not None:
+            return node
+        node = object.__new__(cls)
+        object.__setattr__(node, "op", op)
+        object.__setattr__(node, "children", children)
+        object.__setattr__(node, "name", name)
+        object.__setattr__(node, "_hash", hash(key))
+        if op in NARY_OPS:
+            size = sum(c._size for c in children) + len(children) - 1
+        else:
+            size = 1 + sum(c._size for c in children)
+        object.__setattr__(node, "_size", size)
+        _interned[key] = node
+        return node
+
+    def __setattr__(self, key: str, value: object) -> None:
+        raise AttributeError("Formula objects are immutable")
+
+    def __delattr__(self, key: str) -> None:
+        raise AttributeError("Formula objects are immutable")
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return self is other
+
+    def __ne__(self, other: object) -> bool:
+        return self is not other
+
+    def __reduce__(self):
+        return (Formula, (self.op, self.children, self.name))
+
+    def __copy__(self) -> "Formula":
+        return self
+
+    def __deepcopy__(self, memo: dict) -> "Formula":
+        return self
+
+    def __repr__(self) -> str:
+        return f"Formula({str(self)!r})"
+
+    def __str__(self) -> str:
+        return to_spot(self)
+
+    # Python operators as a small convenience for building formulas in code.
+    def __and__(self, other: "Formula") -> "Formula":
+        return And(self, other)
+
+    def __or__(self, other: "Formula") -> "Formula":
+        return Or(self, other)
+
+    def __invert__(self) -> "Formula":
+        return Not(self)
+
+    def __rshift__(self, other: "Formula") -> "Formula":
+        return Implies(self, other)
+
+    @property
+    def size(self) -> int:
+        """Number of operators and atoms, counting ``a & b & c`` as two ``&``."""
+        return self._size
+
+    @property
+    def is_literal(self) -> bool:
+        """True for an atom or a negated atom."""
+        return self.op == AP or (self.op == NOT and self.children[0].op == AP)
+
+    @property
+    def is_boolean(self) -> bool:
+        """True when the formula contains no temporal operator."""
+        return all(n.op not in _TEMPORAL for n in self.subformulas())
+
+    def subformulas(self) -> Iterator["Formula"]:
+        """All distinct subformulas, children before parents (post-order)."""
+        seen: set[Formula] = set()
+        stack: list[tuple[Formula, bool]] = [(self, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if expanded:
+                yield node
+                continue
+            if node in seen:
+                continue
+            seen.add(node)
+            stack.append((node, True))
+            for child in reversed(node.children):
+                if child not in seen:
+                    stack.append((child, False))
+
+    def atoms(self) -> tuple[str, ...]:
+        """Atomic proposition names in order of first appearance (left to right)."""
+        names: dict[str, None] = {}
+        stack = [self]
+        seen: set[Formula] = set()
+        while stack:
+            node = stack.pop()
+            if node in seen:
+                continue
+            seen.add(node)
+            if node.op == AP:
+                names.setdefault(node.name, None)
+            stack.extend(reversed(node.children))
+        return tuple(names)
+
+
+_TEMPORAL = frozenset({X_OP, F_OP, G_OP}) | TEMPORAL_BINARY_OPS
+
+TRUE = Formula(TRUE_OP)
+FALSE = Formula(FALSE_OP)
+
+
+def Atom(name: str) -> Formula:
+    """The atomic proposition ``name`` (any non-empty string)."""
+    if not isinstance(name, str):
+        raise TypeError(f"atom name must be a string, not {type(name).__name__}")
+    return Formula(AP, (), name)
+
+
+def Not(f: Formula) -> Formula:
+    """``!f``."""
+    return Formula(NOT, (f,))
+
+
+def _nary(op: str, unit: Formula, operands: Iterable[Formula]) -> Formula:
+    flat: list[Formula] = []
+    for f in operands:
+        if f.op == op:
+            flat.extend(f.children)
+        else:
+            flat.append(f)
+    if not flat:
+        return unit
+    if len(flat) == 1:
+        return flat[0]
+    return Formula(op, tuple(flat))
+
+
+def And(*operands: Formula) -> Formula:
+    """Conjunction; nested conjunctions are flattened, ``And()`` is true."""
+    return _nary(AND, TRUE, operands)
+
+
+def Or(*operands: Formula) -> Formula:
+    """Disjunction; nested disjunctions are flattened, ``Or()`` is false."""
+    return _nary(OR, FALSE, operands)
+
+
+def Xor(a: Formula, b: Formula) -> Formula:
+    """``a xor b``."""
+    return Formula(XOR, (a, b))
+
+
+def Implies(a: Formula, b: Formula) -> Formula:
+    """``a -> b``."""
+    return Formula(IMPLIES, (a, b))
+
+
+def Equiv(a: Formula, b: Formula) -> Formula:
+    """``a <-> b``."""
+    return Formula(EQUIV, (a, b))
+
+
+def X(f: Formula) -> Formula:
+    """Next: ``X f``."""
+    return Formula(X_OP, (f,))
+
+
+def F(f: Formula) -> Formula:
+    """Eventually: ``F f``."""
+    return Formula(F_OP, (f,))
+
+
+def G(f: Formula) -> Formula:
+    """Globally: ``G f``."""
+    return Formula(G_OP, (f,))
+
+
+def U(a: Formula, b: Formula) -> Formula:
+    """Strong until: ``a U b``."""
+    return Formula(U_OP, (a, b))
+
+
+def R(a: Formula, b: Formula) -> Formula:
+    """Weak release: ``a R b``."""
+    return Formula(R_OP, (a, b))
+
+
+def W(a: Formula, b: Formula) -> Formula:
+    """Weak until: ``a W b``."""
+    return Formula(W_OP, (a, b))
+
+
+def M(a: Formula, b: Formula) -> Formula:
+    """Strong release: ``a M b``."""
+    return Formula(M_OP, (a, b))
+
+
+CONSTRUCTORS = {
+    NOT: Not, X_OP: X, F_OP: F, G_OP: G, AND: And, OR: Or, XOR: Xor,
+    IMPLIES: Implies, EQUIV: Equiv, U_OP: U, R_OP: R, W_OP: W, M_OP: M,
+}
+
+
+def rebuild(f: Formula, children: Iterable[Formula]) -> Formula:
+    """A formula with ``f``'s operator over new children."""
+    return CONSTRUCTORS[f.op](*children)

@@ -1,0 +1,370 @@
+"""Sound rewriting of LTL formulas.
+
+:func:`simplify` returns an equivalent formula in negation normal form.  It
+rebuilds the formula bottom-up through "smart constructors" that apply local
+rules; each rule is an equivalence of LTL (the tests check every one on
+random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
+(``e ≡ F e``), ``u`` universal (``u ≡ G u``) and ``s`` both:
+
+* constants: ``X true = true``, ``F false = false``, ``a U false = false``,
+  ``a U true = true``, ``false U b = b``, ``true U b = F b``, ``a R true = true``,
+  ``true R b = b``, ``false R b = G b``, ``a W false = G a``, ``a M true = F a``, ...
+* idempotence: ``a & a = a``, ``F F a = F a``, ``G G a = G a``, ``a U a = a``;
+* Boolean: ``a & !a = false``, ``a | !a = true``, absorption ``a & (a | b) = a``
+  and, more generally, dropping a conjunct implied by another one (the
+  implication check is syntactic and conservative);
+* temporal: ``F e = e``, ``G u = u``, ``X s = s``, ``F(a & s) = F a & s``,
+  ``G(a | s) = G a | s``, ``F(a U b) = F b``,
+  ``G(a R b) = G b``, ``G(a W b) = G(a | b)``, ``F(a M b) = F(a & b)``,
+  ``a U e = e``, ``a R u = u``, ``a U b = b`` when ``a`` implies ``b``,
+  ``X a & X b = X(a & b)``, ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``,
+  ``X a U X b = X(a U b)`` (also for R, W, M).
+"""
+
+from __future__ import annotations
+
+from . import formula as fm
+from .formula import Formula
+from .syntactic import is_eventual, is_suspendable, is_universal
+from .nnf import negate, nnf
+from .parser import as_formula
+
+
+def simplify(f: Formula | str) -> Formula:
+    """An equivalent, usually smaller formula in negation normal form."""
+    f = as_formula(f)
+    return _Simplifier().run(nnf(f))
+
+
+class _Simplifier:
+    def __init__(self) -> None:
+        self.memo: dict[Formula, Formula] = {}
+        self.implications: dict[tuple[Formula, Formula], bool] = {}
+
+    def run(self, f: Formula) -> Formula:
+        for node in f.subformulas():
+            if node not in self.memo:
+                self.memo[node] = self.make(node.op, [self.memo[c] for c in node.children], node)
+        return self.memo[f]
+
+    # -- smart constructor -------------------------------------------------
+    def make(self, op: str, kids: list[Formula], original: Formula | None = None) -> Formula:
+        if op in (fm.TRUE_OP, fm.FALSE_OP, fm.AP):
+            return original
+        if op == fm.NOT:
+            (a,) = kids
+            if a is fm.TRUE:
+                return fm.FALSE
+            if a is fm.FALSE:
+                return fm.TRUE
+            if a.op == fm.NOT:
+                return a.children[0]
+            if a.op == fm.AP:
+                return fm.Not(a)
+            return self.run(negate(a))
+        if op == fm.AND:
+            return self._and(kids)
+        if op == fm.OR:
+            return self._or(kids)
+        if op == fm.X_OP:
+            return self._x(kids[0])
+        if op == fm.F_OP:
+            return self._f(kids[0])
+        if op == fm.G_OP:
+            return self._g(kids[0])
+        if op in (fm.U_OP, fm.R_OP, fm.W_OP, fm.M_OP):
+            return self._binary(op, kids[0], kids[1])
+        # ->, <->, xor never survive nnf(); rebuild defensively through nnf.
+        return self.run(nnf(fm.CONSTRUCTORS[op](*kids)))
+
+    def _x(self, a: Formula) -> Formula:
+        if a is fm.TRUE or a is fm.FALSE:
+            return a
+        if is_suspendable(a):
+            return a
+        return fm.X(a)
+
+    def _f(self, a: Formula) -> Formula:
+        if is_eventual(a):
+            return a
+        op, kids = a.op, a.children
+        if op == fm.U_OP:
+            return self._f(kids[1])
+        if op == fm.M_OP:
+            return self._f(self._and(list(kids)))
+        if op == fm.X_OP and is_universal(kids[0]):
+            return self._f(kids[0])  # F X u = X F u = F u
+        if op == fm.AND:
+            # F(a & s) = F a & s for a suspendable s
+            susp = [k for k in kids if is_suspendable(k)]
+            if susp:
+                rest = [k for k in kids if not is_suspendable(k)]
+                return self._and([self._f(self._and(rest))] + susp)
+        if op == fm.OR:
+            # F(a | F b) = F(a | b);  F(a | u) = F a | F u
+            inner = [k.children[0] if k.op == fm.F_OP else k for k in kids]
+            univ = [k for k in inner if is_universal(k)]
+            if univ:
+                rest = [k for k in inner if not is_universal(k)]
+                return self._or([self._f(self._or(rest))] + [self._f(u) for u in univ])
+            if inner != list(kids):
+                return self._f(self._or(inner))
+        if op == fm.G_OP:
+            body = kids[0]
+            if body.op == fm.X_OP:
+                return self._f(self._g(body.children[0]))  # FG X a = FG a
+            if body.op == fm.OR:
+                # FG(a | u) = FG a | F u
+                univ = [k for k in body.children if is_universal(k)]
+                if univ:
+                    rest = [k for k in body.children if not is_universal(k)]
+                    return self._or([self._f(self._g(self._or(rest)))] + [self._f(u) for u in univ])
+        return fm.F(a)
+
+    def _g(self, a: Formula) -> Formula:
+        if is_universal(a):
+            return a
+        op, kids = a.op, a.children
+        if op == fm.R_OP:
+            return self._g(kids[1])
+        if op == fm.W_OP:
+            return self._g(self._or(list(kids)))
+        if op == fm.X_OP and is_eventual(kids[0]):
+            return self._g(kids[0])  # G X e = X G e = G e
+        if op == fm.OR:
+            # G(a | s) = G a | s for a suspendable s
+            susp = [k for k in kids if is_suspendable(k)]
+            if susp:
+                rest = [k for k in kids if not is_suspendable(k)]
+                return self._or([self._g(self._or(rest))] + susp)
+        if op == fm.AND:
+            # G(a & G b) = G(a & b);  G(a & e) = G a & G e
+            inner = [k.children[0] if k.op == fm.G_OP else k for k in kids]
+            event = [k for k in inner if is_eventual(k)]
+            if event:
+                rest = [k for k in inner if not is_eventual(k)]
+                return self._and([self._g(self._and(rest))] + [self._g(e) for e in event])
+            if inner != list(kids):
+                return self._g(self._and(inner))
+        if op == fm.F_OP:
+            body = kids[0]
+            if body.op == fm.X_OP:
+                return self._g(self._f(body.children[0]))  # GF X a = GF a
+            if body.op == fm.AND:
+                # GF(a & e) = GF a & G e
+                event = [k for k in body.children if is_eventual(k)]
+                if event:
+                    rest = [k for k in body.children if not is_eventual(k)]
+                    return self._and([self._g(self._f(self._and(rest)))] + [self._g(e) for e in event])
+        return fm.G(a)
+
+    def _binary(self, op: str, a: Formula, b: Formula) -> Formula:
+        T, Fa = fm.TRUE, fm.FALSE
+        if op == fm.U_OP:
+            if b is T or b is Fa or a is Fa:
+                return b
+            if a is T:
+                return self._f(b)
+            if a is b or is_eventual(b) or self.implies(a, b):
+                return b
+        elif op == fm.R_OP:
+            if b is T or b is Fa or a is T:
+                return b
+            if a is Fa:
+                return self._g(b)
+            if a is b or is_universal(b) or self.implies(b, a):
+                return b
+        elif op == fm.W_OP:
+            if b is T or a is T:
+                return T
+            if a is Fa:
+                return b
+            if b is Fa:
+                return self._g(a)
+            if a is b or self.implies(a, b):
+                return b
+        else:  # M
+            if b is Fa or a is Fa:
+                return Fa
+            if a is T:
+                return b
+            if b is T:
+                return self._f(a)
+            if a is b or self.implies(b, a):
+                return b
+        if a.op == fm.X_OP and b.op == fm.X_OP:
+            return self._x(self._binary(op, a.children[0], b.children[0]))
+        return fm.CONSTRUCTORS[op](a, b)
+
+    def _and(self, kids: list[Formula]) -> Formula:
+        return self._junction(fm.AND, kids)
+
+    def _or(self, kids: list[Formula]) -> Formula:
+        return self._junction(fm.OR, kids)
+
+    def _junction(self, op: str, kids: list[Formula]) -> Formula:
+        is_and = op == fm.AND
+        unit, zero = (fm.TRUE, fm.FALSE) if is_and else (fm.FALSE, fm.TRUE)
+        merge_op = fm.G_OP if is_and else fm.F_OP  # G a & G b, F a | F b
+        flat: list[Formula] = []
+        for k in kids:
+            flat.extend(k.children if k.op == op else (k,))
+        items: dict[Formula, None] = {}
+        nexts: list[Formula] = []
+        merged: list[Formula] = []
+        for k in flat:
+            if k is zero:
+                return zero
+            if k is unit:
+                continue
+            if k.op == fm.X_OP:
+                nexts.append(k.children[0])
+            elif k.op == merge_op and not is_suspendable(k):
+                merged.append(k.children[0])
+            else:
+                items[k] = None
+        if len(nexts) > 1:
+            inner = self._and(nexts) if is_and else self._or(nexts)
+            items[self._x(inner)] = None
+        elif nexts:
+            items[fm.X(nexts[0])] = None
+        if len(merged) > 1:
+            inner = self._and(merged) if is_and else self._or(merged)
+            items[self._g(inner) if is_and else self._f(inner)] = None
+        elif merged:
+            items[fm.CONSTRUCTORS[merge_op](merged[0])] = None
+        parts = self._weaken_pairs(self._in_context(list(items), is_and), is_and)
+        # Contradictions / tautologies and implied operands.
+        keep: list[Formula] = []
+        for i, x in enumerate(parts):
+            redundant = False
+            for j, y in enumerate(parts):
+                if i == j:
+                    continue
+                if is_and:
+                    if self.implies(x, negate(y)):
+                        return fm.FALSE
+                    # drop x when y implies it (keep the first of equivalent pairs)
+                    if self.implies(y, x) and (j < i or not self.implies(x, y)):
+                        redundant = True
+                        break
+                else:
+                    if self.implies(negate(x), y):
+                        return fm.TRUE
+                    if self.implies(x, y) and (j < i or not self.implies(y, x)):
+                        redundant = True
+                        break
+            if not redundant:
+                keep.append(x)
+        if len(keep) == 1:
+            return keep[0]
+        return fm.And(*keep) if is_and else fm.Or(*keep)
+
+    def _in_context(self, parts: list[Formula], is_and: bool) -> list[Formula]:
+        """``a & ((a & b) | c) = a & (b | c)`` and ``a | ((a | b) & c) = a | (b & c)``:
+        inside an operand of the dual junction, drop what the siblings already assert."""
+        dual = fm.OR if is_and else fm.AND
+        known = {p for p in parts if p.op != dual}
+        if not known:
+            return parts
+        out = []
+        for p in parts:
+            if p.op == dual:
+                branches = []
+                for branch in p.children:
+                    if branch.op == (fm.AND if is_and else fm.OR):
+                        rest = [k for k in branch.children if k not in known]
+                        branch = self._junction(branch.op, rest)
+                    elif branch in known:
+                        branch = fm.TRUE if is_and else fm.FALSE
+                    branches.append(branch)
+                p = self._junction(dual, branches)
+            out.append(p)
+        return out
+
+    def _weaken_pairs(self, parts: list[Formula], is_and: bool) -> list[Formula]:
+        """``(a U b) | G a = a W b``, ``(a M b) | G b = a R b``,
+        ``(a W b) & F b = a U b``, ``(a R b) & F a = a M b``."""
+        present = set(parts)
+        if is_and:
+            rules = {fm.W_OP: (fm.F, 1, fm.U), fm.R_OP: (fm.F, 0, fm.M)}
+        else:
+            rules = {fm.U_OP: (fm.G, 0, fm.W), fm.M_OP: (fm.G, 1, fm.R)}
+        used: set[Formula] = set()
+        out = []
+        for p in parts:
+            rule = rules.get(p.op)
+            if rule is not None:
+                wrap, side, ctor = rule
+                partner = wrap(p.children[side])
+                if partner in present:
+                    used.add(partner)
+                    out.append(self._binary(ctor(*p.children).op, *p.children))
+                    continue
+            out.append(p)
+        return [p for p in out if p not in used]
+
+    # -- syntactic implication ---------------------------------------------
+    def implies(self, x: Formula, y: Formula) -> bool:
+        """Conservative check that ``x`` implies ``y`` (both in NNF)."""
+        key = (x, y)
+        cached = self.implications.get(key)
+        if cached is None:
+            self.implications[key] = False  # guards against cycles
+            cached = self._implies(x, y)
+            self.implications[key] = cached
+        return cached
+
+    def _implies(self, x: Formula, y: Formula) -> bool:
+        if x is y or y is fm.TRUE or x is fm.FALSE:
+            return True
+        if y is fm.FALSE or x is fm.TRUE:
+            return False
+        xo, yo = x.op, y.op
+        xk, yk = x.children, y.children
+        # Decompose the right-hand side first where it is exact.
+        if yo == fm.AND:
+            return all(self.implies(x, k) for k in yk)
+        if xo == fm.OR:
+            return all(self.implies(k, y) for k in xk)
+        if yo == fm.OR and any(self.implies(x, k) for k in yk):
+            return True
+        if xo == fm.AND and any(self.implies(k, y) for k in xk):
+            return True
+        if xo == fm.G_OP and self.implies(xk[0], y):
+            return True  # G a -> a
+        if xo in (fm.R_OP, fm.M_OP) and self.implies(xk[1], y):
+            return True  # a R b -> b
+        if xo in (fm.U_OP, fm.W_OP) and self.implies(xk[0], y) and self.implies(xk[1], y):
+            return True
+        if yo == fm.F_OP:
+            if self.implies(x, yk[0]):
+                return True
+            if xo in (fm.F_OP, fm.X_OP) and self.implies(xk[0], y):
+                return True
+            if xo in (fm.U_OP, fm.M_OP) and self.implies(xk[1], y):
+                return True
+            return False
+        if yo in (fm.U_OP, fm.W_OP):
+            if self.implies(x, yk[1]):
+                return True
+            if yo == fm.W_OP and xo == fm.G_OP and self.implies(xk[0], yk[0]):
+                return True
+            if xo in (fm.U_OP, fm.W_OP) and (xo == yo or yo == fm.W_OP):
+                return self.implies(xk[0], yk[0]) and self.implies(xk[1], yk[1])
+            return False
+        if yo in (fm.R_OP, fm.M_OP):
+            if self.implies(x, fm.And(yk[0], yk[1])):
+                return True
+            if yo == fm.R_OP and xo == fm.G_OP and self.implies(xk[0], yk[1]):
+                return True
+            if xo in (fm.R_OP, fm.M_OP) and (xo == yo or yo == fm.R_OP):
+                return self.implies(xk[0], yk[0]) and self.implies(xk[1], yk[1])
+            return False
+        if yo == fm.G_OP:
+            return xo == fm.G_OP and self.implies(xk[0], yk[0])
+        if yo == fm.X_OP:
+            if xo == fm.X_OP:
+                return self.implies(xk[0], yk[0])
+            return xo == fm.G_OP and self.implies(x, yk[0])
+        return False

@@ -1,0 +1,323 @@
+"""From monitor verdicts to per-rule costs (design notes, section 6).
+
+A :class:`Rule` is a formula with a weight.  Each environment step, every
+rule's monitor reads that step's propositions; rule ``k`` costs ``weight_k``
+on the step where its verdict becomes ``violated``.  Then, by default, the
+monitor restarts from its initial state so that later violations cost again
+(``on_violation="reset"``); with ``"stay"`` it stays violated and costs
+nothing more.  A rule may also cost ``pending`` on every step on which its
+verdict is still undecided (useful for goals such as ``F goal``).
+
+End of episode (``at_end="charge"``): when the episode ends (termination or
+truncation) the caller calls ``finish()`` before ``reset()``; a rule costs
+its weight once more if the finite trace of the episode violates it under
+LTLf (:mod:`ltlmon.ltlf`) and no violation of it was charged in the episode.
+So ``F goal`` costs when the goal was never reached, ``G !hit`` never costs at
+the end (a hit was already charged).  With ``on_violation="reset"`` a charged
+violation restarted the monitor; the trace since that restart is not judged
+at the end: one charge per episode is enough for the end test.  Rules with
+``at_end="ignore"`` (the default) keep the plain LTL3 machine, so their
+state counts (one-hot observation sizes) are as before; ``"charge"`` rules
+step the combined LTL3 × LTLf machine, which can have more states.
+
+:class:`CostModel` does this for one environment, :class:`VectorCostModel`
+for many at once (numpy).  Reported states are the monitor states after the
+step (after the restart, if one happened): what a policy should observe.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from ..algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton
+from ..errors import EmptyTraceError
+from ..logic.formula import Formula
+from .letters import Letter, LetterEncoder, project_letters
+from .monitor import Monitor, MonitorBank
+
+ON_VIOLATION = ("reset", "stay")
+AT_END = ("ignore", "charge")
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A named LTL rule with its cost parameters.
+
+    ``weight``: cost of one violation (w_k); ``limit``: the cost limit d_k a
+    constrained learner should respect (not used to compute costs);
+    ``on_violation``: ``"reset"`` or ``"stay"``; ``pending``: cost per step
+    while the verdict is undecided; ``description``: free text;
+    ``at_end``: ``"ignore"`` or ``"charge"`` (the weight, once, at episode
+    end if the episode's finite trace violates the rule under LTLf and no
+    violation of it was charged in the episode; see the module docstring).
+    """
+
+    name: str
+    formula: str | Formula
+    weight: float = 1.0
+    limit: float = 0.0
+    on_violation: str = "reset"
+    pending: float = 0.0
+    description: str = ""
+    at_end: str = "ignore"
+
+    def __post_init__(self) -> None:
+        if self.on_violation not in ON_VIOLATION:
+            raise ValueError(f"rule {self.name!r}: on_violation must be one of {ON_VIOLATION}, "
+                             f"not {self.on_violation!r}")
+        if self.at_end not in AT_END:
+            raise ValueError(f"rule {self.name!r}: at_end must be one of {AT_END}, not {self.at_end!r}")
+        for what in ("weight", "limit", "pending"):
+            value = getattr(self, what)
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or value != value or value < 0:
+                raise ValueError(f"rule {self.name!r}: {what} must be a non-negative number, not {value!r}")
+
+    def monitor(self) -> MonitorAutomaton:
+        """The rule's minimal LTL3 monitor; with ``at_end="charge"`` the minimal
+        machine of the LTL3 and LTLf verdicts together."""
+        return monitor_automaton(self.formula, finite=self.at_end == "charge")
+
+
+@dataclass(frozen=True)
+class CostStep:
+    """What one step of a :class:`CostModel` produced (or its :meth:`~CostModel.finish`:
+    then ``verdicts`` are LTLf verdicts)."""
+
+    total: float
+    costs: dict[str, float]
+    verdicts: dict[str, Verdict]
+    states: dict[str, int]
+    violations: tuple[str, ...] = field(default=())
+
+
+class CostModel:
+    """Per-rule costs for one environment (pure Python).
+
+    Letters are mappings atom → bool, sets of true atoms, or bitmasks over
+    :attr:`atoms` (the union of the rules' atoms, in order of appearance).
+    Atoms that no rule uses are ignored; atoms that some rule uses must be
+    present in a mapping unless ``missing_as_false``.
+    """
+
+    def __init__(self, rules: Sequence[Rule], missing_as_false: bool = False):
+        if not rules:
+            raise ValueError("a CostModel needs at least one rule")
+        names = [r.name for r in rules]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"duplicate rule names: {duplicates}")
+        self.rules = tuple(rules)
+        self.monitors = [Monitor(r.monitor()) for r in rules]
+        atoms: dict[str, None] = {}
+        for m in self.monitors:
+            atoms.update(dict.fromkeys(m.atoms))
+        self.atoms = tuple(atoms)
+        self.encoder = LetterEncoder(self.atoms, allow_unknown=True, missing_as_false=missing_as_false)
+        # bit positions of each monitor's atoms inside a letter over self.atoms
+        position = {a: i for i, a in enumerate(self.atoms)}
+        self._fast = [(r, m, _projection([position[a] for a in m.atoms], len(self.atoms)))
+                      for r, m in zip(self.rules, self.monitors)]
+        self._violated = [False] * len(self.rules)
+        self._charged = [False] * len(self.rules)  # a violation was charged since reset()
+
+    @property
+    def num_states(self) -> dict[str, int]:
+        """Number of monitor states per rule (for one-hot observations)."""
+        return {r.name: m.num_states for r, m in zip(self.rules, self.monitors)}
+
+    def reset(self) -> None:
+        """Restart every monitor (call at the start of each episode)."""
+        for m in self.monitors:
+            m.reset()
+        self._violated = [False] * len(self.rules)
+        self._charged = [False] * len(self.rules)
+
+    def restart_monitors(self) -> None:
+        """Put every monitor back to its initial state but keep the episode's bookkeeping
+        (which "stay" rules were charged): the memoryless costs of a baseline that judges
+        each step's labels alone, at most once per episode for a "stay" rule."""
+        for m in self.monitors:
+            m.reset()
+
+    def snapshot(self) -> tuple:
+        """The monitors' states and the per-episode flags (an opaque value for :meth:`restore`)."""
+        return tuple(m.snapshot() for m in self.monitors), tuple(self._violated), tuple(self._charged)
+
+    def restore(self, snapshot: tuple) -> None:
+        """Return to a :meth:`snapshot` of this model or of one built from the same rules."""
+        monitors, violated, charged = snapshot
+        for m, state in zip(self.monitors, monitors, strict=True):
+            m.restore(state)
+        self._violated = list(violated)
+        self._charged = list(charged)
+
+    def step(self, letter: Letter) -> CostStep:
+        """Step every rule's monitor on ``letter``."""
+        total, costs, verdicts, states, violations = self.step_raw(letter)
+        return CostStep(total, costs, {n: Verdict(v) for n, v in verdicts.items()}, states, tuple(violations))
+
+    def step_raw(self, letter: Letter) -> tuple[float, dict[str, float], dict[str, str], dict[str, int], list[str]]:
+        """:meth:`step` without the result object (the hot path of the RL wrapper):
+        ``(total, costs, verdict strings, states, violated rule names)``."""
+        code = self.encoder.encode(letter)
+        costs, verdicts, states, violations = {}, {}, {}, []
+        total = 0.0
+        for k, (rule, mon, project) in enumerate(self._fast):
+            # one projection lookup and one table lookup per rule
+            verdict = mon.step(project(code))
+            cost = 0.0
+            if verdict is _VIOLATED:
+                if not self._violated[k]:
+                    cost = rule.weight
+                    violations.append(rule.name)
+                    self._charged[k] = True
+                if rule.on_violation == "reset":
+                    mon.reset()  # the restarted monitor has read nothing yet
+                else:
+                    self._violated[k] = True
+            elif verdict is _UNDECIDED:
+                cost = rule.pending
+            name = rule.name
+            costs[name] = cost
+            verdicts[name] = verdict.value
+            states[name] = mon.state
+            total += cost
+        return total, costs, verdicts, states, violations
+
+    def finish(self) -> CostStep:
+        """End-of-episode costs; call once when the episode ends, before :meth:`reset`.
+
+        A rule with ``at_end="charge"`` costs its weight if no violation of it
+        was charged since :meth:`reset` and the episode's trace violates it
+        under LTLf.  ``verdicts`` holds the LTLf verdict of every rule whose
+        machine has that output and whose monitor read a letter since its
+        last (re)start; ``violations`` the rules charged now; ``states`` the
+        current states.  Changes nothing.  Raises :class:`EmptyTraceError`
+        if a charging rule has read nothing since :meth:`reset` (no step).
+        """
+        costs: dict[str, float] = {}
+        verdicts: dict[str, Verdict] = {}
+        violations = []
+        total = 0.0
+        for k, (rule, mon) in enumerate(zip(self.rules, self.monitors)):
+            cost = 0.0
+            if mon.has_finite_output and not mon.trace_is_empty:
+                verdicts[rule.name] = mon.finish()
+            if rule.at_end == "charge" and not self._charged[k]:
+                if mon.trace_is_empty:  # not charged, so never restarted: no step since reset()
+                    raise EmptyTraceError(f"rule {rule.name!r}: finish() before any step; "
+                                          "LTLf has no verdict on the empty trace")
+                if verdicts[rule.name] is _VIOLATED:
+                    cost = rule.weight
+                    violations.append(rule.name)
+            costs[rule.name] = cost
+            total += cost
+        states = {r.name: m.state for r, m in zip(self.rules, self.monitors)}
+        return CostStep(total, costs, verdicts, states, tuple(violations))
+
+
+_VIOLATED, _UNDECIDED = Verdict.VIOLATED, Verdict.UNDECIDED
+
+
+def _projection(positions: list[int], width: int):
+    """A function from a letter over all atoms to the letter over one monitor's atoms."""
+    if width <= 12:  # a lookup table of at most 4096 entries
+        return [project_letters(code, positions) for code in range(1 << width)].__getitem__
+    return functools.partial(project_letters, positions=positions)
+
+
+class VectorCostModel:
+    """Per-rule costs for ``num_envs`` environments, with numpy arrays.
+
+    :meth:`step` takes one bitmask over :attr:`atoms` per environment and
+    returns ``(costs, violated, verdicts, states)``, each of shape
+    ``(num_envs, num_rules)``: float costs, boolean violation events, verdict
+    codes (:data:`ltlmon.runtime.VERDICT_CODES`) and monitor states.
+    :meth:`finish` gives the end-of-episode costs of the ``at_end="charge"`` rules.
+    """
+
+    def __init__(self, rules: Sequence[Rule], num_envs: int):
+        import numpy as np
+
+        self.rules = tuple(rules)
+        machines = [r.monitor() for r in rules]
+        self.bank = MonitorBank(machines, num_envs=num_envs)
+        self.atoms = self.bank.atoms
+        self.num_envs = num_envs
+        self._weight = np.asarray([r.weight for r in rules], dtype=np.float64)
+        self._pending = np.asarray([r.pending for r in rules], dtype=np.float64)
+        self._any_pending = bool(self._pending.any())
+        self._reset_on_violation = np.asarray([r.on_violation == "reset" for r in rules])
+        self._charge_at_end = np.asarray([r.at_end == "charge" for r in rules])
+        self._was_violated = np.zeros((num_envs, len(rules)), dtype=bool)
+        self._charged = np.zeros((num_envs, len(rules)), dtype=bool)  # a violation charged since reset
+
+    def encode(self, letters: Sequence[Letter]):
+        """Bitmasks over :attr:`atoms`, one per environment."""
+        return self.bank.encode(letters)
+
+    def reset(self, mask=None) -> None:
+        """Restart the monitors of all environments, or of those where ``mask`` is true."""
+        self.bank.reset(mask)
+        if mask is None:
+            self._was_violated[:] = False
+            self._charged[:] = False
+        else:
+            self._was_violated[mask] = False
+            self._charged[mask] = False
+
+    def step(self, letters, check: bool = True):
+        """One step of every environment; see the class docstring for the result.
+        ``check=False``: the letters come from :meth:`encode` or an encoder over
+        :attr:`atoms` (see :meth:`ltlmon.runtime.MonitorBank.step`)."""
+        verdicts = self.bank.step(letters, check=check)
+        violated_now = verdicts == 2
+        # An event is a step on which the verdict becomes violated; with
+        # "reset" every violated step is such a step (the monitor restarted).
+        events = violated_now & ~self._was_violated
+        self._charged |= events
+        costs = events * self._weight
+        if self._any_pending:
+            costs += (verdicts == 0) * self._pending
+        restart = events & self._reset_on_violation
+        if restart.any():
+            self.bank.restart(restart)
+        # sticky, so that a "stay" rule costs once per episode even when restart_monitors()
+        # took its monitor out of the violated sink (elsewhere violated is a sink anyway)
+        self._was_violated = (self._was_violated | violated_now) & ~self._reset_on_violation
+        return costs, events, verdicts, self.bank.states
+
+    def restart_monitors(self) -> None:
+        """Put every monitor back to its initial state but keep the episode's bookkeeping
+        (which "stay" rules were charged): the memoryless costs of a baseline that judges
+        each step's labels alone, at most once per episode for a "stay" rule."""
+        self.bank.reset()
+
+    def finish(self, mask=None):
+        """End-of-episode costs of the environments where the boolean ``mask``
+        is true (all by default); call before :meth:`reset` of those.
+
+        Returns ``(costs, charged, verdicts)`` of shape ``(num_envs,
+        num_rules)``: float costs (a ``"charge"`` rule's weight where the
+        episode's trace violates it under LTLf and no violation of it was
+        charged since reset), the boolean charge events, and LTLf verdict
+        codes (1 satisfied, 2 violated; 0 where there is none: environment
+        outside ``mask``, rule with ``at_end="ignore"``, or monitor restarted
+        on the last step).  Changes nothing.  Raises :class:`EmptyTraceError`
+        if a selected environment took no step since reset.
+        """
+        import numpy as np
+
+        bank = self.bank
+        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        verdicts = bank.finite_codes(selected)
+        empty = bank.empty_traces
+        due = selected[:, None] & self._charge_at_end & ~self._charged
+        if (due & empty).any():  # uncharged, so never restarted: no step since reset
+            envs = sorted({int(e) for e in np.argwhere(due & empty)[:, 0]})
+            raise EmptyTraceError(f"finish() before any step in envs {envs[:5]}: "
+                                  "LTLf has no verdict on the empty trace")
+        charged = due & (verdicts == 2)
+        return charged * self._weight, charged, verdicts
