@@ -3,7 +3,7 @@
 The per-environment :class:`ltlmon_rl.LTLCostWrapper` steps one Python
 monitor per rule per environment.  This wrapper sits outside a
 stable-baselines3 ``VecEnv`` and steps all of them with one numpy call per
-step (:class:`ltlmon.costs.VectorCostModel`, a :class:`ltlmon.runtime.MonitorBank`
+step (:class:`ltlmon.VectorCostModel`, a :class:`ltlmon.MonitorBank`
 underneath).  Each sub-environment must report its labels in
 ``info["labels"]`` (wrap it in :class:`ltlmon_rl.wrapper.LabelInfoWrapper`);
 the wrapper writes the same ``info`` keys as ``LTLCostWrapper``
@@ -36,8 +36,8 @@ from .wrapper import _rules, extended_space
 class VecLTLCostWrapper(VecEnvWrapper):
     """Per-rule LTL costs for all sub-environments of ``venv`` (see the module docstring).
 
-    ``spec``: a spec file path, a :class:`ltlmon.spec.Spec` or a list of
-    :class:`ltlmon.costs.Rule`.  ``observe_automaton``, ``memoryless`` and
+    ``spec``: a spec file path, a :class:`ltlmon.Spec` or a list of
+    :class:`ltlmon.Rule`.  ``observe_automaton``, ``memoryless`` and
     ``missing_as_false`` mean what they mean for :class:`ltlmon_rl.LTLCostWrapper`.
     ``info_dicts=False`` writes no per-step keys into the infos (only
     ``ltl_episode`` when an episode ends): the step's costs are then only in

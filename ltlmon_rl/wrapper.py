@@ -1,7 +1,7 @@
 """LTLCostWrapper: per-rule LTL costs and the product-MDP observation.
 
 Each ``step`` labels the new state, steps every rule's LTL3 monitor with
-those labels (``ltlmon.costs.CostModel``: a rule costs its weight on the step
+those labels (``ltlmon.CostModel``: a rule costs its weight on the step
 its verdict becomes violated, then restarts or stays, optionally a pending
 cost per undecided step), and reports in ``info``:
 
@@ -17,7 +17,7 @@ cost per undecided step), and reports in ``info``:
 A rule with ``at_end = "charge"`` costs its weight on the last step of an
 episode (termination or truncation) when the finite trace of the episode
 violates it and no violation of it was charged before in the episode
-(:meth:`ltlmon.costs.CostModel.finish`); the rule is then listed in
+(:meth:`ltlmon.CostModel.finish`); the rule is then listed in
 ``violations``.  In ``memoryless`` mode nothing is charged at the end: a
 verdict on the whole episode needs the memory that mode leaves out.
 
@@ -51,7 +51,7 @@ def _rules(spec: Spec | str | Path | Sequence[Rule]) -> tuple[str, tuple[Rule, .
         return spec.name, spec.rules
     rules = tuple(spec)
     if not rules or not all(isinstance(r, Rule) for r in rules):
-        raise TypeError("spec must be a spec file path, a Spec, or a non-empty sequence of ltlmon.costs.Rule")
+        raise TypeError("spec must be a spec file path, a Spec, or a non-empty sequence of ltlmon.Rule")
     return "rules", rules
 
 
@@ -93,8 +93,8 @@ class LabelInfoWrapper(gym.Wrapper):
 class LTLCostWrapper(gym.Wrapper):
     """Emit per-rule LTL costs in ``info`` and optionally observe the monitors' states.
 
-    ``spec``: a spec file path, an :class:`ltlmon.spec.Spec`, or a list of
-    :class:`ltlmon.costs.Rule`.  ``labeler``: None if the environment labels
+    ``spec``: a spec file path, an :class:`ltlmon.Spec`, or a list of
+    :class:`ltlmon.Rule`.  ``labeler``: None if the environment labels
     itself, else a labeler or a function ``fn(env) -> {proposition: bool}``
     (then give ``propositions``).  ``memoryless``: restart every monitor
     before each step, so a rule costs only when the current labels alone

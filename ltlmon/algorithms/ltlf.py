@@ -18,7 +18,7 @@ non-empty and satisfies φ") and ``W(φ)`` ("the rest is empty or satisfies
 (``a U b = b | (a & X(a U b))``, ``a R b = b & (a | N(a R b))``, ...); the
 trace may end in a state with a cube of ``W`` elements only.  Elements are
 subformulas of the NNF, so there are finitely many absorbed DNFs and the
-construction terminates; :func:`ltlmon.monitor.monitor_automaton` minimises
+construction terminates; :func:`ltlmon.algorithms.monitor.monitor_automaton` minimises
 the result.  Letters are enumerated one by one (``2**len(atoms)`` per state),
 which is cheap for the few atoms of a rule.
 """

@@ -11,7 +11,7 @@ the verdict, then Moore-minimised.  The machine reports every verdict at the
 earliest possible step, and has the fewest states of any machine that does.
 
 With ``finite=True`` each state also says whether the finite trace read so
-far satisfies the formula under finite-trace LTL (LTLf, :mod:`ltlmon.ltlf`):
+far satisfies the formula under finite-trace LTL (LTLf, :mod:`ltlmon.algorithms.ltlf`):
 the product of the LTL3 monitor with the LTLf DFA, Moore-minimised for the
 pair of outputs.  That machine can have more states than the LTL3 one (it
 must tell apart prefixes with the same LTL3 verdict but different LTLf ones).

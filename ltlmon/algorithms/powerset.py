@@ -1,7 +1,7 @@
 """Subset construction over guard truth tables.
 
 Used by the minimal weak deterministic Büchi automata of obligation formulas
-(:mod:`ltlmon.wdba`) and by the LTL3 monitors.
+(:mod:`ltlmon.algorithms.wdba`) and by the LTL3 monitors.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 An :class:`Automaton` has numbered states, one initial state, and edges
 ``(dst, guard, marks)`` where ``guard`` is a truth table over the alphabet
-(see :mod:`ltlmon.guards`) and ``marks`` a bitmask of acceptance sets.  The
+(see :mod:`ltlmon.automata.guards`) and ``marks`` a bitmask of acceptance sets.  The
 acceptance condition is generalised Büchi: a run is accepting when it takes
 an edge of every set infinitely often (with zero sets every run is).  A
 state-based automaton is stored the same way, with all outgoing edges of an

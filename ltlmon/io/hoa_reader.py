@@ -1,8 +1,8 @@
 """Reading automata in the Hanoi Omega-Automata format (HOA v1).
 
 Reference: https://adl.github.io/hoaf/.  This is the inverse of
-:mod:`ltlmon.hoa`: it loads automata written by ltlmon, Spot or Owl as
-:class:`~ltlmon.automaton.Automaton` objects.
+:mod:`ltlmon.io.hoa`: it loads automata written by ltlmon, Spot or Owl as
+:class:`~ltlmon.automata.automaton.Automaton` objects.
 
 Supported: streams of automata (``--END--`` after each, ``--ABORT--``
 discards the automaton being read), nested ``/* */`` comments, the headers
@@ -20,7 +20,7 @@ initial states, ``Fin``, ``Inf(!i)`` and disjunctions are rejected.  An
 automaton without ``Start:`` (empty language) gets an extra initial state
 without edges, numbered after the declared ones.
 
-The reserved last atom :data:`~ltlmon.hoa.EPSILON_ATOM` written by ltlmon
+The reserved last atom :data:`~ltlmon.io.hoa.EPSILON_ATOM` written by ltlmon
 for ε-jumps is turned back into ε-transitions when the automaton follows
 that convention (see :func:`read_hoa_all`).
 
@@ -73,7 +73,7 @@ def read_hoa_all(text: str) -> list[Automaton]:
 
     Each automaton ends with ``--END--``; one interrupted by ``--ABORT--`` is
     skipped.  Atomic propositions keep their HOA order.  If the last one is
-    ``"__epsilon__"`` and the automaton uses it the way :func:`ltlmon.hoa.to_hoa`
+    ``"__epsilon__"`` and the automaton uses it the way :func:`ltlmon.io.hoa.to_hoa`
     does (every edge either requires exactly that atom, an ε-jump, or requires
     it false), those edges become ε-transitions and the atom is dropped;
     otherwise it is an ordinary atom.
@@ -377,7 +377,7 @@ class _Parser:
 
     # -- labels ---------------------------------------------------------------
     # A label is parsed to a small tree and evaluated to a truth table (see
-    # ltlmon.guards); aliases may precede AP:, so they are evaluated after
+    # ltlmon.automata.guards); aliases may precede AP:, so they are evaluated after
     # the header.  Trees: ("const", bool) ("ap", tok) ("alias", tok)
     # ("not", x) ("and", [x...]) ("or", [x...]).
     def label_expr(self, depth: int = 0) -> tuple:

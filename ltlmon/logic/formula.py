@@ -3,7 +3,7 @@
 Every formula is interned: building the same formula twice returns the same
 object, so equality is identity and hashing is a stored integer.  Constructors
 only flatten nested ``&``/``|`` (associativity) so that printing and parsing
-round-trip; all other rewriting lives in :mod:`ltlmon.simplify`.
+round-trip; all other rewriting lives in :mod:`ltlmon.logic.simplify`.
 """
 
 from __future__ import annotations

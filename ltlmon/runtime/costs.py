@@ -1,4 +1,4 @@
-"""From monitor verdicts to per-rule costs (design notes, section 6).
+"""From monitor verdicts to per-rule costs (docs/costs.md).
 
 A :class:`Rule` is a formula with a weight.  Each environment step, every
 rule's monitor reads that step's propositions; rule ``k`` costs ``weight_k``
@@ -11,7 +11,7 @@ verdict is still undecided (useful for goals such as ``F goal``).
 End of episode (``at_end="charge"``): when the episode ends (termination or
 truncation) the caller calls ``finish()`` before ``reset()``; a rule costs
 its weight once more if the finite trace of the episode violates it under
-LTLf (:mod:`ltlmon.ltlf`) and no violation of it was charged in the episode.
+LTLf (:mod:`ltlmon.algorithms.ltlf`) and no violation of it was charged in the episode.
 So ``F goal`` costs when the goal was never reached, ``G !hit`` never costs at
 the end (a hit was already charged).  With ``on_violation="reset"`` a charged
 violation restarted the monitor; the trace since that restart is not judged
@@ -234,7 +234,7 @@ class VectorCostModel:
     :meth:`step` takes one bitmask over :attr:`atoms` per environment and
     returns ``(costs, violated, verdicts, states)``, each of shape
     ``(num_envs, num_rules)``: float costs, boolean violation events, verdict
-    codes (:data:`ltlmon.runtime.VERDICT_CODES`) and monitor states.
+    codes (:data:`ltlmon.runtime.monitor.VERDICT_CODES`) and monitor states.
     :meth:`finish` gives the end-of-episode costs of the ``at_end="charge"`` rules.
     """
 
@@ -271,7 +271,7 @@ class VectorCostModel:
     def step(self, letters, check: bool = True):
         """One step of every environment; see the class docstring for the result.
         ``check=False``: the letters come from :meth:`encode` or an encoder over
-        :attr:`atoms` (see :meth:`ltlmon.runtime.MonitorBank.step`)."""
+        :attr:`atoms` (see :meth:`ltlmon.runtime.monitor.MonitorBank.step`)."""
         verdicts = self.bank.step(letters, check=check)
         violated_now = verdicts == 2
         # An event is a step on which the verdict becomes violated; with

@@ -10,7 +10,7 @@ numpy (imported lazily: ``ltlmon`` itself needs only lark and networkx).
 
 Both also give end-of-episode verdicts (``finish``): whether the finite trace
 read since the last reset satisfies the formula under finite-trace LTL
-(LTLf, :mod:`ltlmon.ltlf`).  A monitor built from a formula carries that
+(LTLf, :mod:`ltlmon.algorithms.ltlf`).  A monitor built from a formula carries that
 output (``monitor_automaton(f, finite=True)``), a prebuilt LTL3-only machine
 does not.  LTLf has no verdict on the empty trace, so ``finish`` before the
 first letter is an :class:`EmptyTraceError`.  The first letter is whatever

@@ -46,7 +46,7 @@ RULE_KEYS = ("name", "formula", "weight", "limit", "on_violation", "pending", "a
 
 @dataclass(frozen=True)
 class Spec:
-    """A parsed spec: its rules (:class:`ltlmon.costs.Rule`) and propositions."""
+    """A parsed spec: its rules (:class:`ltlmon.runtime.costs.Rule`) and propositions."""
 
     name: str
     rules: tuple[Rule, ...]

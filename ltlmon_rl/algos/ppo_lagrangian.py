@@ -193,7 +193,7 @@ class CostRolloutBuffer(RolloutBuffer):
 class PPOLagrangian(PPO):
     """PPO with per-rule costs and Lagrange multipliers (see the module docstring).
 
-    ``rules``: the :class:`ltlmon.costs.Rule` objects (limits d_k come from
+    ``rules``: the :class:`ltlmon.Rule` objects (limits d_k come from
     them); by default read from the environments' cost wrapper.
     ``cost_critic``: ``"shared"`` or ``"separate"`` (module docstring).
     ``lambda_lr`` (a float, or one per rule as a list or ``{rule: lr}``),
