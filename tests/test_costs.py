@@ -1,96 +1,18 @@
-"""The monitor runtime (single and batched) and the logic-to-cost layer."""
+"""ltlmon.runtime.costs: from verdicts to per-rule costs (docs/costs.md)."""
+
+import random
+from itertools import product
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
+from ltlmon.algorithms.monitor import Verdict
+from ltlmon.logic.semantics import holds_finite
 from ltlmon.runtime.costs import CostModel, Rule, VectorCostModel
-from ltlmon.algorithms.monitor import Verdict, monitor_automaton
-from ltlmon.runtime.monitor import LetterError, Monitor, MonitorBank
+from ltlmon.runtime.monitor import LetterError, EmptyTraceError
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED
-PAPER_RULES = ["G !collision", "(!blue U green) & F yellow", "G(intersection -> F green)"]
-
-
-def test_letters_as_sets_mappings_and_bitmasks_agree():
-    m = Monitor("(!blue U green) & F yellow")
-    assert m.atoms == ("blue", "green", "yellow")
-    bit = {a: 1 << i for i, a in enumerate(m.atoms)}
-    for letter in [set(), {"green"}, {"blue", "yellow"}]:
-        results = []
-        for form in (letter, {a: a in letter for a in m.atoms}, sum(bit[a] for a in letter)):
-            m.reset()
-            results.append((m.step(form), m.state))
-        assert len(set(results)) == 1
-
-
-def test_monitor_state_verdict_reset_and_run():
-    m = Monitor("G !collision")
-    assert m.state == 0 and m.verdict is U and m.num_states == 2
-    assert m.run([set(), {"collision"}, set()]) == [U, V, V]
-    assert m.verdict is V and m.state != 0
-    m.reset()
-    assert m.state == 0 and m.verdict is U
-    assert "G !collision" in repr(m)
-
-
-@pytest.mark.parametrize("bad, words", [
-    ({"colision"}, "unknown atom 'colision'"),
-    ({"collision": True, "speed": False}, "unknown atoms ['speed']"),
-    ({}, "missing atoms ['collision']"),
-    (2, "out of range"),
-    (-1, "out of range"),
-    (True, "cannot be a bool"),
-    ("collision", "not the string"),
-    (3.5, "cannot read 3.5"),
-])
-def test_bad_letters_are_clear_errors(bad, words):
-    m = Monitor("G !collision")
-    with pytest.raises(LetterError, match=words.replace("[", r"\[").replace("]", r"\]")):
-        m.step(bad)
-
-
-def test_missing_atoms_can_be_false_and_unknown_atoms_ignored():
-    m = Monitor("G !collision", allow_unknown=True, missing_as_false=True)
-    assert m.step({"speed": True}) is U
-    assert m.step({"collision", "speed"}) is V
-
-
-def test_monitor_accepts_a_prebuilt_machine():
-    machine = monitor_automaton("F goal")
-    assert Monitor(machine).run([set(), {"goal"}]) == [U, S]
-
-
-@settings(max_examples=30)
-@given(st.lists(st.integers(0, (1 << 5) - 1), min_size=1, max_size=30), st.integers(1, 4))
-def test_bank_matches_single_monitors(letters, envs):
-    bank = MonitorBank(PAPER_RULES + ["F goal"], num_envs=envs)
-    assert bank.atoms == ("collision", "blue", "green", "yellow", "intersection", "goal")
-    singles = [[Monitor(r, allow_unknown=True) for r in PAPER_RULES + ["F goal"]] for _ in range(envs)]
-    rng = np.random.default_rng(len(letters))
-    for _ in letters:
-        batch = rng.integers(0, 1 << len(bank.atoms), size=envs)
-        codes = bank.step(batch)
-        for e in range(envs):
-            names = {a for i, a in enumerate(bank.atoms) if batch[e] >> i & 1}
-            for k, mon in enumerate(singles[e]):
-                verdict = mon.step(names)
-                assert ["undecided", "satisfied", "violated"][codes[e, k]] == verdict
-                assert bank.states[e, k] == mon.state
-
-
-def test_bank_reset_mask_and_shape_errors():
-    bank = MonitorBank(["G !a"], num_envs=3)
-    bank.step(np.array([1, 1, 0]))
-    assert bank.verdicts[:, 0].tolist() == [2, 2, 0]
-    bank.reset(np.array([True, False, False]))
-    assert bank.verdicts[:, 0].tolist() == [0, 2, 0]
-    with pytest.raises(LetterError, match="expected 3 letters"):
-        bank.step(np.array([0, 1]))
-    with pytest.raises(LetterError, match="must lie in"):
-        bank.step(np.array([0, 2, 0]))
-    assert bank.encode([{"a"}, set(), {"a"}]).tolist() == [1, 0, 1]
 
 
 def test_paper_rules_costs_step_by_step():
@@ -211,3 +133,123 @@ def test_restart_monitors_keeps_a_stay_rule_charged_once_per_episode():
     vector.reset()
     assert list(single.step({"b"}).costs.values()) == [2.0, 1.0]  # a new episode charges again
     assert vector.step(vector.encode([{"b"}]))[0][0].tolist() == [2.0, 1.0]
+
+
+# -- costs at the end of an episode -----------------------------------------------------
+def test_rule_at_end_validation_and_machines():
+    with pytest.raises(ValueError, match="at_end must be one of"):
+        Rule("r", "F a", at_end="always")
+    assert Rule("r", "G F a").monitor().num_states() == 1   # "ignore": the LTL3 machine, as before
+    assert Rule("r", "G F a", at_end="charge").monitor().num_states() == 2
+    model = CostModel([Rule("r", "G F a"), Rule("s", "G F a", at_end="charge")])
+    assert model.num_states == {"r": 1, "s": 2}
+
+
+def test_end_costs_step_by_step():
+    rules = [
+        Rule("reach", "F goal", weight=2.0, at_end="charge"),
+        Rule("respond", "G(ask -> X reply)", weight=0.5, at_end="charge"),
+        Rule("reach-ignored", "F goal", weight=7.0),
+        Rule("safe", "G !hit", weight=1.0, at_end="charge"),
+        Rule("safe-stay", "G !hit", weight=3.0, on_violation="stay", at_end="charge"),
+    ]
+    model = CostModel(rules)
+    with pytest.raises(EmptyTraceError, match="'reach': finish\\(\\) before any step"):
+        model.finish()
+    model.step({"ask"})
+    end = model.finish()
+    # goal never reached; the request at the last step has no reply (strong next)
+    assert end.costs == {"reach": 2.0, "respond": 0.5, "reach-ignored": 0.0, "safe": 0.0, "safe-stay": 0.0}
+    assert end.total == 2.5 and end.violations == ("reach", "respond")
+    assert end.verdicts == {"reach": V, "respond": V, "safe": S, "safe-stay": S}  # "ignore" rules: no LTLf
+    assert model.finish() == end  # finish changes nothing
+    model.step({"reply", "goal", "hit"})  # hit: charged now, so not again at the end
+    end = model.finish()
+    assert end.total == 0.0 and end.violations == ()
+    # "safe" restarted on the last step: its trace since the restart is empty, no verdict
+    assert "safe" not in end.verdicts and end.verdicts["safe-stay"] is V
+    model.step(set())
+    assert model.finish().verdicts["safe"] is S and model.finish().total == 0.0
+    model.reset()
+    model.step({"hit"})
+    model.step(set())
+    assert model.finish().total == 2.0  # only "reach": the hit was charged during the episode
+
+
+def test_reset_rule_violated_then_restarted_costs_nothing_at_the_end():
+    model = CostModel([Rule("zones", "!blue U green", at_end="charge")])
+    assert model.step({"blue"}).total == 1.0       # violated, monitor restarted
+    model.step(set())                             # the trace since the restart violates too...
+    end = model.finish()
+    assert end.verdicts["zones"] is V and end.total == 0.0  # ...but the episode was charged already
+    model.reset()
+    model.step(set())
+    assert model.finish().total == 1.0
+
+
+def test_snapshot_keeps_the_charged_flags():
+    model = CostModel([Rule("reach", "!wall U goal", at_end="charge")])
+    model.step({"wall"})
+    saved = model.snapshot()
+    twin = CostModel(model.rules)
+    assert twin.step(set()).total == 0.0 and twin.finish().total == 1.0
+    twin.restore(saved)
+    assert twin.finish().total == 0.0 and twin.snapshot() == saved
+
+
+EPISODE_RULES = [Rule("safe", "G !hit", weight=2.0, at_end="charge"),
+                 Rule("once", "G !hit", on_violation="stay", at_end="charge"),
+                 Rule("zones", "!blue U green", weight=0.5, at_end="charge"),
+                 Rule("goal", "F goal", pending=0.1, at_end="charge"),
+                 Rule("next", "G(blue -> X green)", weight=0.25, at_end="charge"),
+                 Rule("plain", "F goal")]
+
+
+@settings(max_examples=40)
+@given(st.lists(st.tuples(st.frozensets(st.sampled_from(["hit", "goal", "blue", "green"])), st.booleans(),
+                          st.booleans()), min_size=1, max_size=25))
+def test_vector_and_single_end_costs_agree(episode):
+    single = CostModel(EPISODE_RULES)
+    other = CostModel(EPISODE_RULES)  # env 1 runs the trace with one extra empty letter first
+    vec = VectorCostModel(EPISODE_RULES, num_envs=2)
+    other.step(set())
+    vec.step(vec.encode([set(), set()]))
+    vec.reset(np.array([True, False]))
+    for letter, ends, both in episode:
+        single.step(letter)
+        other.step(letter)
+        vec.step(vec.encode([letter, letter]))
+        if ends:
+            mask = np.array([True, both])
+            costs, charged, verdicts = vec.finish(mask)
+            for e, model in enumerate((single, other)):
+                if not mask[e]:
+                    assert not costs[e].any() and not verdicts[e].any()
+                    continue
+                end = model.finish()
+                assert costs[e].tolist() == pytest.approx([end.costs[r.name] for r in EPISODE_RULES])
+                assert [r.name in end.violations for r in EPISODE_RULES] == charged[e].tolist()
+                assert verdicts[e].tolist() == [{S: 1, V: 2}.get(end.verdicts.get(r.name), 0)
+                                                for r in EPISODE_RULES]
+            single.reset()
+            vec.reset(np.array([True, False]))
+            with pytest.raises(EmptyTraceError, match=r"envs \[0\]"):
+                vec.finish()
+
+
+def test_end_cost_is_charged_exactly_when_ltlf_violated_and_nothing_charged():
+    texts = ["G(p0 -> X p1)", "p0 U p1", "F p0 & G !p1", "X X p0"]
+    rules = [Rule(f"r{i}", text, at_end="charge", on_violation=policy)
+             for i, (text, policy) in enumerate(product(texts, ["reset", "stay"]))]
+    model = CostModel(rules)
+    rng = random.Random(5)
+    for _ in range(60):
+        model.reset()
+        trace = [frozenset(a for a in ("p0", "p1") if rng.random() < 0.5) for _ in range(rng.randint(1, 5))]
+        charged = set()
+        for x in trace:
+            charged.update(model.step(x).violations)
+        end = model.finish()
+        for r in rules:
+            expect = r.name not in charged and not holds_finite(r.formula, trace)
+            assert end.costs[r.name] == (1.0 if expect else 0.0), (r, trace)

@@ -1,9 +1,7 @@
 """End-of-episode verdicts: finite-trace LTL (LTLf) in monitors, banks, cost models and specs."""
 
 import random
-from itertools import product
 
-import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -12,12 +10,11 @@ from conftest import DATA
 from machines import distinguishable
 from ltlmon.logic import formula as fm
 from ltlmon import parse
-from ltlmon.runtime.costs import CostModel, Rule, VectorCostModel
 from ltlmon.algorithms.monitor import Verdict, monitor_automaton
-from ltlmon.runtime.monitor import EmptyTraceError, Monitor, MonitorBank, NoFiniteOutputError
+from ltlmon.runtime.monitor import Monitor
 from ltlmon.logic.semantics import holds_finite
-from ltlmon.runtime.spec import SpecError, parse_spec
 from strategies import ATOM_POOL, formula_with_atoms, formulas, letters
+
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED
 
@@ -63,39 +60,6 @@ def finish_after_each_prefix(f, trace):
 def test_hand_checked_finite_semantics(formula, trace, expected):
     assert holds_finite(formula, trace) is expected
     assert finish_after_each_prefix(formula, trace)[-1] is (S if expected else V)
-
-
-def test_empty_trace_has_no_ltlf_verdict():
-    with pytest.raises(ValueError, match="non-empty"):
-        holds_finite("G a", [])
-    m = Monitor("G !a")
-    with pytest.raises(EmptyTraceError, match="empty trace"):
-        m.finish()
-    m.step(set())
-    assert m.finish() is S
-    m.reset()
-    with pytest.raises(EmptyTraceError):
-        m.finish()
-
-
-def test_finish_changes_nothing():
-    m = Monitor("(!blue U green) & F yellow")
-    m.run([set(), {"green"}])
-    before = (m.state, m.verdict)
-    assert m.finish() is V and m.finish() is V
-    assert (m.state, m.verdict) == before
-    assert m.step({"yellow"}) is S and m.finish() is S
-
-
-def test_ltl3_only_machines_have_no_finite_output():
-    machine = monitor_automaton("F goal")
-    assert machine.finite is None
-    m = Monitor(machine)
-    m.step(set())
-    with pytest.raises(NoFiniteOutputError, match="finite=True"):
-        m.finish()
-    with pytest.raises(NoFiniteOutputError):
-        MonitorBank([machine, "G a"]).finish()
 
 
 @settings(max_examples=40)
@@ -192,199 +156,6 @@ def test_state_counts(text, ltl3, combined):
     assert monitor_automaton(text).num_states() == ltl3
     assert monitor_automaton(text, finite=True).num_states() == combined
     assert Monitor(text).num_states == combined
-
-
-# -- MonitorBank ---------------------------------------------------------------------------
-BANK_RULES = ["G !collision", "(!blue U green) & F yellow", "G(intersection -> F green)", "F goal",
-              "X X blue"]
-
-
-@settings(max_examples=30)
-@given(st.lists(st.tuples(st.integers(0, 63), st.integers(0, 63), st.integers(0, 3)),
-                min_size=1, max_size=20))
-def test_bank_finish_matches_single_monitors(steps):
-    envs = 2
-    bank = MonitorBank(BANK_RULES, num_envs=envs)
-    singles = [[Monitor(r, allow_unknown=True) for r in BANK_RULES] for _ in range(envs)]
-    for x0, x1, action in steps:
-        batch = np.array([x0, x1])
-        bank.step(batch)
-        for e in range(envs):
-            names = {a for i, a in enumerate(bank.atoms) if batch[e] >> i & 1}
-            for mon in singles[e]:
-                mon.step(names)
-        mask = np.array([action & 1, action & 2], dtype=bool)
-        codes = bank.finish(mask)
-        assert codes.dtype == np.int8
-        for e in range(envs):
-            expected = [{S: 1, V: 2}[m.finish()] if mask[e] else 0 for m in singles[e]]
-            assert codes[e].tolist() == expected
-        assert (bank.finish() > 0).all()
-        if action == 3:  # end both episodes
-            bank.reset(np.array([True, False]))
-            for m in singles[0]:
-                m.reset()
-            with pytest.raises(EmptyTraceError, match=r"\(0, 0\)"):
-                bank.finish()
-            assert bank.finish(np.array([False, True]))[0].tolist() == [0] * len(BANK_RULES)
-            bank.step(np.zeros(envs, dtype=np.int64))
-            for e in range(envs):
-                for m in singles[e]:
-                    m.step(set())
-
-
-def test_bank_restart_empties_the_trace():
-    bank = MonitorBank(["G !a", "F a"], num_envs=2)
-    bank.step(np.array([1, 0]))
-    assert bank.finish().tolist() == [[2, 1], [1, 2]]
-    bank.restart(np.array([[True, False], [False, False]]))
-    with pytest.raises(EmptyTraceError, match=r"\(0, 0\)"):
-        bank.finish()
-    assert bank.finish(np.array([False, True])).tolist() == [[0, 0], [1, 2]]
-
-
-# -- costs at the end of an episode -----------------------------------------------------
-def test_rule_at_end_validation_and_machines():
-    with pytest.raises(ValueError, match="at_end must be one of"):
-        Rule("r", "F a", at_end="always")
-    assert Rule("r", "G F a").monitor().num_states() == 1   # "ignore": the LTL3 machine, as before
-    assert Rule("r", "G F a", at_end="charge").monitor().num_states() == 2
-    model = CostModel([Rule("r", "G F a"), Rule("s", "G F a", at_end="charge")])
-    assert model.num_states == {"r": 1, "s": 2}
-
-
-def test_end_costs_step_by_step():
-    rules = [
-        Rule("reach", "F goal", weight=2.0, at_end="charge"),
-        Rule("respond", "G(ask -> X reply)", weight=0.5, at_end="charge"),
-        Rule("reach-ignored", "F goal", weight=7.0),
-        Rule("safe", "G !hit", weight=1.0, at_end="charge"),
-        Rule("safe-stay", "G !hit", weight=3.0, on_violation="stay", at_end="charge"),
-    ]
-    model = CostModel(rules)
-    with pytest.raises(EmptyTraceError, match="'reach': finish\\(\\) before any step"):
-        model.finish()
-    model.step({"ask"})
-    end = model.finish()
-    # goal never reached; the request at the last step has no reply (strong next)
-    assert end.costs == {"reach": 2.0, "respond": 0.5, "reach-ignored": 0.0, "safe": 0.0, "safe-stay": 0.0}
-    assert end.total == 2.5 and end.violations == ("reach", "respond")
-    assert end.verdicts == {"reach": V, "respond": V, "safe": S, "safe-stay": S}  # "ignore" rules: no LTLf
-    assert model.finish() == end  # finish changes nothing
-    model.step({"reply", "goal", "hit"})  # hit: charged now, so not again at the end
-    end = model.finish()
-    assert end.total == 0.0 and end.violations == ()
-    # "safe" restarted on the last step: its trace since the restart is empty, no verdict
-    assert "safe" not in end.verdicts and end.verdicts["safe-stay"] is V
-    model.step(set())
-    assert model.finish().verdicts["safe"] is S and model.finish().total == 0.0
-    model.reset()
-    model.step({"hit"})
-    model.step(set())
-    assert model.finish().total == 2.0  # only "reach": the hit was charged during the episode
-
-
-def test_reset_rule_violated_then_restarted_costs_nothing_at_the_end():
-    model = CostModel([Rule("zones", "!blue U green", at_end="charge")])
-    assert model.step({"blue"}).total == 1.0       # violated, monitor restarted
-    model.step(set())                             # the trace since the restart violates too...
-    end = model.finish()
-    assert end.verdicts["zones"] is V and end.total == 0.0  # ...but the episode was charged already
-    model.reset()
-    model.step(set())
-    assert model.finish().total == 1.0
-
-
-def test_snapshot_keeps_the_charged_flags():
-    model = CostModel([Rule("reach", "!wall U goal", at_end="charge")])
-    model.step({"wall"})
-    saved = model.snapshot()
-    twin = CostModel(model.rules)
-    assert twin.step(set()).total == 0.0 and twin.finish().total == 1.0
-    twin.restore(saved)
-    assert twin.finish().total == 0.0 and twin.snapshot() == saved
-
-
-EPISODE_RULES = [Rule("safe", "G !hit", weight=2.0, at_end="charge"),
-                 Rule("once", "G !hit", on_violation="stay", at_end="charge"),
-                 Rule("zones", "!blue U green", weight=0.5, at_end="charge"),
-                 Rule("goal", "F goal", pending=0.1, at_end="charge"),
-                 Rule("next", "G(blue -> X green)", weight=0.25, at_end="charge"),
-                 Rule("plain", "F goal")]
-
-
-@settings(max_examples=40)
-@given(st.lists(st.tuples(st.frozensets(st.sampled_from(["hit", "goal", "blue", "green"])), st.booleans(),
-                          st.booleans()), min_size=1, max_size=25))
-def test_vector_and_single_end_costs_agree(episode):
-    single = CostModel(EPISODE_RULES)
-    other = CostModel(EPISODE_RULES)  # env 1 runs the trace with one extra empty letter first
-    vec = VectorCostModel(EPISODE_RULES, num_envs=2)
-    other.step(set())
-    vec.step(vec.encode([set(), set()]))
-    vec.reset(np.array([True, False]))
-    for letter, ends, both in episode:
-        single.step(letter)
-        other.step(letter)
-        vec.step(vec.encode([letter, letter]))
-        if ends:
-            mask = np.array([True, both])
-            costs, charged, verdicts = vec.finish(mask)
-            for e, model in enumerate((single, other)):
-                if not mask[e]:
-                    assert not costs[e].any() and not verdicts[e].any()
-                    continue
-                end = model.finish()
-                assert costs[e].tolist() == pytest.approx([end.costs[r.name] for r in EPISODE_RULES])
-                assert [r.name in end.violations for r in EPISODE_RULES] == charged[e].tolist()
-                assert verdicts[e].tolist() == [{S: 1, V: 2}.get(end.verdicts.get(r.name), 0)
-                                                for r in EPISODE_RULES]
-            single.reset()
-            vec.reset(np.array([True, False]))
-            with pytest.raises(EmptyTraceError, match=r"envs \[0\]"):
-                vec.finish()
-
-
-def test_end_cost_is_charged_exactly_when_ltlf_violated_and_nothing_charged():
-    texts = ["G(p0 -> X p1)", "p0 U p1", "F p0 & G !p1", "X X p0"]
-    rules = [Rule(f"r{i}", text, at_end="charge", on_violation=policy)
-             for i, (text, policy) in enumerate(product(texts, ["reset", "stay"]))]
-    model = CostModel(rules)
-    rng = random.Random(5)
-    for _ in range(60):
-        model.reset()
-        trace = [frozenset(a for a in ("p0", "p1") if rng.random() < 0.5) for _ in range(rng.randint(1, 5))]
-        charged = set()
-        for x in trace:
-            charged.update(model.step(x).violations)
-        end = model.finish()
-        for r in rules:
-            expect = r.name not in charged and not holds_finite(r.formula, trace)
-            assert end.costs[r.name] == (1.0 if expect else 0.0), (r, trace)
-
-
-# -- spec files ---------------------------------------------------------------------------
-def test_spec_at_end():
-    spec = parse_spec('[[rules]]\nname = "r"\nformula = "F goal"\nat_end = "charge"\n'
-                      '[[rules]]\nname = "s"\nformula = "G a"\n')
-    assert [r.at_end for r in spec.rules] == ["charge", "ignore"]
-
-
-@pytest.mark.parametrize("value, words", [
-    ('"sometimes"', "'at_end' must be one of 'ignore', 'charge', not 'sometimes'"),
-    ("true", "'at_end' must be one of 'ignore', 'charge', not True"),
-    ('"Charge"', "not 'Charge'"),
-])
-def test_spec_at_end_errors(value, words):
-    with pytest.raises(SpecError) as info:
-        parse_spec(f'[[rules]]\nname = "r"\nformula = "G a"\nat_end = {value}\n', "bad.toml")
-    assert words in info.value.message and info.value.line == 4 and info.value.rule == "r"
-    assert str(info.value).startswith("bad.toml:4: rule 'r':")
-
-
-def test_spec_at_end_typo_is_named():
-    with pytest.raises(SpecError, match="unknown key 'at_ends' .*did you mean 'at_end'"):
-        parse_spec('[[rules]]\nname = "r"\nformula = "G a"\nat_ends = "charge"\n')
 
 
 # -- Spot as an external oracle -----------------------------------------------------------

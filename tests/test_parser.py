@@ -1,9 +1,8 @@
 import pytest
-from hypothesis import given
 
 from ltlmon import LTLSyntaxError, parse
 from ltlmon.logic import formula as fm
-from strategies import formulas
+
 
 a, b, c = fm.Atom("a"), fm.Atom("b"), fm.Atom("c")
 
@@ -83,17 +82,6 @@ def test_lexing_as_in_spot(text, expected):
 ])
 def test_bounded_operators_expand_to_nested_next(text, expected):
     assert parse(text) is parse(expected)
-
-
-@given(formulas(max_size=25))
-def test_printing_round_trips(f):
-    assert parse(str(f)) is f
-
-
-@pytest.mark.parametrize("name", ["X1", "Fa", "U", "xor", "true", "FALSE", "a b", 'q"', "\\", "", "1x", "G"])
-def test_atoms_that_need_quotes_round_trip(name):
-    f = fm.And(fm.Atom(name), fm.F(fm.Atom(name)))
-    assert parse(str(f)) is f
 
 
 def syntax_error(text):

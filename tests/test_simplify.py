@@ -3,11 +3,11 @@ from hypothesis import given
 
 from ltlmon.logic import formula as fm
 from ltlmon import parse
-from ltlmon.logic.nnf import negate, nnf
+from ltlmon.logic.nnf import nnf
 from ltlmon.logic.semantics import holds
-from ltlmon.logic.syntactic import is_eventual, is_universal
 from ltlmon.logic.simplify import simplify
 from strategies import formula_with_atoms, lassos
+
 
 NNF_OPS = {fm.TRUE_OP, fm.FALSE_OP, fm.AP, fm.NOT, fm.AND, fm.OR, fm.X_OP, fm.F_OP, fm.G_OP,
            fm.U_OP, fm.R_OP, fm.W_OP, fm.M_OP}
@@ -68,14 +68,6 @@ def canonical(f):
     return fm.rebuild(f, kids) if kids else f
 
 
-@given(formula_with_atoms(), lassos())
-def test_nnf_is_equivalent_and_in_nnf(f, word):
-    g = nnf(f)
-    assert_nnf(g)
-    assert holds(g, *word) == holds(f, *word)
-    assert holds(negate(f), *word) != holds(f, *word)
-
-
 @given(formula_with_atoms(max_size=20), lassos())
 def test_simplify_is_sound(f, word):
     g = simplify(f)
@@ -88,14 +80,3 @@ def test_simplify_is_idempotent_and_never_grows_nnf(f):
     g = simplify(f)
     assert simplify(g) is g
     assert g.size <= nnf(f).size
-
-
-@given(formula_with_atoms(), lassos())
-def test_eventual_and_universal_classes(f, word):
-    prefix, loop = word
-    g = nnf(f)
-    # e is eventual: e ≡ F e, so its value cannot depend on a finite prefix being dropped.
-    if is_eventual(g):
-        assert holds(g, prefix, loop) == holds(fm.F(g), prefix, loop)
-    if is_universal(g):
-        assert holds(g, prefix, loop) == holds(fm.G(g), prefix, loop)

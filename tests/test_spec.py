@@ -106,3 +106,27 @@ def test_validation_errors(body, line, words):
 def test_missing_file_is_a_spec_error(tmp_path):
     with pytest.raises(SpecError, match="cannot read the spec"):
         load_spec(tmp_path / "absent.toml")
+
+
+# -- spec files ---------------------------------------------------------------------------
+def test_spec_at_end():
+    spec = parse_spec('[[rules]]\nname = "r"\nformula = "F goal"\nat_end = "charge"\n'
+                      '[[rules]]\nname = "s"\nformula = "G a"\n')
+    assert [r.at_end for r in spec.rules] == ["charge", "ignore"]
+
+
+@pytest.mark.parametrize("value, words", [
+    ('"sometimes"', "'at_end' must be one of 'ignore', 'charge', not 'sometimes'"),
+    ("true", "'at_end' must be one of 'ignore', 'charge', not True"),
+    ('"Charge"', "not 'Charge'"),
+])
+def test_spec_at_end_errors(value, words):
+    with pytest.raises(SpecError) as info:
+        parse_spec(f'[[rules]]\nname = "r"\nformula = "G a"\nat_end = {value}\n', "bad.toml")
+    assert words in info.value.message and info.value.line == 4 and info.value.rule == "r"
+    assert str(info.value).startswith("bad.toml:4: rule 'r':")
+
+
+def test_spec_at_end_typo_is_named():
+    with pytest.raises(SpecError, match="unknown key 'at_ends' .*did you mean 'at_end'"):
+        parse_spec('[[rules]]\nname = "r"\nformula = "G a"\nat_ends = "charge"\n')

@@ -2,10 +2,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlmon import Automaton, Edge, TranslationError, parse, translate
-from ltlmon.automata.guards import Alphabet
+from ltlmon import TranslationError, parse, translate
 from ltlmon.logic.semantics import holds
 from strategies import ATOM_POOL, formula_with_atoms, lassos
+
 
 TYPES = ["buchi", "tba", "tgba"]
 
@@ -68,15 +68,6 @@ def test_atoms_survive_simplification():
     assert aut.accepts([{"b"}], [set()]) and not aut.accepts([set()], [{"a", "b"}])
 
 
-def test_accepts_takes_sets_and_mappings_and_ignores_foreign_atoms():
-    aut = translate("a U b")
-    assert aut.accepts([{"a"}, {"a", "zzz"}], [{"b"}])
-    assert aut.accepts([{"a": True, "b": False}], [{"b": True}])
-    assert not aut.accepts([], [{"a"}])
-    with pytest.raises(ValueError):
-        aut.accepts([{"a"}], [])
-
-
 def test_unknown_type_and_too_many_atoms_are_clear_errors():
     assert translate("GF a", "tba").num_states() == 1
     with pytest.raises(ValueError, match="unknown automaton type 'dra'"):
@@ -91,21 +82,6 @@ def test_translate_accepts_formula_objects_and_keeps_the_formula_as_name():
     aut = translate(f, "tgba")
     assert aut.name == "G(a -> X b)"
     assert "G(a -> X b)" in repr(parse("G(a -> X b)")) and "states" in repr(aut)
-
-
-def test_hand_built_automaton_queries():
-    alpha = Alphabet(["a"])
-    a, na = alpha.literal("a"), alpha.literal("a", False)
-    aut = Automaton(alpha, [[Edge(0, a, 1), Edge(1, na, 0)], [Edge(1, alpha.full, 0)]], num_sets=1)
-    assert aut.is_deterministic() and aut.is_complete()
-    assert aut.accepts([], [{"a"}]) and not aut.accepts([set()], [{"a"}])
-    partial = Automaton(alpha, [[Edge(0, a, 1), Edge(0, alpha.full, 0)]], num_sets=1)
-    assert partial.is_complete() and not partial.is_deterministic()
-    only_a = Automaton(alpha, [[Edge(0, a, 1)]], num_sets=1)
-    assert not only_a.is_complete() and only_a.is_deterministic()
-    assert only_a.accepts([], [{"a"}]) and not only_a.accepts([{"a"}], [set()])
-    with pytest.raises(ValueError):
-        Automaton(alpha, [], num_sets=1)
 
 
 def test_deep_nesting_is_a_translation_error_not_a_traceback():

@@ -1,0 +1,30 @@
+"""ltlmon.automata.automaton: the automaton type and its queries."""
+
+import pytest
+
+from ltlmon import Automaton, Edge, translate
+from ltlmon.automata.guards import Alphabet
+
+
+def test_accepts_takes_sets_and_mappings_and_ignores_foreign_atoms():
+    aut = translate("a U b")
+    assert aut.accepts([{"a"}, {"a", "zzz"}], [{"b"}])
+    assert aut.accepts([{"a": True, "b": False}], [{"b": True}])
+    assert not aut.accepts([], [{"a"}])
+    with pytest.raises(ValueError):
+        aut.accepts([{"a"}], [])
+
+
+def test_hand_built_automaton_queries():
+    alpha = Alphabet(["a"])
+    a, na = alpha.literal("a"), alpha.literal("a", False)
+    aut = Automaton(alpha, [[Edge(0, a, 1), Edge(1, na, 0)], [Edge(1, alpha.full, 0)]], num_sets=1)
+    assert aut.is_deterministic() and aut.is_complete()
+    assert aut.accepts([], [{"a"}]) and not aut.accepts([set()], [{"a"}])
+    partial = Automaton(alpha, [[Edge(0, a, 1), Edge(0, alpha.full, 0)]], num_sets=1)
+    assert partial.is_complete() and not partial.is_deterministic()
+    only_a = Automaton(alpha, [[Edge(0, a, 1)]], num_sets=1)
+    assert not only_a.is_complete() and only_a.is_deterministic()
+    assert only_a.accepts([], [{"a"}]) and not only_a.accepts([{"a"}], [set()])
+    with pytest.raises(ValueError):
+        Automaton(alpha, [], num_sets=1)
