@@ -138,3 +138,22 @@ def test_bank_restart_empties_the_trace():
     with pytest.raises(EmptyTraceError, match=r"\(0, 0\)"):
         bank.finish()
     assert bank.finish(np.array([False, True])).tolist() == [[0, 0], [1, 2]]
+
+
+def test_public_state_operations_of_monitor_and_bank():
+    m = Monitor("(!blue U green) & F yellow")
+    assert m.trace_is_empty and m.has_finite_output
+    snap = m.snapshot()
+    m.step({"green"})
+    assert not m.trace_is_empty
+    later = m.snapshot()
+    m.restore(snap)
+    assert m.state == 0 and m.trace_is_empty
+    m.restore(later)
+    assert m.finish() is V and not Monitor(monitor_automaton("F goal")).has_finite_output
+    bank = MonitorBank(["F a", "G b"], num_envs=2)
+    assert bank.empty_traces.all() and (bank.finite_codes() == 0).all()
+    bank.step(np.array([1, 2]))
+    assert not bank.empty_traces.any()
+    assert bank.finite_codes().tolist() == bank.finish().tolist()
+    assert bank.finite_codes(np.array([False, True])).tolist() == [[0, 0], bank.finish()[1].tolist()]
