@@ -45,6 +45,9 @@ from .runtime.costs import CostModel, CostStep, Rule, VectorCostModel
 from .runtime.letters import LetterEncoder
 from .runtime.monitor import VERDICT_CODES, Monitor, MonitorBank, monitor
 from .runtime.spec import Spec, load_spec, parse_spec
+from . import _moved
+
+_moved.install()  # the former flat module names (ltlmon.costs, ...) as deprecated aliases
 
 __version__ = "0.1.0"
 __all__ = [

@@ -57,3 +57,20 @@ def test_the_names_of_the_public_api():
                  "HOASyntaxError", "SpecError", "TranslationError", "TooLarge", "PositionedError"):
         assert name in ltlmon.__all__ and hasattr(ltlmon, name), name
     assert all(hasattr(ltlmon, name) for name in ltlmon.__all__)
+
+
+def test_the_former_flat_module_names_still_import_with_a_warning():
+    import importlib
+    import pickle
+    import sys
+
+    for old, new in (("ltlmon.costs", "ltlmon.runtime.costs"), ("ltlmon.hoa_reader", "ltlmon.io.hoa_reader"),
+                     ("ltlmon.semantics", "ltlmon.logic.semantics")):
+        sys.modules.pop(old, None)
+        with pytest.warns(DeprecationWarning, match=f"{old} is now {new}"):
+            module = importlib.import_module(old)
+        assert module is importlib.import_module(new) and module.__spec__.name == new
+    # what an old pickle of a rule refers to
+    old_pickle = pickle.dumps(ltlmon.Rule("r", "G a"), protocol=0).replace(b"ltlmon.runtime.costs", b"ltlmon.costs")
+    assert pickle.loads(old_pickle) == ltlmon.Rule("r", "G a")
+    assert callable(ltlmon.monitor) and callable(ltlmon.translate) and callable(ltlmon.simplify)

@@ -19,8 +19,8 @@ def _modules():
 
 def _layer(parts):
     head = parts[0]
-    if head in ("__init__", "__main__"):
-        return None  # the public façade sits above everything
+    if head in ("__init__", "__main__", "_moved"):
+        return None  # the public façade (and its aliases of the old names) sits above everything
     return LAYERS.index(head)
 
 
