@@ -15,6 +15,13 @@ The package is layered, each layer importing only those before it:
 specs) → ``cli``.  See docs/architecture.md.
 """
 
+from . import _moved
+from .algorithms.decompose import ReachAvoid, reach_avoid
+from .algorithms.hierarchy import Classification, classify
+from .algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton, monitor_from_automaton
+from .algorithms.translate import translate
+from .automata.automaton import Automaton, Edge
+from .automata.guards import Alphabet
 from .errors import (
     EmptyTraceError,
     HOASyntaxError,
@@ -29,23 +36,16 @@ from .errors import (
     TooLarge,
     TranslationError,
 )
+from .io import from_json, read_hoa, read_hoa_all, render
 from .logic.formula import Formula
 from .logic.nnf import negate, nnf
 from .logic.parser import as_formula, parse
 from .logic.semantics import holds, holds_finite
 from .logic.simplify import simplify
-from .automata.automaton import Automaton, Edge
-from .automata.guards import Alphabet
-from .algorithms.decompose import ReachAvoid, reach_avoid
-from .algorithms.hierarchy import Classification, classify
-from .algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton, monitor_from_automaton
-from .algorithms.translate import translate
-from .io import from_json, read_hoa, read_hoa_all, render
 from .runtime.costs import CostModel, CostStep, Rule, VectorCostModel
 from .runtime.letters import LetterEncoder
 from .runtime.monitor import VERDICT_CODES, Monitor, MonitorBank, monitor
 from .runtime.spec import Spec, load_spec, parse_spec
-from . import _moved
 
 _moved.install()  # the former flat module names (ltlmon.costs, ...) as deprecated aliases
 

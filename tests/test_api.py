@@ -71,6 +71,7 @@ def test_the_former_flat_module_names_still_import_with_a_warning():
             module = importlib.import_module(old)
         assert module is importlib.import_module(new) and module.__spec__.name == new
     # what an old pickle of a rule refers to
-    old_pickle = pickle.dumps(ltlmon.Rule("r", "G a"), protocol=0).replace(b"ltlmon.runtime.costs", b"ltlmon.costs")
+    new_pickle = pickle.dumps(ltlmon.Rule("r", "G a"), protocol=0)
+    old_pickle = new_pickle.replace(b"ltlmon.runtime.costs", b"ltlmon.costs")
     assert pickle.loads(old_pickle) == ltlmon.Rule("r", "G a")
     assert callable(ltlmon.monitor) and callable(ltlmon.translate) and callable(ltlmon.simplify)

@@ -85,7 +85,8 @@ def test_no_import_cycle_between_modules():
         for target, node in _targets(path, parts, ast.parse(path.read_text())):
             for alias in node.names:  # "from .x import y" may import the submodule y
                 candidate = ".".join(target + [alias.name])
-                deps.add(candidate if (PACKAGE.joinpath(*target, alias.name + ".py")).exists() else ".".join(target))
+                is_module = PACKAGE.joinpath(*target, alias.name + ".py").exists()
+                deps.add(candidate if is_module else ".".join(target))
         graph[name] = {d for d in deps if d}
     state = {}
 

@@ -19,14 +19,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..logic import formula as fm
 from ..automata.automaton import Automaton
-from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation, is_syntactic_safety
+from ..logic import formula as fm
 from ..logic.formula import Formula, Not
-from .monitor import monitor_automaton
-from .pipeline import checked_wdba, omega_automaton
 from ..logic.nnf import nnf
 from ..logic.parser import as_formula
+from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation, is_syntactic_safety
+from .monitor import monitor_automaton
+from .pipeline import checked_wdba, omega_automaton
 from .product import product
 
 CLASSES = ("safety", "guarantee", "obligation", "recurrence", "persistence", "reactivity")

@@ -25,9 +25,9 @@ which is cheap for the few atoms of a rule.
 
 from __future__ import annotations
 
+from ..automata.guards import Alphabet
 from ..logic import formula as fm
 from ..logic.formula import Formula
-from ..automata.guards import Alphabet
 
 # NNF node kinds; a node is (kind, *args) with args node ids or, for literals, (bit, positive).
 _TRUE, _FALSE, _LIT, _AND, _OR, _X, _N, _F, _G, _U, _R, _W, _M = range(13)

@@ -8,18 +8,18 @@ other type here.
 from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
-from .degeneralize import degeneralize
-from ..logic.formula import Formula
-from ..errors import TranslationError
 from ..automata.guards import Alphabet
-from .ldba import semi_determinize
-from ..logic.parser import as_formula
-from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from ..errors import TranslationError
+from ..logic.formula import Formula
 from ..logic.nnf import negate
-from .product import product
+from ..logic.parser import as_formula
 from ..logic.simplify import simplify
-from .tableau import tableau_tgba
 from ..logic.syntactic import is_syntactic_obligation
+from .degeneralize import degeneralize
+from .ldba import semi_determinize
+from .product import product
+from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from .tableau import tableau_tgba
 from .wdba import WeakDBA, weak_dba
 
 TYPES = ("buchi", "tba", "tgba", "ldba")

@@ -19,12 +19,12 @@ eventualities (any run through the first can use the second instead).
 
 from __future__ import annotations
 
-from ..logic import formula as fm
 from ..automata.automaton import Automaton, Edge
-from ..logic.formula import Formula
-from ..logic.syntactic import is_syntactic_safety
 from ..automata.guards import Alphabet
+from ..logic import formula as fm
+from ..logic.formula import Formula
 from ..logic.simplify import _Simplifier
+from ..logic.syntactic import is_syntactic_safety
 
 Obligations = frozenset[Formula]
 Term = tuple[int, Obligations, Obligations]

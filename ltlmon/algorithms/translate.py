@@ -11,7 +11,8 @@ from .pipeline import omega_automaton
 TYPES = OMEGA_TYPES + ("monitor",)
 
 
-def translate(formula: Formula | str, type: str = "buchi", jumps: str = "letter") -> Automaton | MonitorAutomaton:
+def translate(formula: Formula | str, type: str = "buchi",
+              jumps: str = "letter") -> Automaton | MonitorAutomaton:
     """Translate an LTL formula (text or :class:`Formula`) to an automaton.
 
     ``type="buchi"``: state-based Büchi automaton (the textbook kind);

@@ -21,8 +21,8 @@ from collections import deque
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
-from .minimize import minimize_moore
 from ..errors import TooLarge
+from .minimize import minimize_moore
 from .powerset import SubsetAutomaton, subset_construction
 
 

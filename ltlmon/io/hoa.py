@@ -16,7 +16,6 @@ from __future__ import annotations
 from ..algorithms.monitor import MonitorAutomaton
 from ..automata.automaton import Automaton
 
-
 EPSILON_ATOM = "__epsilon__"
 
 

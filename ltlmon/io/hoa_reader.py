@@ -36,8 +36,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from ..automata.automaton import Automaton, Edge
-from ..errors import HOASyntaxError, TranslationError
 from ..automata.guards import Alphabet
+from ..errors import HOASyntaxError, TranslationError
 from .hoa import EPSILON_ATOM
 
 # HOA integers are below 2**31.  ltlmon keeps one list per state, so a

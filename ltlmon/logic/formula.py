@@ -12,8 +12,26 @@ import weakref
 from typing import Iterable, Iterator
 
 from .operators import (  # noqa: F401  (re-exported: fm.AND, fm.U_OP, ...)
-    AND, AP, BINARY_OPS, EQUIV, F_OP, FALSE_OP, G_OP, IMPLIES, M_OP, NARY_OPS, NOT, OR, R_OP,
-    TEMPORAL_BINARY_OPS, TRUE_OP, U_OP, UNARY_OPS, W_OP, X_OP, XOR,
+    AND,
+    AP,
+    BINARY_OPS,
+    EQUIV,
+    F_OP,
+    FALSE_OP,
+    G_OP,
+    IMPLIES,
+    M_OP,
+    NARY_OPS,
+    NOT,
+    OR,
+    R_OP,
+    TEMPORAL_BINARY_OPS,
+    TRUE_OP,
+    U_OP,
+    UNARY_OPS,
+    W_OP,
+    X_OP,
+    XOR,
 )
 from .printer import to_spot
 

@@ -9,8 +9,8 @@ from pathlib import Path
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken, VisitError
 
-from . import formula as fm
 from ..errors import LTLSyntaxError
+from . import formula as fm
 from .formula import Formula
 
 # Past-time operators of NuSMV and friends.  They are valid atom names, so

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 from . import formula as fm
 from .formula import Formula
-from .syntactic import is_eventual, is_suspendable, is_universal
 from .nnf import negate, nnf
 from .parser import as_formula
+from .syntactic import is_eventual, is_suspendable, is_universal
 
 
 def simplify(f: Formula | str) -> Formula:

@@ -36,9 +36,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .costs import AT_END, ON_VIOLATION, Rule
 from ..errors import LTLSyntaxError, SpecError
 from ..logic.parser import parse
+from .costs import AT_END, ON_VIOLATION, Rule
 
 TOP_KEYS = ("name", "description", "propositions", "rules")
 RULE_KEYS = ("name", "formula", "weight", "limit", "on_violation", "pending", "at_end", "description")
