@@ -117,7 +117,9 @@ class CostModel:
         self.encoder = LetterEncoder(self.atoms, allow_unknown=True, missing_as_false=missing_as_false)
         # bit positions of each monitor's atoms inside a letter over self.atoms
         position = {a: i for i, a in enumerate(self.atoms)}
-        self._fast = [(r, m, _projection([position[a] for a in m.atoms], len(self.atoms)))
+        # per rule: its monitor's unchecked step, restart and verdict table, and the projection
+        self._fast = [(r, m.advance, m.reset, m.machine.verdicts,
+                       _projection([position[a] for a in m.atoms], len(self.atoms)))
                       for r, m in zip(self.rules, self.monitors)]
         self._violated = [False] * len(self.rules)
         self._charged = [False] * len(self.rules)  # a violation was charged since reset()
@@ -164,9 +166,10 @@ class CostModel:
         code = self.encoder.encode(letter)
         costs, verdicts, states, violations = {}, {}, {}, []
         total = 0.0
-        for k, (rule, mon, project) in enumerate(self._fast):
+        for k, (rule, advance, restart, verdict_of, project) in enumerate(self._fast):
             # one projection lookup and one table lookup per rule
-            verdict = mon.step(project(code))
+            state = advance(project(code))
+            verdict = verdict_of[state]
             cost = 0.0
             if verdict is _VIOLATED:
                 if not self._violated[k]:
@@ -174,7 +177,8 @@ class CostModel:
                     violations.append(rule.name)
                     self._charged[k] = True
                 if rule.on_violation == "reset":
-                    mon.reset()  # the restarted monitor has read nothing yet
+                    restart()  # the restarted monitor has read nothing yet
+                    state = 0
                 else:
                     self._violated[k] = True
             elif verdict is _UNDECIDED:
@@ -182,7 +186,7 @@ class CostModel:
             name = rule.name
             costs[name] = cost
             verdicts[name] = verdict.value
-            states[name] = mon.state
+            states[name] = state
             total += cost
         return total, costs, verdicts, states, violations
 

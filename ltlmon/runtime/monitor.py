@@ -103,6 +103,15 @@ class Monitor:
         self._fresh = False
         return self._verdicts[state]
 
+    def advance(self, code: int) -> int:
+        """Read one letter known to be an int bitmask in ``range(2**len(atoms))``, unchecked,
+        and return the new :attr:`state` (its verdict is ``machine.verdicts[state]``): the
+        hot path of :class:`~ltlmon.runtime.costs.CostModel`."""
+        state = self._table[self._state * self._width + code]
+        self._state = state
+        self._fresh = False
+        return state
+
     def finish(self) -> Verdict:
         """The LTLf verdict of the finite trace read since the last reset:
         ``SATISFIED`` or ``VIOLATED``.  Changes nothing.
