@@ -18,6 +18,7 @@ for a state is reused for later entries (Spot's "level cache").
 from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.explore import Exploration
 from .reduce import scc_info
 
 
@@ -42,17 +43,12 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False) 
         if ok:
             levels[s] = [k for k in range(aut.num_sets) if not common.get(s, 0) >> k & 1]
 
-    index: dict[tuple[int, int], int] = {}
-    order: list[tuple[int, int]] = []
-    first_level: dict[int, int] = {}
+    states: Exploration[tuple[int, int]] = Exploration()
+    first_level: dict[int, int] = {}  # the level q was first reached with
 
     def state(q: int, level: int) -> int:
-        key = (q, level)
-        i = index.get(key)
-        if i is None:
-            i = index[key] = len(order)
-            order.append(key)
-            first_level.setdefault(q, level)
+        i = states.number((q, level))
+        first_level.setdefault(q, level)
         return i
 
     def entry_level(q: int) -> int:
@@ -70,9 +66,7 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False) 
 
     state(aut.initial, entry_level(aut.initial))
     rows: list[list[Edge]] = []
-    i = 0
-    while i < len(order):
-        q, level = order[i]
+    for _, (q, level) in states:
         lv = levels.get(scc_of[q])
         row = []
         for e in aut.edges[q]:
@@ -91,7 +85,7 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False) 
                     nxt = advance(0, e.marks, lv, len(lv) - 1) if carry and lv else 0
             row.append(Edge(state(e.dst, nxt), e.guard, mark))
         rows.append(row)
-        i += 1
+    order = states.keys
     if state_based:
         accepting_state = [scc_of[q] in levels and level == len(levels[scc_of[q]]) for q, level in order]
         rows = [[Edge(e.dst, e.guard, 1 if accepting_state[src] else 0) for e in row]

@@ -28,6 +28,7 @@ from __future__ import annotations
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.explore import Exploration
 from ..errors import TranslationError
 from .powerset import split_letters
 from .reduce import scc_info, simulation_reduce
@@ -94,8 +95,7 @@ class _Builder:
         self.targets = {q for q in aut.states() if accepting[self.scc_of[q]]}
         # Inside an SCC where A is deterministic a single run needs no breakpoint.
         self.deterministic_scc = {c for c in set(self.scc_of) if self._deterministic_inside(c)}
-        self.index: dict[tuple, int] = {}
-        self.order: list[tuple] = []
+        self.states: Exploration[tuple] = Exploration(limit=MAX_STATES, too_many=_too_many)
 
     def _deterministic_inside(self, scc: int) -> bool:
         for q in self.aut.states():
@@ -110,13 +110,7 @@ class _Builder:
         return True
 
     def state(self, key: tuple) -> int:
-        i = self.index.get(key)
-        if i is None:
-            if len(self.order) >= MAX_STATES:
-                raise TranslationError(f"the LDBA would have more than {MAX_STATES} states")
-            i = self.index[key] = len(self.order)
-            self.order.append(key)
-        return i
+        return self.states.number(key)
 
     def jump_target(self, q: int) -> int:
         if self.scc_of[q] in self.deterministic_scc:
@@ -131,9 +125,7 @@ class _Builder:
         self.state(("N", frozenset((aut.initial,))) if self.jumps == "epsilon" else ("A", aut.initial))
         edges: list[list[Edge]] = []
         epsilon: list[list[int]] = []
-        i = 0
-        while i < len(self.order):
-            key = self.order[i]
+        for _, key in self.states:
             if key[0] == "N":
                 row, eps = self.expand_initial(key[1])
             elif key[0] == "A":
@@ -144,11 +136,10 @@ class _Builder:
                 row, eps = self.expand_deterministic(*key[1:]), []
             edges.append(row)
             epsilon.append(eps)
-            i += 1
-        names = [self.describe(k) for k in self.order]
+        names = [self.describe(k) for k in self.states.keys]
         result = Automaton(aut.alphabet, edges, num_sets=1, state_names=names, name=aut.name,
                            epsilon=epsilon if self.jumps == "epsilon" else None)
-        det = {i for i, k in enumerate(self.order) if k[0] in ("C", "D")}
+        det = {i for i, k in enumerate(self.states.keys) if k[0] in ("C", "D")}
         return _prune(result, det, self.jumps)
 
     def expand_initial(self, subset: frozenset[int]) -> tuple[list[Edge], list[int]]:
@@ -206,6 +197,10 @@ class _Builder:
             return "{" + ",".join(map(str, sorted(key[1]))) + "}"
         _, _, tracked, seen = key
         return "({" + ",".join(map(str, sorted(tracked))) + "}, {" + ",".join(map(str, sorted(seen))) + "})"
+
+
+def _too_many(limit: int) -> TranslationError:
+    return TranslationError(f"the LDBA would have more than {limit} states")
 
 
 def _join(row: list[Edge]) -> list[Edge]:

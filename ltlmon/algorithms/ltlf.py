@@ -25,6 +25,7 @@ which is cheap for the few atoms of a rule.
 
 from __future__ import annotations
 
+from ..automata.explore import Exploration
 from ..automata.guards import Alphabet
 from ..logic import formula as fm
 from ..logic.formula import Formula
@@ -236,21 +237,13 @@ def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[int]], list[bool
     root = nodes.convert(f, {a: 1 << i for i, a in enumerate(alphabet.atoms)})
     prog = _Progression(nodes)
     width = alphabet.num_letters
-    index: dict[Dnf, int] = {}
-    order: list[Dnf | None] = [None]  # None: the initial state
+    states: Exploration[Dnf | None] = Exploration([None])  # None: the initial state
     table: list[list[int]] = []
-    i = 0
-    while i < len(order):
-        state = order[i]
+    for _, state in states:
         row = []
         for letter in range(width):
             nxt = prog.step(root, letter) if state is None else prog.successor(state, letter)
-            j = index.get(nxt)
-            if j is None:
-                j = index[nxt] = len(order)
-                order.append(nxt)
-            row.append(j)
+            row.append(states.number(nxt))
         table.append(row)
-        i += 1
-    accepting: list[bool | None] = [None] + [accepts_at_end(s) for s in order[1:]]
+    accepting: list[bool | None] = [None] + [accepts_at_end(s) for s in states.keys[1:]]
     return table, accepting

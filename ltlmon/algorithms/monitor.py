@@ -24,7 +24,9 @@ from dataclasses import dataclass
 from enum import Enum
 
 from ..automata.automaton import Automaton, Edge, Writable
+from ..automata.explore import Exploration
 from ..automata.guards import Alphabet
+from ..automata.moore import MooreMachine
 from ..logic.formula import Formula, Not
 from ..logic.parser import as_formula
 from .ltlf import ltlf_dfa
@@ -51,12 +53,13 @@ class Verdict(str, Enum):
 
 
 @dataclass
-class MonitorAutomaton(Writable):
-    """A complete deterministic Moore machine over the letters of ``alphabet``.
+class MonitorAutomaton(MooreMachine, Writable):
+    """The LTL3 monitor: a :class:`MooreMachine` whose outputs are the verdicts.
 
     ``delta[q]`` lists ``(guard, successor)`` pairs with disjoint guards
-    covering every letter; ``verdicts[q]`` is the verdict after reaching ``q``.
-    State 0 is the initial state (the verdict of the empty prefix).
+    covering every letter; ``verdicts[q]`` (the machine's ``outputs``) is the
+    verdict after reaching ``q``.  State 0 is the initial state (the verdict
+    of the empty prefix).
 
     ``finite`` (None unless built with ``monitor_automaton(f, finite=True)``):
     ``finite[q]`` is whether every non-empty finite trace reaching ``q``
@@ -65,57 +68,13 @@ class MonitorAutomaton(Writable):
     0 (its value was chosen to keep the machine smallest).
     """
 
-    alphabet: Alphabet
-    delta: list[list[tuple[int, int]]]
-    verdicts: list[Verdict]
     formula: str = ""
     finite: list[bool] | None = None
 
     @property
-    def atoms(self) -> tuple[str, ...]:
-        return self.alphabet.atoms
-
-    @property
-    def initial(self) -> int:
-        return 0
-
-    def num_states(self) -> int:
-        """Number of states, the verdict sinks included."""
-        return len(self.delta)
-
-    def num_edges(self) -> int:
-        return sum(len(row) for row in self.delta)
-
-    def successor(self, state: int, letter: int) -> int:
-        """The state reached from ``state`` on the letter with index ``letter``."""
-        for guard, t in self.delta[state]:
-            if guard >> letter & 1:
-                return t
-        raise ValueError(f"letter {letter} out of range for {len(self.atoms)} atoms")  # pragma: no cover
-
-    def run(self, letters: list[int]) -> list[Verdict]:
-        """Verdicts after each prefix of ``letters`` (letter indices)."""
-        q, out = 0, []
-        for x in letters:
-            q = self.successor(q, x)
-            out.append(self.verdicts[q])
-        return out
-
-    def table(self) -> list[list[int]]:
-        """The dense transition table ``table[state][letter]``."""
-        width = self.alphabet.num_letters
-        rows = []
-        for row in self.delta:
-            dense = [0] * width
-            for guard, t in row:
-                g, v = guard, 0
-                while g:
-                    low = g & -g
-                    v = low.bit_length() - 1
-                    dense[v] = t
-                    g ^= low
-            rows.append(dense)
-        return rows
+    def verdicts(self) -> list[Verdict]:
+        """The verdict of each state (the machine's outputs)."""
+        return self.outputs
 
     def ltl3(self) -> MonitorAutomaton:
         """The minimal machine of the LTL3 verdicts alone (``self`` when it has
@@ -158,12 +117,9 @@ def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> Monito
     # Both automata use the atoms of f in the same order.
     assert positive.atoms == negative.atoms == alphabet.atoms
     start = (frozenset(_live_initial(positive)), frozenset(_live_initial(negative)))
-    index = {start: 0}
-    order = [start]
+    states = Exploration([start])
     delta: list[list[tuple[int, int]]] = []
-    i = 0
-    while i < len(order):
-        pos, neg = order[i]
+    for _, (pos, neg) in states:
         edges = [(e, 0) for q in sorted(pos) for e in positive.edges[q]]
         edges += [(e, 1) for q in sorted(neg) for e in negative.edges[q]]
         successors: dict[tuple[frozenset[int], frozenset[int]], int] = {}
@@ -171,16 +127,8 @@ def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> Monito
             p = frozenset(edges[m][0].dst for m in members if edges[m][1] == 0)
             n = frozenset(edges[m][0].dst for m in members if edges[m][1] == 1)
             successors[(p, n)] = successors.get((p, n), 0) | part
-        row = []
-        for key, guard in successors.items():
-            j = index.get(key)
-            if j is None:
-                j = index[key] = len(order)
-                order.append(key)
-            row.append((guard, j))
-        delta.append(row)
-        i += 1
-    verdicts = [_verdict(p, n) for p, n in order]
+        delta.append([(guard, states.number(key)) for key, guard in successors.items()])
+    verdicts = [_verdict(p, n) for p, n in states.keys]
     classes = minimize_moore(delta, verdicts)
     machine = _quotient(alphabet, delta, verdicts, classes, str(f))
     return _with_finite_output(machine, f) if finite else machine
@@ -194,27 +142,18 @@ def _with_finite_output(machine: MonitorAutomaton, f: Formula) -> MonitorAutomat
     # output yet) so that the product explores fewer pairs.
     dfa_class = minimize_moore([[(1 << x, t) for x, t in enumerate(row)] for row in dfa], accepting)
     ltl3 = machine.table()
-    start = (0, dfa_class[0])
-    index = {start: 0}
-    order = [start]
+    states = Exploration([(0, dfa_class[0])])
     delta: list[list[tuple[int, int]]] = []
     representative = {c: q for q, c in reversed(list(enumerate(dfa_class)))}
-    i = 0
-    while i < len(order):
-        q3, c = order[i]
+    for _, (q3, c) in states:
         row3, row = ltl3[q3], dfa[representative[c]]
         guards: dict[int, int] = {}
         for x in range(machine.alphabet.num_letters):
-            key = (row3[x], dfa_class[row[x]])
-            j = index.get(key)
-            if j is None:
-                j = index[key] = len(order)
-                order.append(key)
+            j = states.number((row3[x], dfa_class[row[x]]))
             guards[j] = guards.get(j, 0) | 1 << x
         delta.append([(g, j) for j, g in guards.items()])
-        i += 1
-    verdicts = [machine.verdicts[q3] for q3, _ in order]
-    accept = [accepting[representative[c]] for _, c in order]
+    verdicts = [machine.verdicts[q3] for q3, _ in states.keys]
+    accept = [accepting[representative[c]] for _, c in states.keys]
     # The initial state's LTLf output is free (no verdict on the empty trace):
     # take whichever value gives the smaller minimal machine.  Any machine
     # right on non-empty traces outputs one of the two there, so this is the
@@ -288,7 +227,7 @@ def monitor_from_automaton(aut) -> MonitorAutomaton:
     trivial = live.num_sets == 0
     reaches_empty = _reaches_empty(sub) if trivial else None
     verdicts = []
-    for i, subset in enumerate(sub.subsets):
+    for i, subset in enumerate(sub.outputs):
         if not subset:
             verdicts.append(Verdict.VIOLATED)
         elif trivial and not reaches_empty[i]:
@@ -305,7 +244,7 @@ def _reaches_empty(sub) -> list[bool]:
     for q, row in enumerate(sub.delta):
         for _, t in row:
             preds.setdefault(t, set()).add(q)
-    hit = [not s for s in sub.subsets]
+    hit = [not s for s in sub.outputs]
     todo = [q for q, h in enumerate(hit) if h]
     while todo:
         t = todo.pop()

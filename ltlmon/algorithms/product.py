@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.explore import Exploration
 
 
 def product(a: Automaton, b: Automaton) -> Automaton:
@@ -13,24 +14,15 @@ def product(a: Automaton, b: Automaton) -> Automaton:
     if a.alphabet != b.alphabet:
         raise ValueError(f"product of automata over different atoms: {a.atoms} and {b.atoms}")
     shift = a.num_sets
-    index = {(a.initial, b.initial): 0}
-    order = [(a.initial, b.initial)]
+    states = Exploration([(a.initial, b.initial)])
     edges: list[list[Edge]] = []
-    i = 0
-    while i < len(order):
-        p, q = order[i]
+    for _, (p, q) in states:
         row = []
         for e in a.edges[p]:
             for f in b.edges[q]:
                 g = e.guard & f.guard
                 if not g:
                     continue
-                key = (e.dst, f.dst)
-                j = index.get(key)
-                if j is None:
-                    j = index[key] = len(order)
-                    order.append(key)
-                row.append(Edge(j, g, e.marks | f.marks << shift))
+                row.append(Edge(states.number((e.dst, f.dst)), g, e.marks | f.marks << shift))
         edges.append(row)
-        i += 1
     return Automaton(a.alphabet, edges, num_sets=a.num_sets + b.num_sets)

@@ -20,6 +20,7 @@ eventualities (any run through the first can use the second instead).
 from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.explore import Exploration
 from ..automata.guards import Alphabet
 from ..logic import formula as fm
 from ..logic.formula import Formula
@@ -226,24 +227,16 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
     tab = Tableau(alphabet)
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
-    index: dict[Formula, int] = {f: 0}
-    order: list[Formula] = [f]
+    states = Exploration([f])
     raw_edges: list[list[tuple[int, int, Obligations]]] = []
     eventualities: set[Formula] = set()
-    i = 0
-    while i < len(order):
-        state = order[i]
+    for _, state in states:
         out = []
         successors = _combine if merge_successors else _separate
         for guard, nxt, postponed in successors(tab.terms(state), tab):
-            j = index.get(nxt)
-            if j is None:
-                j = index[nxt] = len(order)
-                order.append(nxt)
-            out.append((j, guard & alphabet.full, postponed))
+            out.append((states.number(nxt), guard & alphabet.full, postponed))
             eventualities |= postponed
         raw_edges.append(out)
-        i += 1
     sets = {e: k for k, e in enumerate(sorted(eventualities, key=tab.sort_key))}
     full = (1 << len(sets)) - 1
     edges = []
@@ -255,5 +248,5 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
                 pending |= 1 << sets[e]
             row.append(Edge(dst, guard, full & ~pending))
         edges.append(row)
-    names = [str(s) for s in order]
+    names = [str(s) for s in states.keys]
     return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names)

@@ -21,21 +21,18 @@ from collections import deque
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.moore import MooreMachine
 from ..errors import TooLarge
 from .minimize import minimize_moore
-from .powerset import SubsetAutomaton, subset_construction
+from .powerset import subset_construction
 
 
-class WeakDBA:
-    """A complete weak DBA: ``delta`` as in :class:`SubsetAutomaton`, ``accepting`` per state."""
+class WeakDBA(MooreMachine):
+    """A complete weak DBA: a :class:`MooreMachine` whose output says whether a state is accepting."""
 
-    def __init__(self, alphabet, delta: list[list[tuple[int, int]]], accepting: list[bool]):
-        self.alphabet = alphabet
-        self.delta = delta
-        self.accepting = accepting
-
-    def num_states(self) -> int:
-        return len(self.delta)
+    @property
+    def accepting(self) -> list[bool]:
+        return self.outputs
 
     def is_weak(self) -> bool:
         """Every SCC is entirely accepting or entirely rejecting."""
@@ -54,7 +51,7 @@ class WeakDBA:
         return Automaton(self.alphabet, edges, num_sets=1, state_based=True)
 
 
-def _cycle_word(sub: SubsetAutomaton, scc: set[int], paths_from_start) -> tuple[list[int], list[int]]:
+def _cycle_word(sub: MooreMachine, scc: set[int], paths_from_start) -> tuple[list[int], list[int]]:
     """A lasso word that reaches a state of ``scc`` and then loops inside it."""
     s = min(scc)
     prefix = paths_from_start(s)

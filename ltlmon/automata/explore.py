@@ -1,0 +1,62 @@
+"""The work-list of every construction that builds an automaton state by state.
+
+A construction names its states by whatever keys it likes (pairs of states,
+subsets, formulas, ...).  :class:`Exploration` numbers the keys in the order
+they are first seen and hands them back in that order, those found while
+iterating included (a breadth-first exploration), as Owl's memoizing
+automata do; the construction only says what the successors of one state
+are.  Used by the product, the tableau, the subset construction, the
+monitor construction, degeneralisation and the LDBA construction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Iterable, Iterator
+from typing import Generic, TypeVar
+
+from ..errors import TooLarge
+
+K = TypeVar("K", bound=Hashable)
+
+
+class Exploration(Generic[K]):
+    """States numbered in order of discovery, visited in that order.
+
+    ``limit``: discovering a state beyond ``limit`` states raises
+    ``too_many(limit)`` (the initial states are always admitted).
+    """
+
+    def __init__(self, initial: Iterable[K] = (), limit: int | None = None,
+                 too_many: Callable[[int], Exception] | None = None):
+        self.index: dict[K, int] = {}
+        self.keys: list[K] = []
+        self.limit = limit
+        self.too_many = too_many
+        for key in initial:
+            if key not in self.index:
+                self.index[key] = len(self.keys)
+                self.keys.append(key)
+
+    def number(self, key: K) -> int:
+        """The number of ``key``, a new one (queued for a visit) the first time it is seen."""
+        i = self.index.get(key)
+        if i is None:
+            if self.limit is not None and len(self.keys) >= self.limit:
+                raise (self.too_many or _too_many)(self.limit)
+            i = self.index[key] = len(self.keys)
+            self.keys.append(key)
+        return i
+
+    def __len__(self) -> int:
+        return len(self.keys)
+
+    def __iter__(self) -> Iterator[tuple[int, K]]:
+        """``(number, key)`` of every state, those discovered during the iteration included."""
+        i = 0
+        while i < len(self.keys):
+            yield i, self.keys[i]
+            i += 1
+
+
+def _too_many(limit: int) -> Exception:
+    return TooLarge(f"more than {limit} states")
