@@ -75,3 +75,21 @@ def test_the_former_flat_module_names_still_import_with_a_warning():
     old_pickle = new_pickle.replace(b"ltlmon.runtime.costs", b"ltlmon.costs")
     assert pickle.loads(old_pickle) == ltlmon.Rule("r", "G a")
     assert callable(ltlmon.monitor) and callable(ltlmon.translate) and callable(ltlmon.simplify)
+
+
+def test_the_former_runtime_module_names_are_still_there():
+    from ltlmon.runtime import (  # noqa: F401
+        VERDICT_CODES,
+        EmptyTraceError,
+        LetterEncoder,
+        LetterError,
+        Monitor,
+        MonitorBank,
+        NoFiniteOutputError,
+    )
+
+    assert Monitor is ltlmon.Monitor and MonitorBank is ltlmon.MonitorBank
+    assert LetterEncoder is ltlmon.LetterEncoder
+    import ltlmon.runtime.monitor as module
+
+    assert module.Monitor is Monitor  # the submodule is not shadowed
