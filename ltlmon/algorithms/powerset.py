@@ -1,0 +1,54 @@
+"""Subset construction over guard truth tables.
+
+Used by the minimal weak deterministic Büchi automata of obligation formulas
+(:mod:`ltlmon.algorithms.wdba`) and by the LTL3 monitors.
+"""
+
+from __future__ import annotations
+
+from ..automata.automaton import Automaton
+from ..automata.explore import Exploration
+from ..automata.moore import MooreMachine
+from ..errors import TooLarge
+
+
+def split_letters(guards: list[int], full: int) -> list[tuple[int, tuple[int, ...]]]:
+    """Partition the letters ``full`` into classes that no guard separates.
+
+    Returns ``(class, indices of the guards that contain it)`` for every
+    non-empty class.
+    """
+    parts: list[tuple[int, tuple[int, ...]]] = [(full, ())]
+    for i, g in enumerate(guards):
+        refined = []
+        for part, members in parts:
+            inside = part & g
+            if inside:
+                refined.append((inside, members + (i,)))
+                outside = part & ~g
+                if outside:
+                    refined.append((outside, members))
+            else:
+                refined.append((part, members))
+        parts = refined
+    return parts
+
+
+def subset_construction(aut: Automaton, limit: int | None = None,
+                        start: frozenset[int] | None = None) -> MooreMachine:
+    """The reachable part of the powerset automaton of ``aut`` (acceptance ignored):
+    a complete deterministic machine whose output in each state is its subset of
+    ``aut``'s states (the empty set, when reachable, is a state too).  More than
+    ``limit`` subsets raise :class:`~ltlmon.errors.TooLarge`."""
+    full = aut.alphabet.full
+    first = start if start is not None else frozenset((aut.initial,))
+    states = Exploration([first], limit=limit, too_many=lambda n: TooLarge(f"more than {n} subsets"))
+    delta: list[list[tuple[int, int]]] = []
+    for _, subset in states:
+        edges = [e for q in sorted(subset) for e in aut.edges[q]]
+        successors: dict[frozenset[int], int] = {}
+        for part, members in split_letters([e.guard for e in edges], full):
+            target = frozenset(edges[m].dst for m in members)
+            successors[target] = successors.get(target, 0) | part
+        delta.append([(guard, states.number(target)) for target, guard in successors.items()])
+    return MooreMachine(aut.alphabet, delta, states.keys)
