@@ -50,6 +50,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     except TrainingInterrupted as stop:
         print(f"ltlmon-rl: {stop}", file=sys.stderr)
         return 130
+    except KeyboardInterrupt:       # outside the training loop
+        print("ltlmon-rl: interrupted while setting up or saving; nothing new saved", file=sys.stderr)
+        return 130
     print(f"saved {Path(args.out) / 'model.zip'}")
     return 0
 
