@@ -306,13 +306,22 @@ def test_cli_train_exits_130_and_says_where_it_saved_on_ctrl_c(tmp_path):
 
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "ltlmon_rl", "train", "--env", "gridworld", "--steps", "10000000",
-                             "--algo", "n_steps=64", "--algo", "batch_size=64", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    log = out / "progress.csv"
-    deadline = time.time() + 300
-    while time.time() < deadline and (not log.exists() or len(log.read_text().splitlines()) < 2):
-        time.sleep(0.5)     # until the first rollout is logged: learn() is running
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=300)
+                             "--algo", "n_steps=64", "--algo", "batch_size=64", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            # a shell's background job ignores SIGINT, and Python then installs no
+                            # KeyboardInterrupt handler: give the trainer the default disposition
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        log = out / "progress.csv"
+        deadline = time.time() + 300
+        while time.time() < deadline and (not log.exists() or len(log.read_text().splitlines()) < 2):
+            time.sleep(0.5)     # until the first rollout is logged: learn() is running
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=300)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, err
     assert "interrupted at" in err and "continue with --resume" in err and "Traceback" not in err
     assert list((out / "checkpoints").glob("model_*_steps.zip"))
