@@ -301,6 +301,7 @@ def save_run(model, path: Path) -> Path:
 
 
 def checkpoint_path(directory: Path, steps: int) -> Path:
+    """Where the checkpoint of ``steps`` lies in ``directory`` (what :func:`resume_source` looks for)."""
     return directory / f"model_{steps}_steps.zip"
 
 
