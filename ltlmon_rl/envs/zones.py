@@ -12,6 +12,7 @@ Use ``register_zones()`` and ``gymnasium.make("ltlmon_rl/Zones-v0")`` for the
 
 from __future__ import annotations
 
+import math
 import os
 
 # The GL backend is chosen when mujoco is imported; EGL renders headless.
@@ -378,10 +379,12 @@ class ZonesEnv(gymnasium.Env):
         """Apply (throttle, steering) for ``frame_skip`` physics steps; values outside
         [-1, 1] are clipped, NaN or infinite ones refused (MuJoCo would integrate them
         into an unstable simulation and a silent reward of 0)."""
-        action = np.asarray(action, dtype=np.float64)
-        if action.shape != (2,) or not np.isfinite(action).all():
+        # plain floats: np.asarray + np.isfinite + np.clip cost 6 µs, 6% of a step
+        if np.shape(action) != (2,) or not (math.isfinite(action[0]) and math.isfinite(action[1])):
             raise ValueError(f"ZonesEnv action must be 2 finite numbers (throttle, steering), got {action!r}")
-        self.data.ctrl[:] = np.clip(action, -1.0, 1.0)
+        throttle, steering = float(action[0]), float(action[1])
+        self.data.ctrl[0] = min(1.0, max(-1.0, throttle))
+        self.data.ctrl[1] = min(1.0, max(-1.0, steering))
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         dist = self._update_labels()
         goal_distance = float(dist[-1])
