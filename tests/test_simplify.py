@@ -6,18 +6,9 @@ from ltlmon import parse
 from ltlmon.logic.nnf import nnf
 from ltlmon.logic.semantics import holds
 from ltlmon.logic.simplify import simplify
+from formulas import assert_nnf
 from strategies import formula_with_atoms, lassos
 
-
-NNF_OPS = {fm.TRUE_OP, fm.FALSE_OP, fm.AP, fm.NOT, fm.AND, fm.OR, fm.X_OP, fm.F_OP, fm.G_OP,
-           fm.U_OP, fm.R_OP, fm.W_OP, fm.M_OP}
-
-
-def assert_nnf(f):
-    for node in f.subformulas():
-        assert node.op in NNF_OPS, node
-        if node.op == fm.NOT:
-            assert node.children[0].op == fm.AP
 
 
 @pytest.mark.parametrize("text, expected", [

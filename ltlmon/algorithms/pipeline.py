@@ -26,18 +26,9 @@ TYPES = ("buchi", "tba", "tgba", "ldba")
 
 
 def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "letter") -> Automaton:
-    """Translate an LTL formula (text or :class:`Formula`) to an automaton.
-
-    ``type="buchi"``: state-based Büchi automaton (the textbook kind);
-    ``type="tba"``: transition-based Büchi automaton (what Spot's
-    ``translate(f, "BA")`` returns); ``type="tgba"``: transition-based
-    generalised Büchi automaton; ``type="ldba"``: limit-deterministic
-    (transition-based) Büchi automaton, with ``jumps="letter"`` (a plain
-    Büchi automaton) or ``jumps="epsilon"`` (ε-jumps into the deterministic
-    part, see :mod:`ltlmon.algorithms.ldba`).  The automaton's atoms are
-    those of the formula as written, in order of appearance, even when
-    simplification removes some of them.
-    """
+    """The ω-automaton of ``formula`` of ``type`` (one of :data:`TYPES`), built by the
+    pipeline of this module; :func:`ltlmon.algorithms.translate.translate` documents the
+    types and ``jumps`` and adds ``type="monitor"``."""
     if type not in TYPES:
         raise ValueError(f"unknown automaton type {type!r}; expected one of {', '.join(TYPES)}")
     f = as_formula(formula)
