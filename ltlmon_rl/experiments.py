@@ -24,6 +24,11 @@ and a list of methods::
     method = "ppo-shield"
     shield = { horizon = 25 }            # optional: lookahead steps (ppo-shield, ppo-mask)
 
+A longer budget can build on a finished experiment: ``continue_from =
+"results/zones-main-10hz"`` copies each run of that folder with the same
+label and seed (and the same settings) before training it on to ``steps``,
+recording the source in ``continued_from.json`` and ``eval.json``.
+
 ``run_experiment`` trains and evaluates every (method, seed) in its own
 process (``--jobs`` at a time, seed by seed) under ``<out>/runs/<label>-s<seed>``;
 a run with an ``eval.json`` for the full budget is skipped, an interrupted one
@@ -39,6 +44,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -79,6 +85,7 @@ class Experiment:
     episodes: int = 10
     checkpoint_every: int = 0
     n_envs: int | None = None
+    continue_from: str = ""   # another experiment's output folder whose runs this one extends
 
     @classmethod
     def load(cls, path: str | Path) -> "Experiment":
@@ -107,19 +114,45 @@ def _finished(directory: Path, steps: int) -> bool:
     return path.exists() and json.loads(path.read_text()).get("train_steps", 0) >= steps
 
 
-def _check_same_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
-    """Refuse to reuse or resume a run directory that a different configuration made."""
+def _changed_settings(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> list[str]:
+    """The settings (other than the budget) in which the run stored in ``directory``
+    differs from ``entry`` on ``seed``; none when the directory holds no run."""
     path = directory / "config.json"
     if not path.exists():
-        return
+        return []
     stored = json.loads(path.read_text())
     wanted = {"env": exp.env, "method": entry.method, "spec": entry.spec_of(exp), "seed": seed,
               "algo": entry.algo, "limits": {k: float(v) for k, v in entry.limits.items()},
               "drop_rules": list(entry.drop), "shield": entry.shield}
-    changed = sorted(k for k, v in wanted.items() if stored.get(k) != v)
+    return sorted(k for k, v in wanted.items() if stored.get(k) != v)
+
+
+def _check_same_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
+    """Refuse to reuse or resume a run directory that a different configuration made."""
+    changed = _changed_settings(directory, exp, entry, seed)
     if changed:
         raise ValueError(f"{directory} was made with other settings ({', '.join(changed)} differ from "
                          f"{exp.name}'s {entry.label!r}); delete it to train this configuration")
+
+
+CONTINUED_FROM = "continued_from.json"
+
+
+def _continue_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
+    """Seed a new run directory with the finished run of the same label and seed in
+    ``exp.continue_from`` (model, checkpoints, normalisation statistics, logs; not its
+    evaluation), so that training goes on from there instead of from scratch."""
+    source = run_dir(Path(exp.continue_from), entry, seed)
+    if resume_source(directory) is not None or not (source / "model.zip").exists():
+        return
+    changed = _changed_settings(source, exp, entry, seed)
+    if changed:
+        raise ValueError(f"continue_from: {source} was made with other settings ({', '.join(changed)} differ "
+                         f"from {exp.name}'s {entry.label!r})")
+    shutil.copytree(source, directory, dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("eval.json", ".lock", "*.png"))
+    steps = json.loads((source / "eval.json").read_text())["train_steps"] if (source / "eval.json").exists() else None
+    (directory / CONTINUED_FROM).write_text(json.dumps({"run": str(source), "steps": steps}, indent=2) + "\n")
 
 
 def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
@@ -131,6 +164,8 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
     if pid is not None:     # another sweep over the same folder trains it now
         return f"{directory.name}: skipped, being trained by process {pid}"
     directory.mkdir(parents=True, exist_ok=True)
+    if exp.continue_from:
+        _continue_run(directory, exp, entry, seed)
     cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", entry.spec_of(exp),
            "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory)]
     if resume_source(directory) is not None:     # an interrupted or shorter run: continue it
@@ -153,6 +188,10 @@ def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
                            str(exp.episodes)]):
             if subprocess.run(step, stdout=log, stderr=subprocess.STDOUT).returncode:
                 raise RunFailed(f"{directory.name}: FAILED ({step[3]}), see {log_path}")
+    if (directory / CONTINUED_FROM).exists():    # provenance beside the figures it qualifies
+        result = json.loads((directory / "eval.json").read_text())
+        result["continued_from"] = json.loads((directory / CONTINUED_FROM).read_text())
+        (directory / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
     return f"{directory.name}: trained and evaluated"
 
 

@@ -220,3 +220,38 @@ def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, 
         other.wait()
     assert f"PPO-s0: skipped, being trained by process {other.pid}" in capsys.readouterr().out
     assert not (directory / "config.json").exists()
+
+
+def test_continue_from_trains_a_finished_run_on_to_a_longer_budget(tmp_path):
+    import json
+
+    from ltlmon_rl.training import read_progress
+
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG)
+    short = Experiment.load(path)
+    run_experiment(short, tmp_path / "short", jobs=1, labels=["PPO"])
+    longer_path = tmp_path / "longer.toml"
+    longer_path.write_text(CONFIG.replace("steps = 512", "steps = 1024").replace(
+        "episodes = 2\n", f'episodes = 2\ncontinue_from = "{tmp_path / "short"}"\n'))
+    longer = Experiment.load(longer_path)
+    run_experiment(longer, tmp_path / "longer", jobs=1, labels=["PPO"])
+    directory = run_dir(tmp_path / "longer", longer.methods[0], 0)
+    assert "resuming from model.zip at 512 steps" in (directory / "train.log").read_text()
+    result = json.loads((directory / "eval.json").read_text())
+    assert result["train_steps"] == 1024
+    assert result["continued_from"] == {"run": str(run_dir(tmp_path / "short", short.methods[0], 0)), "steps": 512}
+    steps = [row["time/total_timesteps"] for row in read_progress(directory / "progress.csv")]
+    assert steps[0] < 512 < steps[-1] == 1024    # the log holds the first 512 steps and the new ones
+
+
+def test_continue_from_refuses_a_source_run_with_other_settings(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG)
+    exp = Experiment.load(path)
+    run_experiment(exp, tmp_path / "short", jobs=1, labels=["PPO-LTL-strict"])
+    changed = CONFIG.replace('"blue-until-green" = 0.5', '"blue-until-green" = 0.7').replace(
+        "episodes = 2\n", f'episodes = 2\ncontinue_from = "{tmp_path / "short"}"\n')
+    path.write_text(changed.replace("steps = 512", "steps = 1024"))
+    with pytest.raises(ValueError, match="continue_from: .* [(]limits differ"):
+        run_experiment(Experiment.load(path), tmp_path / "longer", jobs=1, labels=["PPO-LTL-strict"])
