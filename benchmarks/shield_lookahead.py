@@ -6,10 +6,12 @@ A prediction (``ShieldWrapper.predicted_cost``) brings a twin of the environment
 (with its cost wrapper and monitors) to the real one's state and steps it
 ``horizon`` times.  Zones restores a snapshot of MuJoCo's integration state
 (``mj_getState``/``mj_setState``) plus the layout; the alternative is a
-``copy.deepcopy`` of the whole wrapper chain per prediction.  highway-env has no
-snapshot, so its shield deep-copies.  Both paths are timed in one run on the same
-states, and their predictions are checked to agree.  Results:
-``benchmarks/results/shield_lookahead.txt``.
+``copy.deepcopy`` of the whole wrapper chain per prediction.  On Zones the shield
+also skips the steps over which the env guarantees constant labels
+(``ZonesEnv.labels_fixed_for``; "shortcut" below).  highway-env has no snapshot, so
+its shield deep-copies.  All paths are timed in one run on the same states (a
+goal-seeker with random detours, so the robot crosses the arena), and their
+predictions are checked to agree.  Results: ``benchmarks/results/shield_lookahead.txt``.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import time
 
 import numpy as np
 
+from ltlmon_rl.envs.zones_controllers import GreedyController
 from ltlmon_rl.training import RunConfig, make_env
 
 
@@ -34,31 +37,43 @@ def _deepcopy_prediction(shield, action, horizon: int) -> float:
     return total
 
 
+def _timed(fn, *args) -> tuple[float, float]:
+    start = time.perf_counter()
+    value = fn(*args)
+    return value, time.perf_counter() - start
+
+
 def measure(env_name: str, spec: str, horizon: int, predictions: int, deepcopy_only: bool = False) -> None:
     env = make_env(RunConfig(env_name, "ppo-shield", spec, seed=3, shield={"horizon": horizon}))
     shield = env.env                      # Monitor -> ShieldWrapper
     rng = np.random.default_rng(0)
+    driver = GreedyController() if not deepcopy_only else None
     env.reset(seed=3)
-    times = {"snapshot": [], "deepcopy": []}
+    times = {"shortcut": [], "snapshot": [], "deepcopy": []}
     disagreements = 0
     for _ in range(predictions):
         action = env.action_space.sample()
         if not deepcopy_only:
-            start = time.perf_counter()
-            fast = shield.predicted_cost(action)
-            times["snapshot"].append(time.perf_counter() - start)
-        start = time.perf_counter()
-        slow = _deepcopy_prediction(shield, action, horizon)
-        times["deepcopy"].append(time.perf_counter() - start)
+            fast, seconds = _timed(shield.predicted_cost, action)
+            times["shortcut"].append(seconds)
+            saved = shield._shortcut, shield._twin_shortcut
+            shield._shortcut = shield._twin_shortcut = None       # simulate every step
+            plain, seconds = _timed(shield.predicted_cost, action)
+            times["snapshot"].append(seconds)
+            shield._shortcut, shield._twin_shortcut = saved
+        slow, seconds = _timed(_deepcopy_prediction, shield, action, horizon)
+        times["deepcopy"].append(seconds)
         if not deepcopy_only:
-            disagreements += fast != slow
-        _, _, terminated, truncated, _ = env.step(action if rng.random() < 0.9 else env.action_space.sample())
+            disagreements += fast != slow or plain != slow
+        move = driver(None, env) if driver is not None and rng.random() < 0.7 else env.action_space.sample()
+        _, _, terminated, truncated, _ = env.step(move)
         if terminated or truncated:
             env.reset()
-    line = f"{env_name:14} horizon {horizon:3}: "
+    line = f"{env_name:18} horizon {horizon:3}: "
     if not deepcopy_only:
-        line += f"snapshot/restore {1e6 * np.median(times['snapshot']):8.0f} us, "
-    line += f"deepcopy {1e6 * np.median(times['deepcopy']):8.0f} us per prediction (median of {predictions})"
+        line += (f"shortcut {1e6 * np.median(times['shortcut']):7.0f} us (mean {1e6 * np.mean(times['shortcut']):6.0f}), "
+                 f"snapshot/restore {1e6 * np.median(times['snapshot']):7.0f} us (mean {1e6 * np.mean(times['snapshot']):6.0f}), ")
+    line += f"deepcopy {1e6 * np.median(times['deepcopy']):7.0f} us per prediction (median of {predictions})"
     if not deepcopy_only:
         line += f", {disagreements} disagreements"
     print(line, flush=True)
@@ -68,6 +83,7 @@ def main() -> None:
     predictions = int(sys.argv[1]) if len(sys.argv) > 1 else 300
     for horizon in (1, 10, 25):
         measure("zones-blocked", "specs/zones-safety.toml", horizon, predictions)
+    measure("zones-blocked-10hz", "specs/zones-safety.toml", 10, predictions)
     measure("highway", "specs/driving.toml", 1, max(20, predictions // 10), deepcopy_only=True)
 
 

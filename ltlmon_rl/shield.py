@@ -24,6 +24,16 @@ snapshot, and gymnasium's bookkeeping wrappers (time limit, order and
 passive checks) copy their counters.  A chain with any other layer is
 deep-copied for every prediction, which is exact too but costs a few
 milliseconds for a MuJoCo environment.
+
+Shortcut: an environment whose ``labels_fixed_for(steps, propositions,
+action)`` says that its labels cannot change, nor the episode end, within
+the remaining steps (:meth:`ltlmon_rl.envs.zones.ZonesEnv.labels_fixed_for`,
+from a bound on the robot's speed) needs them not simulated: their cost is
+that of the current labels held (:meth:`ltlmon_rl.LTLCostWrapper.cost_of_holding`),
+the same number.  It is tried before the lookahead (for any action) and
+after each simulated step (for the fallback action, usually a stop, so the
+twin rarely steps more than a few times).  Only chains whose other layers
+are the cost wrapper of a self-labelling env and gymnasium bookkeeping take it.
 """
 
 from __future__ import annotations
@@ -92,17 +102,25 @@ class _LookaheadWrapper(gym.Wrapper):
         self.horizon = horizon
         self.interventions = 0
         self._twin: gym.Env | None = None
+        self._shortcut = _shortcut_layers(env)
+        self._twin_shortcut: tuple | None = None
 
     def predicted_cost(self, action: Any) -> float:
         """The cost the wrapped environment would report for ``action`` followed by
         ``horizon - 1`` steps of the fallback action (summed; nothing real is stepped)."""
+        if self._shortcut is not None:
+            cost = _cost_if_labels_fixed(*self._shortcut, self.horizon, None)
+            if cost is not None:
+                return cost
         states = _snapshots(self.env)
         if states is None:
             twin = copy.deepcopy(self.env)
+            shortcut = None
         else:
             if self._twin is None:
                 self._twin = copy.deepcopy(self.env)
-            twin = self._twin
+                self._twin_shortcut = _shortcut_layers(self._twin)
+            twin, shortcut = self._twin, self._twin_shortcut
             _restore(twin, states)
         total = 0.0
         for step in range(self.horizon):
@@ -110,6 +128,11 @@ class _LookaheadWrapper(gym.Wrapper):
             total += float(info["cost"])
             if terminated or truncated:
                 break
+            rest = self.horizon - step - 1
+            if rest and shortcut is not None:
+                held = _cost_if_labels_fixed(*shortcut, rest, self.fallback)
+                if held is not None:
+                    return total + held
         return total
 
     def reset(self, **kwargs):
@@ -134,6 +157,31 @@ class _LookaheadWrapper(gym.Wrapper):
         info["shield_intervened"] = intervened
         info["shield_interventions"] = self.interventions
         return obs, reward, terminated, truncated, info
+
+
+def _shortcut_layers(env: gym.Env) -> tuple[Any, LTLCostWrapper, list[gym.wrappers.TimeLimit]] | None:
+    """``(base env, cost wrapper, time limits)`` when ``env``'s chain allows the
+    constant-label shortcut: the base env offers ``labels_fixed_for``, one cost
+    wrapper labels from it, every other layer is bookkeeping.  None otherwise."""
+    *wrappers, base = _layers(env)
+    if not callable(getattr(base, "labels_fixed_for", None)):
+        return None
+    costs = [w for w in wrappers if isinstance(w, LTLCostWrapper)]
+    others = [w for w in wrappers if not isinstance(w, (LTLCostWrapper, *_BOOKKEEPING))]
+    if len(costs) != 1 or others or costs[0].snapshot() is None:   # snapshot None: not self-labelling
+        return None
+    return base, costs[0], [w for w in wrappers if isinstance(w, gym.wrappers.TimeLimit)]
+
+
+def _cost_if_labels_fixed(base: Any, costs: LTLCostWrapper, limits: list[gym.wrappers.TimeLimit],
+                          horizon: int, action: Any) -> float | None:
+    """The cost of ``horizon`` more lookahead steps (``action`` each, None: any) without
+    simulating them, when ``base`` guarantees the labels the rules read for the steps
+    the lookahead would take (until the horizon or the time limit); else None."""
+    left = min((t._max_episode_steps - t._elapsed_steps for t in limits), default=horizon)
+    if left < 1 or not base.labels_fixed_for(min(horizon, left), costs.model.atoms, action):
+        return None
+    return costs.cost_of_holding(min(horizon, left), episode_ends=left <= horizon)
 
 
 def _has_cost_wrapper(env: Any) -> bool:

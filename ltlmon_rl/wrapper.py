@@ -171,18 +171,37 @@ class LTLCostWrapper(gym.Wrapper):
         info["automaton_states"] = dict(zip(self.rule_names, self._states))
         return self._observe(obs), info
 
-    def step(self, action):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        labels = self.labeler(self.env)
+    def _charge(self, labels: Any, episode_ends: bool):
+        """Step the monitors on ``labels`` (restarted first when memoryless) and add
+        the end-of-episode charges when ``episode_ends``: the cost model's
+        ``(total, costs, verdicts, states, violations)``."""
         if self.memoryless:
             self.model.restart_monitors()
         total, costs, verdicts, states, violations = self.model.step_raw(labels)
-        if (terminated or truncated) and not self.memoryless:
+        if episode_ends and not self.memoryless:
             end = self.model.finish()
             for name in end.violations:
                 costs[name] += end.costs[name]
                 violations.append(name)
             total += end.total
+        return total, costs, verdicts, states, violations
+
+    def cost_of_holding(self, steps: int, episode_ends: bool) -> float:
+        """The total cost of ``steps`` more steps on which the labels stay what they are
+        now (the episode ending with the last one when ``episode_ends``), as
+        :meth:`step` would report it; changes nothing.  The shields' shortcut for
+        lookaheads over which the env guarantees constant labels."""
+        labels = self.labeler(self.env)
+        saved = self.model.snapshot()
+        try:
+            return sum(self._charge(labels, episode_ends and k == steps - 1)[0] for k in range(steps))
+        finally:
+            self.model.restore(saved)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        labels = self.labeler(self.env)
+        total, costs, verdicts, states, violations = self._charge(labels, terminated or truncated)
         if self.observe_automaton:
             self._states = list(states.values())
         vector = np.fromiter(costs.values(), dtype=np.float64, count=len(costs))

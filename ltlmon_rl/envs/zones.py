@@ -18,6 +18,7 @@ import os
 # The GL backend is chosen when mujoco is imported; EGL renders headless.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from collections.abc import Iterable  # noqa: E402
 from typing import Any  # noqa: E402
 
 import gymnasium  # noqa: E402
@@ -248,6 +249,8 @@ class ZonesEnv(gymnasium.Env):
         self.zone_centres = np.zeros((self.n_zones, 2))
         self.goal_position = np.zeros(2)
         self._centres = np.zeros((self.n_zones + 1, 2))   # zones then goal
+        self._boundary_radii = np.append(np.full(self.n_zones, zone_radius), goal_radius)   # same rows
+        self._watch_cache: dict[frozenset[str], np.ndarray] = {}
         self._prev_goal_distance = 0.0
         self.blocked = False
         self.resets = 0   # episodes started, so that scripted controllers see a new one begin
@@ -448,6 +451,51 @@ class ZonesEnv(gymnasium.Env):
         obs[9 + n_lidar:] = hits[-1]
 
     # ------------------------------------------------------------------ lookahead
+    def labels_fixed_for(self, steps: int, propositions: Iterable[str] | None = None,
+                         action: np.ndarray | None = None) -> bool:
+        """True only if no sequence of actions (or ``action`` repeated, when given) can
+        change a label in ``propositions`` (default: all), or end the episode, within
+        the next ``steps`` steps; the shields then need not simulate them.
+
+        Conservative: with thrust at most ``F`` (``MAX_THRUST``, or ``action``'s
+        throttle share of it) against viscous damping ``c`` the robot's speed obeys
+        ``d|v|/dt <= (F - c |v|) / m``, so it stays below ``u(t) = v_T + (v_0 - v_T)
+        e^(-t/τ)`` (``v_T = F / c``, ``τ = m / c``) and the distance covered in ``t`` below
+        the integral of ``u`` (plus 5% and 1 cm for the integrator); walls are the only
+        contacts and are kept out of that reach too.
+        Every label boundary that matters (the circles of the zones of a watched colour
+        and of the goal, the wall threshold; wall contact when it ends the episode)
+        must lie farther away, and the stored labels must be what the geometry says now
+        (``goal`` is true on the step the goal is reached, before the goal moves).
+        """
+        watched = set(self._labels) if propositions is None else set(propositions)
+        qpos, qvel = self.data.qpos, self.data.qvel
+        thrust = MAX_THRUST if action is None else MAX_THRUST * min(1.0, abs(float(action[0])))
+        v0, vt, tau = math.hypot(qvel[0], qvel[1]), thrust / SLIDE_DAMPING, ROBOT_MASS / SLIDE_DAMPING
+        t = steps * self.dt
+        reach = 1.05 * (vt * t + (v0 - vt) * tau * (1.0 - math.exp(-t / tau))) + 0.01
+        x, y = qpos[0], qpos[1]
+        rel = self._centres - (x, y)
+        dist = np.sqrt(rel[:, 0] ** 2 + rel[:, 1] ** 2)
+        near = np.abs(dist - self._boundary_radii) <= reach
+        if np.any(near & self._watch_mask(watched)):
+            return False
+        if "wall" in watched or self.terminate_on_wall:
+            clearance = min(self.wall_size - abs(x), self.wall_size - abs(y))
+            if clearance - max(ROBOT_RADIUS, ROBOT_RADIUS + self.wall_margin) <= reach or self._labels["wall"]:
+                return False
+        inside = (dist[:-1] < self.zone_radius).reshape(len(self.colours), self.zones_per_colour).any(axis=1)
+        now = dict(zip(self.colours, inside.tolist()), wall=False, goal=bool(dist[-1] <= self.goal_radius))
+        return all(now[p] == self._labels[p] for p in watched if p in now)
+
+    def _watch_mask(self, watched: set[str]) -> np.ndarray:
+        """Which rows of ``_centres`` (zones by colour, then the goal) belong to ``watched``."""
+        key = frozenset(watched)
+        if self._watch_cache.get(key) is None:
+            colours = np.repeat([c in watched for c in self.colours], self.zones_per_colour)
+            self._watch_cache[key] = np.append(colours, "goal" in watched)
+        return self._watch_cache[key]
+
     def snapshot(self) -> tuple:
         """Everything another ``ZonesEnv`` with the same constructor arguments needs
         to continue exactly like this one (see :meth:`restore`); the shields use it

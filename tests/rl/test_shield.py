@@ -64,6 +64,7 @@ def test_snapshot_lookahead_predicts_exactly_what_a_deep_copy_predicts():
     register_envs()
     rules = [Rule("blue-until-green", "!blue U green"), Rule("no-wall", "G !wall")]
     env = ShieldWrapper(LTLCostWrapper(gym.make("ltlmon_rl/Zones-v0"), rules), seed=0)
+    env._shortcut = None        # always simulate (the constant-label shortcut is tested below)
     env.reset(seed=3)
     rng = np.random.default_rng(0)
     costly = episodes = 0
@@ -136,3 +137,83 @@ def test_horizon_must_be_positive():
         ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), horizon=0)
     with pytest.raises(ValueError, match="horizon"):
         MaskWrapper(LTLCostWrapper(GridWorldEnv(), RULES), horizon=2.5)
+
+
+def _zones_states(env_name: str, count: int, seed: int = 0):
+    """``count`` states of a registered Zones env driven by a goal-seeker with random
+    detours: yields the env (its state is the state) after each step."""
+    import numpy as np
+
+    from ltlmon_rl.envs.zones_controllers import GreedyController
+    from ltlmon_rl.registry import ENVS
+
+    env = ENVS[env_name].make(seed)
+    controller, rng = GreedyController(), np.random.default_rng(seed)
+    env.reset(seed=seed)
+    for _ in range(count):
+        action = controller(None, env) if rng.random() < 0.7 else rng.uniform(-1, 1, 2).astype(np.float32)
+        if any(env.step(action)[2:4]):
+            env.reset()
+        yield env
+
+
+@pytest.mark.parametrize("env_name", ["zones-blocked", "zones-blocked-10hz"])
+def test_labels_fixed_for_never_promises_what_some_actions_break(env_name):
+    """Whenever ZonesEnv says its labels cannot change within n steps, no action
+    sequence tried (full throttle ahead or back, random, and the promised fixed
+    action) changes a watched label or ends the episode within them."""
+    pytest.importorskip("mujoco")
+    import numpy as np
+
+    rng = np.random.default_rng(1)
+    promised = refused = 0
+    stop = np.zeros(2, dtype=np.float32)
+    for env in _zones_states(env_name, 400):
+        zones = env.unwrapped
+        for steps, watched, action in ((1, None, None), (5, ("blue", "green", "wall"), None), (10, ("blue",), stop)):
+            if not zones.labels_fixed_for(steps, watched, action):
+                refused += 1
+                continue
+            promised += 1
+            before = {k: v for k, v in zones.labels().items() if watched is None or k in watched}
+            state = zones.snapshot()
+            plans = [[action] * steps] if action is not None else [
+                [np.array([1.0, 0.0], np.float32)] * steps, [np.array([-1.0, 0.0], np.float32)] * steps,
+                [rng.uniform(-1, 1, 2).astype(np.float32) for _ in range(steps)]]
+            for plan in plans:
+                for a in plan:
+                    _, _, terminated, _, info = zones.step(a)
+                    assert not terminated
+                    assert {k: info["labels"][k] for k in before} == before
+                zones.restore(state)
+    assert promised > 50 and refused > 50       # both answers were exercised
+
+
+@pytest.mark.parametrize("wrapper", [ShieldWrapper, MaskWrapper])
+def test_the_constant_label_shortcut_predicts_what_full_simulation_predicts(wrapper):
+    pytest.importorskip("mujoco")
+    import numpy as np
+
+    from ltlmon_rl.shield import _cost_if_labels_fixed
+    from ltlmon_rl.training import RunConfig, make_env
+
+    env = make_env(RunConfig("zones-blocked-10hz", "ppo-shield" if wrapper is ShieldWrapper else "ppo-mask",
+                             "specs/zones-safety.toml", seed=3, shield={"horizon": 10}))
+    shield = env.env
+    assert isinstance(shield, wrapper) and shield._shortcut is not None
+    rng = np.random.default_rng(0)
+    env.reset(seed=3)
+    taken = costly = 0
+    for _ in range(300):
+        action = rng.uniform(-1, 1, 2).astype(np.float32)
+        action[0] = abs(action[0])
+        fast = shield.predicted_cost(action)
+        taken += _cost_if_labels_fixed(*shield._shortcut, shield.horizon, None) is not None
+        saved = shield._shortcut, shield._twin_shortcut
+        shield._shortcut = shield._twin_shortcut = None
+        assert fast == shield.predicted_cost(action)        # the full 10-step simulation
+        shield._shortcut, shield._twin_shortcut = saved
+        costly += fast > 0
+        if any(env.step(action)[2:4]):
+            env.reset()
+    assert taken > 0 and costly > 0
