@@ -1,8 +1,9 @@
 """The ``ltlmon`` command line (also ``python -m ltlmon``).
 
 Subcommands: ``compile``, ``check``, ``draw``, ``info``, ``decompose``.
-Errors go to stderr with exit code 2; ``check`` exits with 1 when a rule is
-violated, so it can gate CI.
+Errors go to stderr as one line (a formula error adds its caret snippet)
+with exit code 2; ``check`` exits with 1 when a rule is violated, so it can
+gate CI.
 """
 
 from __future__ import annotations
@@ -10,23 +11,36 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Sequence, TypeVar
 
 from . import __version__
 from .algorithms.decompose import reach_avoid
 from .algorithms.hierarchy import classify
 from .algorithms.monitor import monitor_automaton
 from .algorithms.translate import TYPES, translate
-from .errors import LetterError, LTLError, LTLSyntaxError
+from .errors import LTLError, LTLSyntaxError, TranslationError
 from .io import render, to_dot, to_json
+from .io.textfile import read_lines, read_raw_lines
 from .logic.formula import Formula
 from .logic.parser import parse
 from .runtime.costs import CostModel
 from .runtime.spec import load_spec
+from .runtime.trace import TraceReport, check_trace
+
+T = TypeVar("T")
 
 FORMATS = ("hoa", "dot", "json", "svg", "png")
+STATE_NAMES = """\
+State names: each state is named by the formula it still has to satisfy.
+In a Büchi automaton (--type buchi or tba) made from a generalised one, the
+name ends in a level [k]: how many of the generalised automaton's acceptance
+sets the run has visited, in order, since it last accepted.  In a
+state-based one (buchi) the top level of a component is the accepting copy
+of the state ([1] with one set to count, [0] where every edge is accepting
+anyway), so one formula may name two states.  See docs/automata.md."""
 
 
 class CLIError(LTLError):
@@ -39,18 +53,26 @@ class Item:
 
     formula: Formula
     label: str
+    where: str | None = None  # "file:line" or "file:line: rule 'name'", for translation errors
+    rule: str | None = None  # "spec/rule" for a spec's rule
+
+
+def _translating(item: Item, build: Callable[[], T]) -> T:
+    """``build()``, with a translation error prefixed by where the item's formula came from."""
+    try:
+        return build()
+    except TranslationError as err:
+        if item.where is None:
+            raise
+        raise type(err)(f"{item.where}: cannot translate the formula: {err}") from None
+
+
+def plural(count: int, word: str) -> str:
+    """``1 state``, ``2 states``."""
+    return f"{count} {word}{'' if count == 1 else 's'}"
 
 
 # -- inputs --------------------------------------------------------------------
-def _read_lines(path: str) -> tuple[str, list[str]]:
-    if path == "-":
-        return "<stdin>", sys.stdin.read().splitlines()
-    try:
-        return path, Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError as err:
-        raise CLIError(f"cannot read {path}: {err.strerror}") from None
-
-
 def _parse_at(text: str, where: str) -> Formula:
     try:
         return parse(text)
@@ -64,17 +86,18 @@ def _items(args: argparse.Namespace) -> list[Item]:
     if args.input is not None:
         if args.input.endswith(".toml"):
             spec = load_spec(args.input)
-            items += [Item(parse(r.formula), f"{spec.name}/{r.name}") for r in spec.rules]
+            items += [Item(parse(r.formula), f"{spec.name}/{r.name}", r.origin, f"{spec.name}/{r.name}")
+                      for r in spec.rules]
         else:
             items.append(Item(_parse_at(args.input, "formula"), args.input))
     for text in args.formula or ():
         items.append(Item(_parse_at(text, "formula"), text))
     for path in args.file or ():
-        name, lines = _read_lines(path)
-        for number, line in enumerate(lines, 1):
+        name = "<stdin>" if path == "-" else path
+        for number, line in read_lines(path):
             text = line.strip()
             if text and not text.startswith("#"):
-                items.append(Item(_parse_at(text, f"{name}:{number}"), text))
+                items.append(Item(_parse_at(text, f"{name}:{number}"), text, f"{name}:{number}"))
     if not items:
         raise CLIError("no formula given: pass FORMULA, a SPEC.toml, -f FORMULA or -F FILE")
     return items
@@ -89,7 +112,7 @@ def _add_inputs(p: argparse.ArgumentParser) -> None:
 
 # -- building --------------------------------------------------------------------
 def _build(item: Item, kind: str, jumps: str):
-    return translate(item.formula, kind, jumps=jumps)
+    return _translating(item, lambda: translate(item.formula, kind, jumps=jumps))
 
 
 def _emit(data: str | bytes, out: str | None) -> None:
@@ -149,88 +172,79 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
 
 # -- check -------------------------------------------------------------------------
-def _read_trace(path: str) -> list[tuple[int, object]]:
-    name, lines = _read_lines(path)
-    letters = []
-    for number, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
-        try:
-            value = json.loads(line)
-        except json.JSONDecodeError as err:
-            raise CLIError(f"{name}:{number}: invalid JSON at column {err.colno}: {err.msg}") from None
-        if isinstance(value, list) and all(isinstance(x, str) for x in value):
-            letters.append((number, set(value)))
-        elif isinstance(value, dict) and all(isinstance(v, bool) for v in value.values()):
-            letters.append((number, value))
-        else:
-            raise CLIError(f"{name}:{number}: a trace line is a JSON list of true atoms or an object "
-                           "atom -> true/false")
-    return letters
-
-
 def cmd_check(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
-    model = CostModel(spec.rules, missing_as_false=args.missing_as_false)
-    trace = _read_trace(args.trace)
-    stats = {r.name: {"violations": 0, "cost": 0.0, "first": None} for r in spec.rules}
-    verdicts = {}
-    for step, (number, letter) in enumerate(trace, 1):
-        try:
-            result = model.step(letter)
-        except LetterError as err:
-            raise CLIError(f"{args.trace}:{number}: {err}") from None
-        for name in result.violations:
-            stats[name]["violations"] += 1
-            stats[name]["first"] = stats[name]["first"] or step
-        for name, cost in result.costs.items():
-            stats[name]["cost"] += cost
-        verdicts = result.verdicts
-        if args.verbose:
-            shown = " ".join(f"{n}={v}" for n, v in result.verdicts.items())
-            print(f"step {step}: cost {result.total:g}  {shown}")
-    width = max(len(r.name) for r in spec.rules)
-    print(f"{'rule':{width}}  {'verdict':9}  {'violations':>10}  {'first':>5}  {'cost':>8}")
-    for r in spec.rules:
-        s = stats[r.name]
-        verdict = str(verdicts.get(r.name, "undecided"))
-        first = "-" if s["first"] is None else str(s["first"])
-        print(f"{r.name:{width}}  {verdict:9}  {s['violations']:10d}  {first:>5}  {s['cost']:8.3f}")
-    violated = [n for n, s in stats.items() if s["violations"]]
-    total = sum(s["cost"] for s in stats.values())
-    print(f"{len(trace)} steps, total cost {total:g}; "
+    # letters may name the spec's atoms (declared propositions included) and nothing else
+    model = CostModel(spec.rules, missing_as_false=args.missing_as_false, propositions=spec.atoms)
+    source = "<stdin>" if args.trace == "-" else args.trace
+
+    def show(step, result):
+        shown = " ".join(f"{n}={v}" for n, v in result.verdicts.items())
+        print(f"step {step}: cost {result.total:g}  {shown}")
+
+    report = check_trace(model, read_raw_lines(args.trace, "the trace"), source, show if args.verbose else None)
+    _print_report(report)
+    return 1 if report.violated else 0
+
+
+def _print_report(report: TraceReport) -> None:
+    width = max(len("rule"), *(len(r.rule.name) for r in report.rules))
+    print(f"{'rule':{width}}  {'violations':>10}  {'first':>7}  {'last':>7}  {'cost':>9}  verdict")
+    restarted = at_end = False
+    for r in report.rules:
+        first = "-" if r.first is None else str(r.first)
+        last = "-" if r.last is None else str(r.last)
+        if r.charged_at_end:
+            first, last, at_end = (first if r.first else "end"), "end", True
+        mark = ""
+        if r.restarted:
+            mark, restarted = f" (since the restart after step {r.last})", True
+        print(f"{r.rule.name:{width}}  {r.violations:10d}  {first:>7}  {last:>7}  {r.cost:9.3f}  "
+              f"{r.verdict}{mark}")
+    violated = report.violated
+    print(f"{plural(report.steps, 'step')}, total cost {report.total_cost:g}; "
           + (f"violated: {', '.join(violated)}" if violated else "no rule violated"))
-    return 1 if violated else 0
+    if restarted:
+        print('A rule with on_violation = "reset" restarts after each violation, so it can be violated '
+              "again: 'violations' counts them all, 'verdict' judges the steps since the last restart.")
+    if at_end:
+        print('"end": the finite trace violates the rule (at_end = "charge", finite-trace semantics) '
+              "and nothing was charged for it before.")
 
 
 # -- info, decompose -----------------------------------------------------------------
 def cmd_info(args: argparse.Namespace) -> int:
     for item in _items(args):
-        f = item.formula
-        c = classify(f)
-        print(f"formula:      {f}")
-        print(f"atoms:        {', '.join(f.atoms()) or '(none)'}")
-        print(f"size:         {f.size}")
-        bound = "" if c.exact else " (upper bound: recurrence/persistence not proved)"
-        print(f"class:        {c.name} [{c.letter}]{bound}")
-        for kind in ("buchi", "tba", "tgba", "ldba"):
-            a = translate(f, kind)
-            det = "deterministic" if a.is_deterministic() else "nondeterministic"
-            print(f"{kind + ':':13} {a.num_states()} states, {a.num_edges()} edges, {det}, "
-                  f"{a.acceptance_name}")
-        m = monitor_automaton(f)
-        states = m.num_states()
-        kinds = ', '.join(sorted({str(v) for v in m.verdicts}))
-        print(f"{'monitor:':13} {states} state{'s' if states != 1 else ''} ({kinds})")
-        print()
+        _translating(item, lambda: _info(item))
     return 0
+
+
+def _info(item: Item) -> None:
+    f = item.formula
+    c = classify(f)
+    if item.rule is not None:
+        print(f"rule:         {item.rule}")
+    print(f"formula:      {f}")
+    print(f"atoms:        {', '.join(f.atoms()) or '(none)'}")
+    print(f"size:         {f.size}")
+    bound = "" if c.exact else " (upper bound: recurrence/persistence not proved)"
+    print(f"class:        {c.name} [{c.letter}]{bound}")
+    for kind in ("buchi", "tba", "tgba", "ldba"):
+        a = translate(f, kind)
+        det = "deterministic" if a.is_deterministic() else "nondeterministic"
+        print(f"{kind + ':':13} {plural(a.num_states(), 'state')}, {plural(a.num_edges(), 'edge')}, {det}, "
+              f"{a.acceptance_name}")
+    m = monitor_automaton(f)
+    kinds = ', '.join(sorted({str(v) for v in m.verdicts}))
+    print(f"{'monitor:':13} {plural(m.num_states(), 'state')} ({kinds})")
+    print()
 
 
 def cmd_decompose(args: argparse.Namespace) -> int:
     items = _items(args)
     for item in items:
-        sequences = reach_avoid(item.formula, state=args.state, max_sequences=args.max)
-        print(f"{item.formula}: {len(sequences)} reach-avoid sequence(s)")
+        sequences = _translating(item, lambda: reach_avoid(item.formula, state=args.state, max_sequences=args.max))
+        print(f"{item.formula}: {plural(len(sequences), 'reach-avoid sequence')}")
         for i, seq in enumerate(sequences, 1):
             print(f"sequence {i}:")
             for line in seq.describe():
@@ -245,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("compile", help="translate formulas to automata or monitors",
-                       description="Translate formulas to automata (HOA by default).")
+                       description="Translate formulas to automata (HOA by default).", epilog=STATE_NAMES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_inputs(p)
     p.add_argument("--type", choices=TYPES, default="buchi", help="automaton type (default buchi)")
     p.add_argument("--jumps", choices=("letter", "epsilon"), default="letter", help="LDBA jump style")
@@ -255,7 +270,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="run a spec's monitors over a trace",
                        description="Run a spec's monitors over a JSON-lines trace (one list of true atoms "
-                                   "or one object atom -> bool per line). Exit code 1 if a rule is violated.")
+                                   "or one object atom -> bool per line), read one line at a time. An atom "
+                                   "the spec does not know is an error. Prints each rule's violations, the "
+                                   "steps of the first and last, its cost and its verdict after the last "
+                                   "step; rules with at_end = \"charge\" are judged on the whole finite "
+                                   "trace at its end. Exit code 1 if a rule is violated, 2 on bad input.")
     p.add_argument("spec", help="spec file (.toml)")
     p.add_argument("trace", help="trace file (.jsonl), '-' for stdin")
     p.add_argument("-v", "--verbose", action="store_true", help="print the verdicts after every step")
@@ -264,7 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("draw", help="draw an automaton (svg, png or dot)",
-                       description="Draw the automaton of one formula with Graphviz.")
+                       description="Draw the automaton of one formula with Graphviz.", epilog=STATE_NAMES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     _add_inputs(p)
     p.add_argument("--type", choices=TYPES, default="buchi")
     p.add_argument("--jumps", choices=("letter", "epsilon"), default="letter")
@@ -272,11 +292,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="OUT", help="output file (default stdout)")
     p.set_defaults(run=cmd_draw)
 
-    p = sub.add_parser("info", help="atoms, class and sizes of formulas")
+    p = sub.add_parser("info", help="atoms, class and sizes of formulas",
+                       description="For each formula (or each rule of a spec, named): its atoms, size, "
+                                   "Manna-Pnueli class, and the states, edges, determinism and acceptance "
+                                   "of its buchi, tba, tgba and ldba automata and of its LTL3 monitor.")
     _add_inputs(p)
     p.set_defaults(run=cmd_info)
 
-    p = sub.add_parser("decompose", help="reach-avoid sequences of a formula's LDBA")
+    p = sub.add_parser("decompose", help="reach-avoid sequences of a formula's LDBA",
+                       description="List the reach-avoid sequences of each formula's limit-deterministic "
+                                   "Büchi automaton (as DeepLTL uses them): which propositions to reach, in "
+                                   "order, while avoiding others, ending in a loop that is repeated forever.")
     _add_inputs(p)
     p.add_argument("--state", type=int, default=None, help="start state (default initial)")
     p.add_argument("--max", type=int, default=10, help="at most this many sequences (default 10)")

@@ -6,7 +6,8 @@
     ├── PositionedError (ValueError)   input text with a position in it
     │   ├── LTLSyntaxError             a formula that does not parse
     │   ├── HOASyntaxError             HOA text that cannot be read
-    │   └── SpecError                  an invalid spec file
+    │   ├── SpecError                  an invalid spec file
+    │   └── InputError                 a file that cannot be read as UTF-8 text, or a bad trace line
     ├── TranslationError (ValueError)  a valid formula that cannot be translated
     │   └── TooLarge                   a construction went past its state budget
     ├── JSONFormatError (ValueError)   a JSON document that is not an ltlmon automaton
@@ -20,9 +21,15 @@ position), ``line`` and ``column`` (1-based, or None when unknown),
 ``snippet`` (the offending line with a caret under the column, or None) and
 ``source`` (where the text came from: a file name, ``"<string>"``, or None).
 Each subclass keeps the wording of its own messages.
+
+:func:`did_you_mean` is the one close-match hint every "unknown name"
+message uses.
 """
 
 from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
 
 
 class LTLError(Exception):
@@ -91,6 +98,19 @@ class SpecError(PositionedError):
         return f"{where}:{who} {self.message}"
 
 
+class InputError(PositionedError):
+    """An input file that cannot be read: missing, unreadable, not UTF-8, or (for a
+    trace) a line that is not a letter.  Rendered ``source:line: message`` (the
+    line when known); ``column`` may point into the line."""
+
+    def __init__(self, message: str, source: str, line: int | None = None, column: int | None = None):
+        super().__init__(message, line, column, source=source)
+
+    def _render(self) -> str:
+        where = f"{self.source}:{self.line}" if self.line else self.source
+        return f"{where}: {self.message}"
+
+
 class TranslationError(LTLError, ValueError):
     """A formula is valid but cannot be translated (for instance too many atoms)."""
 
@@ -117,6 +137,12 @@ class EmptyTraceError(LTLError, ValueError):
 
 class NoFiniteOutputError(LTLError, ValueError):
     """``finish`` on a monitor whose machine has no LTLf output (an LTL3-only machine)."""
+
+
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` to ``name``, or ``""``."""
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _snippet(text: str, line: int, column: int) -> str:

@@ -94,7 +94,8 @@ def test_check_exit_codes_and_summary(tmp_path):
 @pytest.mark.parametrize("trace, words", [
     ('[]\n{oops\n', "bad.jsonl:2: invalid JSON"),
     ('[]\n3\n', "bad.jsonl:2: a trace line is a JSON list"),
-    ('["wall", "lava"]\n', None),  # "lava" belongs to no rule: ignored
+    ('["wall", "magenta"]\n', None),  # "magenta" is declared, and no rule reads it: ignored
+    ('["wall", "lava"]\n', "bad.jsonl:1: unknown atom 'lava'"),  # declared nowhere: an error
     ('{"wall": true}\n', "bad.jsonl:1: missing atoms"),
 ])
 def test_check_bad_traces(tmp_path, trace, words):
@@ -103,7 +104,7 @@ def test_check_bad_traces(tmp_path, trace, words):
     result = ltlmon("check", ZONES, str(bad))
     _, err = text(result)
     if words is None:
-        assert result.returncode == 1  # "wall" is violated; "lava" belongs to no rule
+        assert result.returncode == 1  # "wall" is violated
     else:
         assert result.returncode == 2 and words in err and "Traceback" not in err
 
@@ -115,7 +116,7 @@ def test_check_bad_traces(tmp_path, trace, words):
     (("check", str(ROOT / "absent.toml"), "x.jsonl"), "cannot read the spec"),
     (("draw", "-f", "a", "-f", "b", "--format", "dot"), "draw takes one formula"),
     (("compile", "-f", "a", "-f", "b", "--format", "svg"), "svg output holds one automaton"),
-    (("compile", "-F", "/nonexistent/file.ltl"), "cannot read /nonexistent/file.ltl"),
+    (("compile", "-F", "/nonexistent/file.ltl"), "/nonexistent/file.ltl: cannot read the file"),
 ])
 def test_bad_input_exits_2_with_a_message_and_no_traceback(args, words):
     result = ltlmon(*args)

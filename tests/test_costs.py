@@ -83,7 +83,24 @@ def test_cost_model_rejects_duplicate_names_and_mapping_gaps():
     model = CostModel([Rule("r", "G !a"), Rule("s", "F b")])
     with pytest.raises(LetterError, match="missing atoms"):
         model.step({"a": False})
-    assert CostModel([Rule("r", "G !a")], missing_as_false=True).step({"other": True}).total == 0.0
+    assert CostModel([Rule("r", "G !a")], missing_as_false=True, propositions=["other"]).step(
+        {"other": True}).total == 0.0
+
+
+@pytest.mark.parametrize("letter, words", [
+    ({"colision"}, "unknown atom 'colision' (did you mean 'collision'?)"),
+    ({"colision": True, "collision": False}, "unknown atom 'colision' (did you mean 'collision'?)"),
+    ({"wal": True}, "unknown atom 'wal' (did you mean 'wall'?)"),  # with missing_as_false too
+])
+def test_an_unknown_atom_is_an_error_not_false(letter, words):
+    for missing_as_false in (False, True):
+        model = CostModel([Rule("r", "G !collision")], missing_as_false=missing_as_false, propositions=["wall"])
+        with pytest.raises(LetterError) as info:
+            model.step(letter)
+        assert words in str(info.value)
+    # declared propositions that no rule reads are known, and ignored
+    model = CostModel([Rule("r", "G !collision")], missing_as_false=True, propositions=["wall"])
+    assert model.step({"wall"}).total == model.step({"wall": True}).total == 0.0
 
 
 @settings(max_examples=40)

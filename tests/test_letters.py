@@ -1,5 +1,7 @@
 """ltlmon.runtime.letters: letters as sets, mappings and bitmasks, and their errors."""
 
+import re
+
 import pytest
 
 from ltlmon.algorithms.monitor import Verdict
@@ -22,8 +24,10 @@ def test_letters_as_sets_mappings_and_bitmasks_agree():
 
 
 @pytest.mark.parametrize("bad, words", [
-    ({"colision"}, "unknown atom 'colision'"),
-    ({"collision": True, "speed": False}, "unknown atoms ['speed']"),
+    ({"colision"}, "unknown atom 'colision' (did you mean 'collision'?)"),
+    ({"collision": True, "speed": False}, "unknown atom 'speed'; the atoms are ['collision']"),
+    ({"collision": True, "speed": False, "lane": True}, "unknown atoms ['lane', 'speed']"),
+    ([["collision"]], "an atom is a name (a string)"),
     ({}, "missing atoms ['collision']"),
     (2, "out of range"),
     (-1, "out of range"),
@@ -33,7 +37,7 @@ def test_letters_as_sets_mappings_and_bitmasks_agree():
 ])
 def test_bad_letters_are_clear_errors(bad, words):
     m = Monitor("G !collision")
-    with pytest.raises(LetterError, match=words.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(LetterError, match=re.escape(words)):
         m.step(bad)
 
 

@@ -25,7 +25,15 @@ for ε-jumps is turned back into ε-transitions when the automaton follows
 that convention (see :func:`read_hoa_all`).
 
 Every problem is reported as :class:`HOASyntaxError` with the 1-based line
-and column of the offending token.
+and column of the offending token.  A leading UTF-8 byte-order mark is
+ignored.
+
+Resources: the reader keeps one list per state, so what a header or a state
+number may make it allocate is capped by the size of the input.  An
+automaton may have at most :data:`STATE_SLACK` states more than its text
+has characters (every described state takes several), and never more than
+:data:`MAX_STATES`: ``States: 1000000`` in a 115-character file is refused
+at once rather than building a million empty states.
 """
 
 from __future__ import annotations
@@ -39,12 +47,14 @@ from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
 from ..errors import HOASyntaxError, TranslationError
 from .hoa import EPSILON_ATOM
+from .textfile import strip_bom
 
 # HOA integers are below 2**31.  ltlmon keeps one list per state, so a
 # declared state count far beyond anything it can process is refused up front
 # instead of running out of memory.
 MAX_INT = 2**31 - 1
 MAX_STATES = 1_000_000
+STATE_SLACK = 1_000  # states beyond one per input character (states that are declared, never described)
 # Labels and acceptance conditions are parsed by recursive descent; bounding
 # the nesting keeps hostile input away from Python's recursion limit.
 MAX_NESTING = 100
@@ -57,6 +67,7 @@ def read_hoa(text: str) -> Automaton:
     (use :func:`read_hoa_all` for streams), or if it is malformed or outside
     what ltlmon supports.
     """
+    text = strip_bom(text)
     found = _Parser(text).stream()
     if len(found) != 1:
         if not found:
@@ -78,7 +89,7 @@ def read_hoa_all(text: str) -> list[Automaton]:
     it false), those edges become ε-transitions and the atom is dropped;
     otherwise it is an ordinary atom.
     """
-    return [aut for _, aut in _Parser(text).stream()]
+    return [aut for _, aut in _Parser(strip_bom(text)).stream()]
 
 
 # -- tokens ------------------------------------------------------------------
@@ -218,6 +229,7 @@ class _Parser:
 
     def __init__(self, text: str):
         self.text = text
+        self.max_states = min(MAX_STATES, len(text) + STATE_SLACK)
         self._tokens = _tokenize(text)
         self._peeked: _Token | None = None
         self._inside = False  # --ABORT-- only means something inside an automaton
@@ -293,9 +305,10 @@ class _Parser:
                     raise self.error(f"{name}: may occur only once", tok)
                 seen.add(name)
             if name == "States":
-                h.states = self.expect("INT", "a number of states after States:").value
-                if h.states > MAX_STATES:
-                    raise self.error(f"{h.states} states: ltlmon reads at most {MAX_STATES}", tok)
+                number = self.expect("INT", "a number of states after States:")
+                h.states = number.value
+                if h.states > self.max_states:
+                    raise self.error(self.too_many(h.states), number)
             elif name == "Start":
                 self.start(h, tok)
             elif name == "AP":
@@ -372,8 +385,15 @@ class _Parser:
     def check_state(self, h: _Header, tok: _Token) -> None:
         if h.states is not None and tok.value >= h.states:
             raise self.error(f"state {tok.value} is out of range (States: {h.states})", tok)
-        if tok.value >= MAX_STATES:
-            raise self.error(f"state {tok.value}: ltlmon reads at most {MAX_STATES} states", tok)
+        if tok.value >= self.max_states:
+            raise self.error(f"state {tok.value}: {self.too_many(tok.value + 1)}", tok)
+
+    def too_many(self, count: int) -> str:
+        if count > MAX_STATES:
+            return f"{count} states: ltlmon reads at most {MAX_STATES}"
+        return (f"{count} states in a text of {len(self.text)} characters: ltlmon reads at most one state "
+                f"per character plus {STATE_SLACK}, here {self.max_states} (a state that is only declared "
+                "still costs memory)")
 
     # -- labels ---------------------------------------------------------------
     # A label is parsed to a small tree and evaluated to a truth table (see

@@ -28,12 +28,13 @@ step (after the restart, if one happened): what a policy should observe.
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton
-from ..errors import EmptyTraceError
+from ..errors import EmptyTraceError, TranslationError
 from ..logic.formula import Formula
+from ..logic.parser import as_formula
 from .letters import Letter, LetterEncoder, project_letters
 from .monitor import Monitor, MonitorBank
 
@@ -52,6 +53,9 @@ class Rule:
     ``at_end``: ``"ignore"`` or ``"charge"`` (the weight, once, at episode
     end if the episode's finite trace violates the rule under LTLf and no
     violation of it was charged in the episode; see the module docstring).
+    ``source`` and ``line``: where the rule was defined (set by the spec
+    loader), so that an error translating its formula names the file, line
+    and rule; they take no part in comparisons.
     """
 
     name: str
@@ -62,6 +66,8 @@ class Rule:
     pending: float = 0.0
     description: str = ""
     at_end: str = "ignore"
+    source: str | None = field(default=None, compare=False, repr=False)
+    line: int | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.on_violation not in ON_VIOLATION:
@@ -74,10 +80,39 @@ class Rule:
             if not isinstance(value, (int, float)) or isinstance(value, bool) or value != value or value < 0:
                 raise ValueError(f"rule {self.name!r}: {what} must be a non-negative number, not {value!r}")
 
+    @property
+    def origin(self) -> str | None:
+        """``file:line: rule 'name'``, where the rule was defined (None when not from a file)."""
+        if self.source is None:
+            return None
+        where = f"{self.source}:{self.line}" if self.line else self.source
+        return f"{where}: rule {self.name!r}"
+
     def monitor(self) -> MonitorAutomaton:
         """The rule's minimal LTL3 monitor; with ``at_end="charge"`` the minimal
-        machine of the LTL3 and LTLf verdicts together."""
-        return monitor_automaton(self.formula, finite=self.at_end == "charge")
+        machine of the LTL3 and LTLf verdicts together.  A formula that cannot be
+        translated raises its :class:`TranslationError`, prefixed with the rule's
+        file and line when it has them."""
+        try:
+            return monitor_automaton(self.formula, finite=self.at_end == "charge")
+        except TranslationError as err:
+            if self.origin is None:
+                raise
+            raise type(err)(f"{self.origin}: cannot translate the formula: {err}") from None
+
+
+def compile_rules(rules: Iterable[Rule]) -> list[MonitorAutomaton]:
+    """Each rule's :meth:`Rule.monitor`, translating each distinct formula (with its
+    ``at_end`` kind) once: a spec of thousands of rules over a few formulas loads in
+    the time of those few.  Rules with the same formula share one (read-only) machine."""
+    machines: dict[tuple[Formula, bool], MonitorAutomaton] = {}
+    result = []
+    for rule in rules:
+        key = (as_formula(rule.formula), rule.at_end == "charge")
+        if key not in machines:
+            machines[key] = rule.monitor()
+        result.append(machines[key])
+    return result
 
 
 @dataclass(frozen=True)
@@ -97,11 +132,15 @@ class CostModel:
 
     Letters are mappings atom → bool, sets of true atoms, or bitmasks over
     :attr:`atoms` (the union of the rules' atoms, in order of appearance).
-    Atoms that no rule uses are ignored; atoms that some rule uses must be
-    present in a mapping unless ``missing_as_false``.
+    A letter may name the rules' atoms and ``propositions`` (a spec's declared
+    propositions, a labeler's outputs: known, read by no rule, ignored); any
+    other name is a :class:`~ltlmon.errors.LetterError` with a close-match
+    hint, so that a typo never reads as false.  Atoms that some rule uses must
+    be present in a mapping unless ``missing_as_false``.
     """
 
-    def __init__(self, rules: Sequence[Rule], missing_as_false: bool = False):
+    def __init__(self, rules: Sequence[Rule], missing_as_false: bool = False,
+                 propositions: Iterable[str] = ()):
         if not rules:
             raise ValueError("a CostModel needs at least one rule")
         names = [r.name for r in rules]
@@ -109,18 +148,26 @@ class CostModel:
         if duplicates:
             raise ValueError(f"duplicate rule names: {duplicates}")
         self.rules = tuple(rules)
-        self.monitors = [Monitor(r.monitor()) for r in rules]
+        self.monitors = [Monitor(machine) for machine in compile_rules(rules)]
         atoms: dict[str, None] = {}
         for m in self.monitors:
             atoms.update(dict.fromkeys(m.atoms))
         self.atoms = tuple(atoms)
-        self.encoder = LetterEncoder(self.atoms, allow_unknown=True, missing_as_false=missing_as_false)
+        self.encoder = LetterEncoder(self.atoms, missing_as_false=missing_as_false, ignored=propositions)
         # bit positions of each monitor's atoms inside a letter over self.atoms
         position = {a: i for i, a in enumerate(self.atoms)}
+        projections: dict[tuple[int, ...], object] = {}  # one per distinct set of positions
+        for m in self.monitors:
+            key = tuple(position[a] for a in m.atoms)
+            if key not in projections:
+                projections[key] = _projection(list(key), len(self.atoms))
         # per rule: its monitor's unchecked step, restart and verdict table, and the projection
         self._fast = [(r, m.advance, m.reset, m.machine.verdicts,
-                       _projection([position[a] for a in m.atoms], len(self.atoms)))
+                       projections[tuple(position[a] for a in m.atoms)])
                       for r, m in zip(self.rules, self.monitors)]
+        # the same for step_events: whether a state is violated, and the policy
+        self._events = [(advance, restart, [v is _VIOLATED for v in verdicts], project, r.on_violation == "reset")
+                        for r, advance, restart, verdicts, project in self._fast]
         self._violated = [False] * len(self.rules)
         self._charged = [False] * len(self.rules)  # a violation was charged since reset()
 
@@ -190,6 +237,25 @@ class CostModel:
             total += cost
         return total, costs, verdicts, states, violations
 
+    def step_events(self, code: int) -> list[int]:
+        """:meth:`step_raw` for a letter already encoded over :attr:`atoms` (unchecked), returning
+        only the indices of the rules violated on this step (each costs its ``weight``;
+        ``pending`` costs are not reported: use :meth:`step_raw` for them), with the same
+        bookkeeping and restarts; for callers that need no per-rule dicts, such as checking
+        a long trace (the loop is :meth:`step_raw`'s, without the results)."""
+        events = []
+        violated = self._violated
+        for k, (advance, restart, is_violated, project, resets) in enumerate(self._events):
+            if is_violated[advance(project(code))]:
+                if not violated[k]:
+                    events.append(k)
+                    self._charged[k] = True
+                if resets:
+                    restart()
+                else:
+                    violated[k] = True
+        return events
+
     def finish(self) -> CostStep:
         """End-of-episode costs; call once when the episode ends, before :meth:`reset`.
 
@@ -246,7 +312,7 @@ class VectorCostModel:
         import numpy as np
 
         self.rules = tuple(rules)
-        machines = [r.monitor() for r in rules]
+        machines = compile_rules(rules)
         self.bank = MonitorBank(machines, num_envs=num_envs)
         self.atoms = self.bank.atoms
         self.num_envs = num_envs

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Union
 
-from ..errors import LetterError
+from ..errors import LetterError, did_you_mean
 
 Letter = Union[int, Iterable[str], Mapping[str, bool]]
 
@@ -32,17 +32,23 @@ def project_letters(letters, positions: Sequence[int]):
 class LetterEncoder:
     """Turns letters into bitmasks over a fixed atom order.
 
-    ``allow_unknown``: ignore names that are not among ``atoms`` (for example
-    when one labelling feeds several monitors).  ``missing_as_false``: a
-    mapping that lacks some atoms treats them as false instead of failing.
+    A letter may name only ``atoms`` and the names in ``ignored`` (atoms that
+    are known but that no monitor reads, such as a spec's declared but unused
+    propositions or a labeler's other outputs); any other name is an unknown
+    atom, a :class:`LetterError` with a close-match hint, so that a typo never
+    silently reads as false.  ``allow_unknown``: ignore every name that is not
+    among ``atoms`` instead.  ``missing_as_false``: a mapping that lacks some
+    atoms treats them as false instead of failing.
     """
 
-    def __init__(self, atoms: Sequence[str], allow_unknown: bool = False, missing_as_false: bool = False):
+    def __init__(self, atoms: Sequence[str], allow_unknown: bool = False, missing_as_false: bool = False,
+                 ignored: Iterable[str] = ()):
         self.atoms = tuple(atoms)
         self.bit = {a: 1 << i for i, a in enumerate(self.atoms)}
         self.num_letters = 1 << len(self.atoms)
         self.allow_unknown = allow_unknown
         self.missing_as_false = missing_as_false
+        self.known = frozenset(self.atoms) | frozenset(ignored)
 
     def encode(self, letter: Letter) -> int:
         """The bitmask of ``letter``; raises :class:`LetterError` on bad input."""
@@ -55,32 +61,28 @@ class LetterEncoder:
             return letter
         bit = self.bit
         value = 0
-        if isinstance(letter, dict) and self.allow_unknown:
-            # hot path (one labelling feeding several monitors): look up our atoms only
+        if isinstance(letter, dict):
+            # hot path (the RL wrappers' labels): look up our atoms only, then check the other keys
             try:
                 for name, b in bit.items():
                     if letter[name]:
                         value |= b
-                return value
             except KeyError:
+                if not self.allow_unknown and not self.known.issuperset(letter):
+                    self._unknown(letter)  # a typo is the likelier cause of a missing atom
                 if not self.missing_as_false:
                     missing = [a for a in self.atoms if a not in letter]
                     raise LetterError(f"missing atoms {missing} in letter {letter!r} "
                                       "(pass missing_as_false=True to treat them as false)") from None
-                return sum(b for name, b in bit.items() if letter.get(name))
-        if isinstance(letter, Mapping):
-            unknown = [] if self.allow_unknown else [k for k in letter if k not in bit]
-            if unknown:
-                raise LetterError(f"unknown atoms {sorted(map(str, unknown))}; this monitor's atoms are "
-                                  f"{list(self.atoms)}")
-            missing = [] if self.missing_as_false else [a for a in self.atoms if a not in letter]
-            if missing:
-                raise LetterError(f"missing atoms {missing} in letter {dict(letter)!r} "
-                                  "(pass missing_as_false=True to treat them as false)")
-            for name, truth in letter.items():
-                if truth and name in bit:
-                    value |= bit[name]
+                value = sum(b for name, b in bit.items() if letter.get(name))
+            else:
+                if len(letter) == len(bit):  # every atom found and nothing else
+                    return value
+            if not self.allow_unknown and not self.known.issuperset(letter):
+                self._unknown(letter)
             return value
+        if isinstance(letter, Mapping):
+            return self.encode(dict(letter))
         if isinstance(letter, str):
             raise LetterError(f"a letter is a set of true atoms, not the string {letter!r}")
         try:
@@ -89,10 +91,19 @@ class LetterEncoder:
             raise LetterError(f"cannot read {letter!r} as a letter: expected an int bitmask, "
                               "a set of true atoms or a mapping atom -> bool") from None
         for name in items:
+            if not isinstance(name, str):
+                raise LetterError(f"an atom is a name (a string), not {name!r}")
             b = bit.get(name)
             if b is None:
-                if not self.allow_unknown:
-                    raise LetterError(f"unknown atom {name!r}; this monitor's atoms are {list(self.atoms)}")
+                if not self.allow_unknown and name not in self.known:
+                    self._unknown(items)
                 continue
             value |= b
         return value
+
+    def _unknown(self, names: Iterable) -> None:
+        """Raise the error for the names of ``names`` that are not known atoms."""
+        unknown = sorted({str(n) for n in names if n not in self.known})
+        known = sorted(self.known)
+        what = f"unknown atom {unknown[0]!r}" if len(unknown) == 1 else f"unknown atoms {unknown}"
+        raise LetterError(f"{what}{did_you_mean(unknown[0], known)}; the atoms are {known}")

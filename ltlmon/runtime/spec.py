@@ -24,19 +24,26 @@ non-finite numbers, duplicate rule names and syntax errors in formulas are
 errors; when ``[propositions]`` is present, a formula over an undeclared
 proposition is an error too (without it, propositions are taken from the
 formulas).  Every error is a :class:`SpecError` naming the file, the line,
-the rule and, for formulas, the column inside the formula.
+the rule and, for formulas, the column inside the formula (and the line
+inside it, for a multi-line formula; the file line is then that line's).
+A formula that parses but cannot be translated (too many atoms) is reported
+with the same file, line and rule when the rule is compiled
+(:meth:`ltlmon.runtime.costs.Rule.monitor`).  Files are read as UTF-8, with
+or without a byte-order mark (:mod:`ltlmon.io.textfile`).
 """
 
 from __future__ import annotations
 
-import difflib
+import functools
 import math
 import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import LTLSyntaxError, SpecError
+from ..errors import InputError, LTLSyntaxError, SpecError, did_you_mean
+from ..io.textfile import read_text, strip_bom
+from ..logic.formula import Formula
 from ..logic.parser import parse
 from .costs import AT_END, ON_VIOLATION, Rule
 
@@ -54,12 +61,12 @@ class Spec:
     description: str = ""
     source: str = "<string>"
 
-    @property
+    @functools.cached_property
     def atoms(self) -> tuple[str, ...]:
         """Declared propositions, then any others the formulas use, in order."""
         names = dict.fromkeys(self.propositions)
-        for rule in self.rules:
-            names.update(dict.fromkeys(parse(rule.formula).atoms()))
+        for text in dict.fromkeys(r.formula for r in self.rules):  # each distinct formula once
+            names.update(dict.fromkeys(parse(text).atoms()))
         return tuple(names)
 
     def rule(self, name: str) -> Rule:
@@ -72,16 +79,16 @@ class Spec:
 
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a spec file."""
-    path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise SpecError(f"cannot read the spec: {err.strerror}", str(path)) from None
+        text = read_text(path, "the spec")
+    except InputError as err:
+        raise SpecError(err.message, str(path), err.line) from None
     return parse_spec(text, str(path))
 
 
 def parse_spec(text: str, source: str = "<string>") -> Spec:
     """Validate the TOML text of a spec; ``source`` names it in error messages."""
+    text = strip_bom(text)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -111,9 +118,10 @@ def parse_spec(text: str, source: str = "<string>") -> Spec:
     rule_lines = [i + 1 for i, line in enumerate(lines) if re.match(r"\s*\[\[\s*rules\s*\]\]", line)]
     rules: list[Rule] = []
     seen: dict[str, int | None] = {}
+    formulas: dict[str, Formula] = {}  # each distinct formula text is parsed once
     for index, raw in enumerate(raw_rules):
         line = rule_lines[index] if index < len(rule_lines) else None
-        rule = _parse_rule(raw, index, line, lines, source, propositions)
+        rule = _parse_rule(raw, index, line, lines, source, propositions, formulas)
         if rule.name in seen:
             raise SpecError(f"duplicate rule name (first defined at line {seen[rule.name]})", source, line,
                             rule.name)
@@ -125,7 +133,7 @@ def parse_spec(text: str, source: str = "<string>") -> Spec:
 
 
 def _parse_rule(raw: dict, index: int, line: int | None, lines: list[str], source: str,
-                propositions: dict[str, str]) -> Rule:
+                propositions: dict[str, str], formulas: dict[str, Formula]) -> Rule:
     label = raw.get("name") if isinstance(raw.get("name"), str) else f"#{index + 1}"
 
     def key_line(key: str) -> int | None:
@@ -138,18 +146,21 @@ def _parse_rule(raw: dict, index: int, line: int | None, lines: list[str], sourc
         if not isinstance(raw[required], str) or not raw[required].strip():
             raise SpecError(f"{required!r} must be a non-empty string", source, key_line(required), label)
     name, text = raw["name"], raw["formula"]
-    try:
-        formula = parse(text)
-    except LTLSyntaxError as err:
-        raise SpecError(f"formula column {err.column}: {err.message}\n{err.snippet}", source,
-                        key_line("formula"), name) from None
+    formula_line = key_line("formula")
+    if text not in formulas:
+        try:
+            formulas[text] = parse(text)
+        except LTLSyntaxError as err:
+            raise SpecError(f"{_where_in(text, err.line, err.column)}: {err.message}\n{err.snippet}", source,
+                            _file_line(lines, formula_line, text, err.line), name) from None
+    formula = formulas[text]
     if propositions:
         undeclared = [a for a in formula.atoms() if a not in propositions]
         if undeclared:
-            column = _atom_column(text, undeclared[0])
-            hint = _suggest(undeclared[0], propositions)
-            raise SpecError(f"formula column {column}: proposition {undeclared[0]!r} is not declared in "
-                            f"[propositions]{hint}", source, key_line("formula"), name)
+            at, column = _atom_position(text, undeclared[0])
+            hint = did_you_mean(undeclared[0], propositions)
+            raise SpecError(f"{_where_in(text, at, column)}: proposition {undeclared[0]!r} is not declared in "
+                            f"[propositions]{hint}", source, _file_line(lines, formula_line, text, at), name)
     numbers = {}
     for key, default in (("weight", 1.0), ("limit", 0.0), ("pending", 0.0)):
         value = raw.get(key, default)
@@ -171,20 +182,14 @@ def _parse_rule(raw: dict, index: int, line: int | None, lines: list[str], sourc
     if not isinstance(description, str):
         raise SpecError("'description' must be a string", source, key_line("description"), name)
     return Rule(name, text, numbers["weight"], numbers["limit"], policy, numbers["pending"], description,
-                at_end)
+                at_end, source=source, line=formula_line)
 
 
 def _check_keys(table: dict, allowed: tuple[str, ...], where: str, source: str, rule: str | None, line_of) -> None:
     for key in table:
         if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f" (allowed: {', '.join(allowed)})"
+            hint = did_you_mean(key, allowed) or f" (allowed: {', '.join(allowed)})"
             raise SpecError(f"unknown key {key!r} in {where}{hint}", source, line_of(key), rule)
-
-
-def _suggest(name: str, propositions: dict[str, str]) -> str:
-    close = difflib.get_close_matches(name, list(propositions), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _key_line(lines: list[str], key: str, start: int | None = None) -> int | None:
@@ -199,11 +204,41 @@ def _key_line(lines: list[str], key: str, start: int | None = None) -> int | Non
     return start
 
 
-def _atom_column(text: str, atom: str) -> int:
+def _atom_position(text: str, atom: str) -> tuple[int, int]:
+    """1-based (line, column) of ``atom`` inside the formula ``text``."""
     match = re.search(rf"(?<![A-Za-z0-9_.\"]){re.escape(atom)}(?![A-Za-z0-9_.])", text)
     if match is None:
         match = re.search(re.escape(atom), text)
-    return match.start() + 1 if match else 1
+    start = match.start() if match else 0
+    return text.count("\n", 0, start) + 1, start - (text.rfind("\n", 0, start) + 1) + 1
+
+
+def _where_in(text: str, line: int, column: int) -> str:
+    """``formula column C``, or ``formula line L, column C`` for a formula of several lines."""
+    return f"formula line {line}, column {column}" if "\n" in text else f"formula column {column}"
+
+
+def _file_line(lines: list[str], key_line: int | None, text: str, line: int) -> int | None:
+    """The file line of line ``line`` of the formula ``text`` whose key is at ``key_line``.
+
+    A multi-line TOML string whose first line end comes right after its opening
+    quotes drops that line end, so the formula's first line is the next file
+    line.  The result is checked against the file (escapes such as a
+    line-ending backslash move lines); where it does not match, the key's line
+    is the answer.
+    """
+    if key_line is None or line <= 1:
+        return key_line
+    value = lines[key_line - 1].split("=", 1)[-1].lstrip()
+    skip = 1 if value in (MULTILINE_LITERAL, MULTILINE_BASIC) else 0
+    candidate = key_line + skip + line - 1
+    wanted = text.split("\n")[line - 1].strip()
+    if candidate <= len(lines) and wanted in lines[candidate - 1]:
+        return candidate
+    return key_line
+
+
+MULTILINE_LITERAL, MULTILINE_BASIC = "'" * 3, '"' * 3
 
 
 def _toml_error_line(message: str) -> int | None:

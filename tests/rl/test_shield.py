@@ -89,8 +89,10 @@ def test_a_stateful_labeler_falls_back_to_deep_copies():
     from ltlmon_rl.labelers import FunctionLabeler
     from ltlmon_rl.shield import _snapshots
 
-    labeler = FunctionLabeler(lambda e: e.unwrapped.labels(), ["blue", "green"])
-    env = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES, labeler=labeler))
+    # a labeler declares every name it returns: any other would be an unknown atom
+    grid = GridWorldEnv()
+    labeler = FunctionLabeler(lambda e: e.unwrapped.labels(), grid.propositions)
+    env = ShieldWrapper(LTLCostWrapper(grid, RULES, labeler=labeler))
     env.reset(seed=0)
     assert _snapshots(env.env) is None
     env.step(RIGHT)
