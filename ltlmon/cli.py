@@ -86,8 +86,11 @@ def _items(args: argparse.Namespace) -> list[Item]:
     if args.input is not None:
         if args.input.endswith(".toml"):
             spec = load_spec(args.input)
-            items += [Item(parse(r.formula), f"{spec.name}/{r.name}", r.origin, f"{spec.name}/{r.name}")
-                      for r in spec.rules]
+            parsed: dict[str, Formula] = {}  # each distinct formula text once
+            for r in spec.rules:
+                if r.formula not in parsed:
+                    parsed[r.formula] = parse(r.formula)
+                items.append(Item(parsed[r.formula], f"{spec.name}/{r.name}", r.origin, f"{spec.name}/{r.name}"))
         else:
             items.append(Item(_parse_at(args.input, "formula"), args.input))
     for text in args.formula or ():
@@ -145,7 +148,12 @@ def _export(automata: list, fmt: str) -> str | bytes:
 
 def cmd_compile(args: argparse.Namespace) -> int:
     fmt = args.format or _format_from_name(args.output) or "hoa"
-    automata = [_build(item, args.type, args.jumps) for item in _items(args)]
+    built: dict[Formula, object] = {}  # a spec's rules often share formulas: translate each once
+    automata = []
+    for item in _items(args):
+        if item.formula not in built:
+            built[item.formula] = _build(item, args.type, args.jumps)
+        automata.append(built[item.formula])
     _emit(_export(automata, fmt), args.output)
     return 0
 
@@ -214,30 +222,31 @@ def _print_report(report: TraceReport) -> None:
 
 # -- info, decompose -----------------------------------------------------------------
 def cmd_info(args: argparse.Namespace) -> int:
+    described: dict[Formula, str] = {}  # each distinct formula is translated once
     for item in _items(args):
-        _translating(item, lambda: _info(item))
+        if item.formula not in described:
+            described[item.formula] = _translating(item, lambda: _describe(item.formula))
+        if item.rule is not None:
+            print(f"rule:         {item.rule}")
+        print(described[item.formula])
     return 0
 
 
-def _info(item: Item) -> None:
-    f = item.formula
+def _describe(f: Formula) -> str:
+    """``info``'s lines for one formula, and an empty line."""
     c = classify(f)
-    if item.rule is not None:
-        print(f"rule:         {item.rule}")
-    print(f"formula:      {f}")
-    print(f"atoms:        {', '.join(f.atoms()) or '(none)'}")
-    print(f"size:         {f.size}")
     bound = "" if c.exact else " (upper bound: recurrence/persistence not proved)"
-    print(f"class:        {c.name} [{c.letter}]{bound}")
+    lines = [f"formula:      {f}", f"atoms:        {', '.join(f.atoms()) or '(none)'}", f"size:         {f.size}",
+             f"class:        {c.name} [{c.letter}]{bound}"]
     for kind in ("buchi", "tba", "tgba", "ldba"):
         a = translate(f, kind)
         det = "deterministic" if a.is_deterministic() else "nondeterministic"
-        print(f"{kind + ':':13} {plural(a.num_states(), 'state')}, {plural(a.num_edges(), 'edge')}, {det}, "
-              f"{a.acceptance_name}")
+        lines.append(f"{kind + ':':13} {plural(a.num_states(), 'state')}, {plural(a.num_edges(), 'edge')}, "
+                     f"{det}, {a.acceptance_name}")
     m = monitor_automaton(f)
     kinds = ', '.join(sorted({str(v) for v in m.verdicts}))
-    print(f"{'monitor:':13} {plural(m.num_states(), 'state')} ({kinds})")
-    print()
+    lines.append(f"{'monitor:':13} {plural(m.num_states(), 'state')} ({kinds})")
+    return "\n".join(lines) + "\n"
 
 
 def cmd_decompose(args: argparse.Namespace) -> int:

@@ -141,6 +141,16 @@ def test_info_and_decompose():
     assert "reach green & yellow, avoid blue & !green" in out and "loop 2." in out
 
 
+def test_rules_sharing_a_formula_are_each_named_and_compiled(tmp_path):
+    spec = tmp_path / "shared.toml"
+    spec.write_text('[[rules]]\nname = "a"\nformula = "G !hit"\n[[rules]]\nname = "b"\nformula = "G !hit"\n'
+                    'weight = 2.0\n')
+    out, _ = text(ltlmon("info", str(spec)))
+    assert "rule:         shared/a\nformula:      G !hit" in out and "rule:         shared/b\nformula:      G !hit" in out
+    out, _ = text(ltlmon("compile", str(spec), "--type", "monitor"))
+    assert out.count("HOA: v1") == 2
+
+
 def test_readme_example_runs():
     readme = (ROOT / "README.md").read_text()
     block = readme.split("## 30-second example", 1)[1].split("```python", 1)[1].split("```", 1)[0]
