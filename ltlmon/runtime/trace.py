@@ -12,8 +12,9 @@ hint) or, unless the model has ``missing_as_false``, an object lacking an
 atom that a rule reads.
 
 Traces repeat a few letters many times, so each distinct line is parsed and
-encoded once (up to :data:`CACHE_LINES` of them): a step is then a dict
-lookup and the model's step.
+encoded once (up to :data:`CACHE_LINES` lines of at most
+:data:`CACHE_LINE_BYTES`, so the cache stays under a few MB whatever the
+input): a step is then a dict lookup and the model's step.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ from ..errors import InputError, LetterError
 from ..io.textfile import decode
 from .costs import CostModel, CostStep, Rule
 
-CACHE_LINES = 4096  # distinct lines remembered: a few hundred KB at most
+CACHE_LINES = 4096  # distinct lines remembered...
+CACHE_LINE_BYTES = 256  # ...if this short (a letter over a dozen atoms is): at most about 2 MB
 
 
 @dataclass
@@ -73,6 +75,7 @@ class TraceReport:
 
     @property
     def total_cost(self) -> float:
+        """The sum of the rules' costs."""
         return sum(r.cost for r in self.rules)
 
 
@@ -115,7 +118,8 @@ def check_trace(model: CostModel, lines: Iterable[tuple[int, bytes | str]], sour
         code = codes.get(line)
         if code is None:
             code = _encode(encode, line, source, number)
-            if number > 1 and len(codes) < CACHE_LINES:  # line 1 may start with a BOM, no other may
+            # line 1 may start with a BOM, no other may: not cached
+            if number > 1 and len(line) <= CACHE_LINE_BYTES and len(codes) < CACHE_LINES:
                 codes[line] = code
         if code < 0:  # a blank line
             continue
