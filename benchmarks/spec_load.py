@@ -25,8 +25,8 @@ sys.path.insert(0, os.environ.get("LTLMON_ROOT", str(ROOT)))
 
 import ltlmon  # noqa: E402  (after choosing the checkout)
 
-TEMPLATES = ("G !hit{k}", "G(enter{k} -> F leave{k})", "(!blue U green{k}) & F yellow", "G(fast{k} -> X !fast{k})",
-             "G(alarm{k} -> F[0..3] ack{k})")
+TEMPLATES = ("G !hit{k}", "G(enter{k} -> F leave{k})", "(!blue U green{k}) & F yellow",
+             "G(fast{k} -> X !fast{k})", "G(alarm{k} -> F[0..3] ack{k})")
 
 
 def write_spec(path: Path, rules: int, distinct: int) -> None:

@@ -90,7 +90,8 @@ def _items(args: argparse.Namespace) -> list[Item]:
             for r in spec.rules:
                 if r.formula not in parsed:
                     parsed[r.formula] = parse(r.formula)
-                items.append(Item(parsed[r.formula], f"{spec.name}/{r.name}", r.origin, f"{spec.name}/{r.name}"))
+                label = f"{spec.name}/{r.name}"
+                items.append(Item(parsed[r.formula], label, r.origin, label))
         else:
             items.append(Item(_parse_at(args.input, "formula"), args.input))
     for text in args.formula or ():
@@ -190,7 +191,8 @@ def cmd_check(args: argparse.Namespace) -> int:
         shown = " ".join(f"{n}={v}" for n, v in result.verdicts.items())
         print(f"step {step}: cost {result.total:g}  {shown}")
 
-    report = check_trace(model, read_raw_lines(args.trace, "the trace"), source, show if args.verbose else None)
+    lines = read_raw_lines(args.trace, "the trace")
+    report = check_trace(model, lines, source, show if args.verbose else None)
     _print_report(report)
     return 1 if report.violated else 0
 
@@ -236,8 +238,8 @@ def _describe(f: Formula) -> str:
     """``info``'s lines for one formula, and an empty line."""
     c = classify(f)
     bound = "" if c.exact else " (upper bound: recurrence/persistence not proved)"
-    lines = [f"formula:      {f}", f"atoms:        {', '.join(f.atoms()) or '(none)'}", f"size:         {f.size}",
-             f"class:        {c.name} [{c.letter}]{bound}"]
+    lines = [f"formula:      {f}", f"atoms:        {', '.join(f.atoms()) or '(none)'}",
+             f"size:         {f.size}", f"class:        {c.name} [{c.letter}]{bound}"]
     for kind in ("buchi", "tba", "tgba", "ldba"):
         a = translate(f, kind)
         det = "deterministic" if a.is_deterministic() else "nondeterministic"
@@ -252,7 +254,8 @@ def _describe(f: Formula) -> str:
 def cmd_decompose(args: argparse.Namespace) -> int:
     items = _items(args)
     for item in items:
-        sequences = _translating(item, lambda: reach_avoid(item.formula, state=args.state, max_sequences=args.max))
+        sequences = _translating(
+            item, lambda: reach_avoid(item.formula, state=args.state, max_sequences=args.max))
         print(f"{item.formula}: {plural(len(sequences), 'reach-avoid sequence')}")
         for i, seq in enumerate(sequences, 1):
             print(f"sequence {i}:")

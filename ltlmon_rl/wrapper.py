@@ -111,7 +111,8 @@ class LTLCostWrapper(gym.Wrapper):
         self.spec_name, self.rules = _rules(spec)
         self.labeler = make_labeler(env, labeler, propositions)
         # the labeler's other outputs are known atoms no rule reads; any other name in the labels is an error
-        self.model = CostModel(self.rules, missing_as_false=missing_as_false, propositions=self.labeler.propositions)
+        self.model = CostModel(self.rules, missing_as_false=missing_as_false,
+                               propositions=self.labeler.propositions)
         missing = [a for a in self.model.atoms if a not in self.labeler.propositions]
         if missing and not missing_as_false:
             raise ValueError(f"the labeler does not provide the propositions {missing} that the rules of "

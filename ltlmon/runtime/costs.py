@@ -166,7 +166,8 @@ class CostModel:
                        projections[tuple(position[a] for a in m.atoms)])
                       for r, m in zip(self.rules, self.monitors)]
         # the same for step_events: whether a state is violated, and the policy
-        self._events = [(advance, restart, [v is _VIOLATED for v in verdicts], project, r.on_violation == "reset")
+        self._events = [(advance, restart, [v is _VIOLATED for v in verdicts], project,
+                         r.on_violation == "reset")
                         for r, advance, restart, verdicts, project in self._fast]
         self._violated = [False] * len(self.rules)
         self._charged = [False] * len(self.rules)  # a violation was charged since reset()

@@ -159,8 +159,9 @@ def _parse_rule(raw: dict, index: int, line: int | None, lines: list[str], sourc
         if undeclared:
             at, column = _atom_position(text, undeclared[0])
             hint = did_you_mean(undeclared[0], propositions)
-            raise SpecError(f"{_where_in(text, at, column)}: proposition {undeclared[0]!r} is not declared in "
-                            f"[propositions]{hint}", source, _file_line(lines, formula_line, text, at), name)
+            where = _file_line(lines, formula_line, text, at)
+            raise SpecError(f"{_where_in(text, at, column)}: proposition {undeclared[0]!r} is not declared "
+                            f"in [propositions]{hint}", source, where, name)
     numbers = {}
     for key, default in (("weight", 1.0), ("limit", 0.0), ("pending", 0.0)):
         value = raw.get(key, default)
