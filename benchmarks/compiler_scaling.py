@@ -1,0 +1,155 @@
+"""How ltlmon's TGBA translation scales on Spot's genltl families, beside Spot.
+
+Usage: python benchmarks/compiler_scaling.py [--limit 2] [--max-n 10] [--families and-gf,...]
+
+For each family of issue 14's table (and u-right, ccj-alpha, where ltlmon
+was ahead) and n = 1, 2, ... up to ``--max-n``, both tools translate the
+formula to a TGBA in the same run; each translation runs in a forked child
+that is killed after ``--limit`` seconds, so a hang cannot stall the script.
+A tool stops at its first n that fails.  Printed per n: seconds and states of
+each tool (``-`` once it has stopped), then per family the largest n each
+reached.  Last, the translation of formulas over 64 atoms, each checked for
+equivalence with the formula by Spot.
+
+Spot (``spottl``) is a benchmark-time oracle only; ltlmon never imports it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import time
+
+import spot
+import spot.gen as gen
+
+import ltlmon
+
+FAMILIES = ["and-gf", "and-fg", "gf-implies", "gf-equiv", "u-left", "r-left", "gh-r",
+            "ms-phi-s", "rv-counter", "u-right", "ccj-alpha"]
+
+
+def pattern(family: str, n: int) -> str:
+    """The family's formula for ``n`` in Spot's syntax (which ltlmon reads)."""
+    code = getattr(gen, "LTL_" + family.upper().replace("-", "_"))
+    return str(gen.ltl_pattern(code, n))
+
+
+def _ltlmon(text: str) -> tuple[float, int, str]:
+    t0 = time.perf_counter()
+    aut = ltlmon.translate(text, "tgba")
+    return time.perf_counter() - t0, aut.num_states(), aut.to_str("hoa")
+
+
+def _spot(text: str) -> tuple[float, int, str]:
+    t0 = time.perf_counter()
+    aut = spot.translate(spot.formula(text), "TGBA")
+    return time.perf_counter() - t0, aut.num_states(), ""
+
+
+TOOLS = {"ltlmon": _ltlmon, "spot": _spot}
+
+
+def _child(tool: str, text: str, conn) -> None:
+    try:
+        conn.send(TOOLS[tool](text))
+    except BaseException as exc:  # report, never hang the parent
+        conn.send(exc.__class__.__name__ + ": " + str(exc)[:200])
+    conn.close()
+
+
+def timed(tool: str, text: str, limit: float) -> tuple[float, int, str] | str:
+    """``(seconds, states, hoa)`` of ``tool`` on ``text``, or why not (a string)."""
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(tool, text, child))
+    proc.start()
+    child.close()
+    result: tuple | str = f"timeout > {limit:g} s"
+    if parent.poll(limit):
+        try:
+            result = parent.recv()
+        except EOFError:
+            result = "crashed"
+    if proc.is_alive():
+        proc.kill()
+    proc.join()
+    return result
+
+
+def cell(result) -> str:
+    if result is None:
+        return f"{'-':>17}"
+    if isinstance(result, str):
+        return f"{result[:17]:>17}"
+    seconds, states, _ = result
+    return f"{seconds:8.3f}s {states:4d} st"
+
+
+def scaling(families: list[str], limit: float, max_n: int) -> None:
+    print(f"TGBA, {limit:g} s per formula, n <= {max_n}; seconds and states per tool")
+    summary = []
+    for family in families:
+        print(f"\n{family}    e.g. n=2: {pattern(family, 2)}")
+        print(f"{'n':>3}  {'ltlmon':>17}  {'spot':>17}  ratio")
+        best = {tool: 0 for tool in TOOLS}
+        alive = dict.fromkeys(TOOLS, True)
+        worst_ratio = 0.0
+        for n in range(1, max_n + 1):
+            text = pattern(family, n)
+            row = {}
+            for tool in TOOLS:
+                row[tool] = timed(tool, text, limit) if alive[tool] else None
+                if isinstance(row[tool], tuple):
+                    best[tool] = n
+                elif alive[tool]:
+                    alive[tool] = False
+            ours, theirs = row["ltlmon"], row["spot"]
+            ratio = ""
+            if isinstance(ours, tuple) and isinstance(theirs, tuple):
+                r = ours[1] / max(theirs[1], 1)
+                worst_ratio = max(worst_ratio, r)
+                ratio = f"{r:5.2f}"
+            print(f"{n:3d}  {cell(ours)}  {cell(theirs)}  {ratio}")
+            if not any(alive.values()):
+                break
+        summary.append((family, best["ltlmon"], best["spot"], worst_ratio))
+    print(f"\n{'family':12} {'ltlmon n':>8} {'spot n':>7} {'max states ratio':>17}  target met")
+    for family, ours, theirs, ratio in summary:
+        met = ours >= theirs and ratio <= 1.1
+        print(f"{family:12} {ours:8d} {theirs:7d} {ratio:17.2f}  {'yes' if met else 'no'}")
+
+
+def many_atoms(limit: float) -> None:
+    """Formulas over 64 atoms: translated within ``limit``, and equivalent (Spot)?"""
+    xs = [f"x{i}" for i in range(62)]
+    formulas = [
+        "G(req -> F ack) & " + " & ".join(f"G!({a} & {b})" for a, b in zip(xs[::2], xs[1::2])),
+        "G((" + " | ".join(xs) + ") -> X(req U ack))",
+        "F(" + " & ".join(xs[:32]) + ") & G(" + " | ".join(xs[32:] + ["req", "ack"]) + ")",
+    ]
+    print(f"\nformulas over 64 atoms, TGBA, {limit:g} s each")
+    for text in formulas:
+        atoms = len(spot.atomic_prop_collect(spot.formula(text)))
+        ours = timed("ltlmon", text, limit)
+        theirs = timed("spot", text, limit)
+        verdict = ""
+        if isinstance(ours, tuple):
+            equivalent = spot.are_equivalent(spot.automaton(ours[2]), spot.formula(text))
+            verdict = "equivalent" if equivalent else "NOT EQUIVALENT"
+        print(f"{atoms} atoms  ltlmon {cell(ours)}  spot {cell(theirs)}  {verdict}   {text[:60]}...")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--limit", type=float, default=2.0, help="seconds per formula and tool")
+    ap.add_argument("--max-n", type=int, default=10)
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    args = ap.parse_args()
+    print(f"ltlmon vs Spot {spot.version()}")
+    scaling(args.families.split(","), args.limit, args.max_n)
+    many_atoms(args.limit * 5)
+
+
+if __name__ == "__main__":
+    main()
