@@ -135,7 +135,7 @@ def many_atoms(limit: float) -> None:
         theirs = timed("spot", text, limit)
         verdict = ""
         if isinstance(ours, tuple):
-            equivalent = spot.are_equivalent(spot.automaton(ours[2]), spot.formula(text))
+            equivalent = spot.are_equivalent(spot.automaton(ours[2]), spot.translate(text))
             verdict = "equivalent" if equivalent else "NOT EQUIVALENT"
         print(f"{atoms} atoms  ltlmon {cell(ours)}  spot {cell(theirs)}  {verdict}   {text[:60]}...")
 
@@ -146,7 +146,7 @@ def main() -> None:
     ap.add_argument("--max-n", type=int, default=10)
     ap.add_argument("--families", default=",".join(FAMILIES))
     args = ap.parse_args()
-    print(f"ltlmon vs Spot {spot.version()}")
+    print(f"ltlmon ({ltlmon.__file__}) vs Spot {spot.version()}")
     scaling(args.families.split(","), args.limit, args.max_n)
     many_atoms(args.limit * 5)
 

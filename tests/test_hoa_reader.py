@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from conftest import DATA
 from ltlmon import LTLError, parse, translate
-from ltlmon.automata.guards import Alphabet
+from ltlmon.automata.guards import MAX_ATOMS, Alphabet
 from ltlmon.io.hoa_reader import HOASyntaxError, read_hoa, read_hoa_all
 from ltlmon.logic.semantics import holds
 
@@ -125,7 +125,8 @@ def test_spot_implicit_labels_are_exercised():
             if "implicit-labels" in written:
                 seen += 1
                 ours = read_hoa(written)
-                assert all(e.guard & (e.guard - 1) == 0 for out in ours.edges for e in out)  # one letter each
+                one_letter = {ours.alphabet.letter_guard(v) for v in range(ours.alphabet.num_letters)}
+                assert all(e.guard in one_letter for out in ours.edges for e in out)
     assert seen >= 10
 
 
@@ -210,12 +211,13 @@ def test_implicit_labels():
                'State: 2 {0}', '2 2 2 2',
                '--END--')
     aut = read_hoa(text)
-    assert [(e.dst, e.guard) for e in aut.edges[0]] == [(2, 1 << 0), (0, 1 << 1), (1, 1 << 2), (1, 1 << 3)]
+    letter = aut.alphabet.letter_guard
+    assert [(e.dst, e.guard) for e in aut.edges[0]] == [(2, letter(0)), (0, letter(1)), (1, letter(2)), (1, letter(3))]
     assert aut.state_based and aut.is_deterministic() and aut.is_complete()
     assert aut.accepts([], [{"a"}]) and aut.accepts([], [set()]) and not aut.accepts([{"b"}], [set()])
     no_atoms = hoa('HOA: v1', 'Start: 0', 'Acceptance: 0 t', '--BODY--', 'State: 0', '0', '--END--')
     aut = read_hoa(no_atoms)
-    assert aut.atoms == () and [(e.dst, e.guard) for e in aut.edges[0]] == [(0, 1)]
+    assert aut.atoms == () and [(e.dst, e.guard) for e in aut.edges[0]] == [(0, aut.alphabet.full)]
 
 
 def test_mixed_state_and_transition_marks_are_united():
@@ -308,14 +310,21 @@ def test_stream_with_aborts_and_version_1_1():
     assert len(read_hoa_all(one.replace("--BODY--", "x-note: foo--ABORT-- --BODY--"))) == 1
 
 
-def test_more_than_twenty_atoms():
-    atoms = " ".join(f'"p{i}"' for i in range(21))
-    text = hoa('HOA: v1', 'States: 1', 'Start: 0', f'AP: 21 {atoms}', 'Acceptance: 0 t', '--BODY--',
-               'State: 0', '[t] 0', '--END--')
-    with pytest.raises(HOASyntaxError, match="at most 20") as info:
+def test_many_atoms():
+    """Guards are BDDs: 70 atoms read as well as 2; more than MAX_ATOMS is refused where declared."""
+    atoms = " ".join(f'"p{i}"' for i in range(70))
+    text = hoa('HOA: v1', 'States: 1', 'Start: 0', f'AP: 70 {atoms}', 'Acceptance: 1 Inf(0)', '--BODY--',
+               'State: 0', '[0&69] 0 {0}', '[!0 | !69] 0', '--END--')
+    aut = read_hoa(text)
+    assert len(aut.atoms) == 70 and aut.is_deterministic() and aut.is_complete()
+    assert aut.accepts([], [{"p0", "p69"}]) and not aut.accepts([], [{"p0"}])
+    too_many = " ".join(f'"p{i}"' for i in range(MAX_ATOMS + 1))
+    text = hoa('HOA: v1', 'States: 1', 'Start: 0', f'AP: {MAX_ATOMS + 1} {too_many}', 'Acceptance: 0 t',
+               '--BODY--', 'State: 0', '[t] 0', '--END--')
+    with pytest.raises(HOASyntaxError, match=f"at most {MAX_ATOMS}") as info:
         read_hoa(text)
     assert info.value.line == 4
-    # 20 atoms and ltlmon's ε atom: the ε atom goes away, so this is fine.
+    # 20 atoms and ltlmon's ε atom: the ε atom goes away.
     atoms = " ".join(f'"p{i}"' for i in range(20)) + ' "__epsilon__"'
     text = hoa('HOA: v1', 'States: 2', 'Start: 0', f'AP: 21 {atoms}', 'Acceptance: 1 Inf(0)', '--BODY--',
                'State: 0', '[!20] 0', '[20] 1', 'State: 1', '[0&!20] 1 {0}', '--END--')

@@ -41,7 +41,7 @@ def test_construction_on_a_non_semi_deterministic_automaton(jumps):
         assert any(ldba.epsilon)
         # the initial part is deterministic: all nondeterminism is in the ε-jumps
         for q in ldba.states():
-            seen = 0
+            seen = ldba.alphabet.empty
             for e in ldba.edges[q]:
                 assert not seen & e.guard
                 seen |= e.guard

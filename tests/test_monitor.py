@@ -75,7 +75,7 @@ def test_monitor_is_minimal_and_complete(f):
     m = monitor_automaton(f)
     full = m.alphabet.full
     for row in m.delta:
-        union = 0
+        union = m.alphabet.empty
         for guard, _ in row:
             assert not union & guard
             union |= guard

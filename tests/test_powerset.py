@@ -3,7 +3,7 @@
 from hypothesis import given
 
 from ltlmon import translate
-from ltlmon.automata.guards import Alphabet
+from ltlmon.automata.guards import FALSE, Alphabet
 from ltlmon.algorithms.powerset import split_letters, subset_construction
 from strategies import formulas
 
@@ -18,9 +18,9 @@ def test_subset_construction_is_complete_and_deterministic(f):
     sub = subset_construction(aut)
     full = aut.alphabet.full
     for row in sub.delta:
-        union = 0
+        union = FALSE
         for guard, _ in row:
-            assert union & guard == 0
+            assert not union & guard
             union |= guard
         assert union == full
 
@@ -29,5 +29,5 @@ def test_split_letters_partitions_the_alphabet():
     alpha = Alphabet(["a", "b"])
     a, b = alpha.literal("a"), alpha.literal("b")
     parts = split_letters([a, b], alpha.full)
-    assert sorted(p for p, _ in parts) == sorted([a & b, a & ~b, ~a & b & alpha.full, alpha.full & ~(a | b)])
+    assert len(parts) == 4 and {p for p, _ in parts} == {a & b, a & ~b, ~a & b & alpha.full, alpha.full & ~(a | b)}
     assert {m for p, m in parts if p == a & b} == {(0, 1)}

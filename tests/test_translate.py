@@ -3,6 +3,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import TranslationError, parse, translate
+from ltlmon.automata.guards import MAX_ATOMS
 from ltlmon.logic.semantics import holds
 from strategies import ATOM_POOL, formula_with_atoms, lassos
 
@@ -72,8 +73,8 @@ def test_unknown_type_and_too_many_atoms_are_clear_errors():
     assert translate("GF a", "tba").num_states() == 1
     with pytest.raises(ValueError, match="unknown automaton type 'dra'"):
         translate("a", "dra")
-    big = " & ".join(f"F p{i}" for i in range(21))
-    with pytest.raises(TranslationError, match="21 atomic propositions"):
+    big = "G(" + " | ".join(f"p{i}" for i in range(MAX_ATOMS + 1)) + ")"
+    with pytest.raises(TranslationError, match=f"{MAX_ATOMS + 1} atomic propositions"):
         translate(big)
 
 

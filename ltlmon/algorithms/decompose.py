@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..automata.automaton import Automaton
+from ..automata.guards import FALSE, Guard
 from ..logic.formula import Formula
 from .pipeline import omega_automaton
 
@@ -31,8 +32,8 @@ class Step:
 
     source: int
     target: int
-    reach: int       # guard (truth table over the automaton's atoms)
-    avoid: int
+    reach: Guard     # over the automaton's atoms
+    avoid: Guard
     accepting: bool  # the reach letters are those of accepting edges
 
 
@@ -67,8 +68,8 @@ class ReachAvoid:
         """A lasso word that follows the sequence: one letter per step."""
         alpha = self.automaton.alphabet
 
-        def letter(guard: int) -> frozenset[str]:
-            return alpha.letter_atoms((guard & -guard).bit_length() - 1)
+        def letter(guard: Guard) -> frozenset[str]:
+            return alpha.letter_atoms(guard.some_letter())
 
         return [letter(s.reach) for s in self.prefix], [letter(s.reach) for s in self.loop]
 
@@ -94,13 +95,13 @@ def reach_avoid(source: Formula | str | Automaton, state: int | None = None, max
     full = aut.alphabet.full
     accepting_all = aut.num_sets == 0
     # guards between states, split by acceptance
-    moves: list[dict[int, tuple[int, int]]] = []
+    moves: list[dict[int, tuple[Guard, Guard]]] = []
     dead: list[int] = []
     for out in aut.edges:
-        by_target: dict[int, tuple[int, int]] = {}
-        enabled = 0
+        by_target: dict[int, tuple[Guard, Guard]] = {}
+        enabled = FALSE
         for e in out:
-            plain, acc = by_target.get(e.dst, (0, 0))
+            plain, acc = by_target.get(e.dst, (FALSE, FALSE))
             if e.marks or accepting_all:
                 acc |= e.guard
             else:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.guards import FALSE, Guard
 from ..automata.explore import Exploration
 from ..errors import TranslationError
 from .powerset import split_letters
@@ -52,7 +53,7 @@ def is_semi_deterministic(aut: Automaton) -> bool:
     """Every state reachable from an accepting SCC is deterministic, and no
     ε-transition leaves such a state."""
     for q in deterministic_states(aut):
-        seen = 0
+        seen = FALSE
         for e in aut.edges[q]:
             if seen & e.guard:
                 return False
@@ -101,7 +102,7 @@ class _Builder:
         for q in self.aut.states():
             if self.scc_of[q] != scc:
                 continue
-            seen = 0
+            seen = FALSE
             for e in self.aut.edges[q]:
                 if self.scc_of[e.dst] == scc:
                     if seen & e.guard:
@@ -148,7 +149,7 @@ class _Builder:
         successors: dict[frozenset[int], int] = {}
         for part, members in split_letters([e.guard for e in out], self.full):
             target = frozenset(out[m].dst for m in members)
-            successors[target] = successors.get(target, 0) | part
+            successors[target] = successors.get(target, FALSE) | part
             if self.jumps == "letter":
                 for q in sorted({out[m].dst for m in members} & self.targets):
                     row.append(Edge(self.jump_target(q), part, 0))
@@ -204,9 +205,9 @@ def _too_many(limit: int) -> TranslationError:
 
 
 def _join(row: list[Edge]) -> list[Edge]:
-    merged: dict[tuple[int, int], int] = {}
+    merged: dict[tuple[int, int], Guard] = {}
     for e in row:
-        merged[(e.dst, e.marks)] = merged.get((e.dst, e.marks), 0) | e.guard
+        merged[(e.dst, e.marks)] = merged.get((e.dst, e.marks), FALSE) | e.guard
     return [Edge(d, g, m) for (d, m), g in merged.items()]
 
 

@@ -19,14 +19,14 @@ non-empty and satisfies φ") and ``W(φ)`` ("the rest is empty or satisfies
 trace may end in a state with a cube of ``W`` elements only.  Elements are
 subformulas of the NNF, so there are finitely many absorbed DNFs and the
 construction terminates; :func:`ltlmon.algorithms.monitor.monitor_automaton` minimises
-the result.  Letters are enumerated one by one (``2**len(atoms)`` per state),
-which is cheap for the few atoms of a rule.
+the result.  Letters are never enumerated: a node's progression is computed
+once for all letters, as a partition of them (guards) by the obligation left.
 """
 
 from __future__ import annotations
 
 from ..automata.explore import Exploration
-from ..automata.guards import Alphabet
+from ..automata.guards import TRUE, Alphabet, Guard
 from ..logic import formula as fm
 from ..logic.formula import Formula
 
@@ -149,11 +149,30 @@ def _implies(c: frozenset, k: frozenset) -> bool:
     return all(e in c or (not e & 1 and e | 1 in c) for e in k)
 
 
+Partition = dict  # Dnf -> Guard: the letters on which an obligation progresses to that Dnf
+
+
+def _combine(left: Partition, right: Partition, op) -> Partition:
+    """The partition of ``op(x, y)`` for ``x`` from ``left`` and ``y`` from ``right``."""
+    out: Partition = {}
+    for d1, g1 in left.items():
+        for d2, g2 in right.items():
+            g = g1 & g2
+            if g:
+                d = op(d1, d2)
+                out[d] = out[d] | g if d in out else g
+    return out
+
+
 class _Progression:
-    def __init__(self, nodes: _Nodes) -> None:
+    """One-step progression of NNF nodes, for all letters at once: ``step(node)``
+    partitions the letters by the obligation left on the rest of the trace."""
+
+    def __init__(self, nodes: _Nodes, alphabet: Alphabet) -> None:
         self.nodes = nodes.nodes
         self.true, self.false = nodes.true, nodes.false
-        self.memo: dict[tuple[int, int], Dnf] = {}
+        self.alphabet = alphabet
+        self.memo: dict[int, Partition] = {}
 
     def element(self, node: int, strong: bool) -> Dnf:
         if node == self.true:
@@ -162,61 +181,50 @@ class _Progression:
             return FALSE_DNF
         return frozenset({frozenset({node * 2 + strong})})
 
-    def step(self, node: int, letter: int) -> Dnf:
-        """The obligation on the rest of the trace for ``node`` to hold at a position reading ``letter``."""
-        key = (node, letter)
-        hit = self.memo.get(key)
+    def step(self, node: int) -> Partition:
+        """The obligation on the rest of the trace for ``node`` to hold at a
+        position, per set of letters read there."""
+        hit = self.memo.get(node)
         if hit is not None:
             return hit
         kind, *args = self.nodes[node]
         if kind == _TRUE:
-            out = TRUE_DNF
+            out = {TRUE_DNF: TRUE}
         elif kind == _FALSE:
-            out = FALSE_DNF
+            out = {FALSE_DNF: TRUE}
         elif kind == _LIT:
             bit, positive = args
-            out = TRUE_DNF if bool(letter & bit) == positive else FALSE_DNF
-        elif kind == _AND:
-            out = TRUE_DNF
+            atom = self.alphabet.var(bit.bit_length() - 1)
+            out = {TRUE_DNF: atom if positive else ~atom, FALSE_DNF: ~atom if positive else atom}
+        elif kind in (_AND, _OR):
+            op, out = (_and, {TRUE_DNF: TRUE}) if kind == _AND else (_or, {FALSE_DNF: TRUE})
             for a in args:
-                out = _and(out, self.step(a, letter))
-                if not out:
-                    break
-        elif kind == _OR:
-            out = FALSE_DNF
-            for a in args:
-                out = _or(out, self.step(a, letter))
-                if out == TRUE_DNF:
-                    break
+                out = _combine(out, self.step(a), op)
         elif kind == _X:
-            out = self.element(args[0], True)
+            out = {self.element(args[0], True): TRUE}
         elif kind == _N:
-            out = self.element(args[0], False)
+            out = {self.element(args[0], False): TRUE}
         elif kind == _F:
-            out = _or(self.step(args[0], letter), self.element(node, True))
+            out = _combine(self.step(args[0]), {self.element(node, True): TRUE}, _or)
         elif kind == _G:
-            out = _and(self.step(args[0], letter), self.element(node, False))
+            out = _combine(self.step(args[0]), {self.element(node, False): TRUE}, _and)
         else:
-            a, b = (self.step(x, letter) for x in args)
-            again = self.element(node, kind in (_U, _M))  # U and M are eventualities: strong
+            a, b = (self.step(x) for x in args)
+            again = {self.element(node, kind in (_U, _M)): TRUE}  # U and M are eventualities: strong
             if kind in (_U, _W):  # b | (a & next)
-                out = _or(b, _and(a, again))
+                out = _combine(b, _combine(a, again, _and), _or)
             else:  # R, M: b & (a | next)
-                out = _and(b, _or(a, again))
-        self.memo[key] = out
+                out = _combine(b, _combine(a, again, _or), _and)
+        self.memo[node] = out
         return out
 
-    def successor(self, state: Dnf, letter: int) -> Dnf:
-        out = FALSE_DNF
+    def successor(self, state: Dnf) -> Partition:
+        out: Partition = {FALSE_DNF: TRUE}
         for cube in state:
-            part = TRUE_DNF
+            part: Partition = {TRUE_DNF: TRUE}
             for e in cube:
-                part = _and(part, self.step(e >> 1, letter))
-                if not part:
-                    break
-            out = _or(out, part)
-            if out == TRUE_DNF:
-                break
+                part = _combine(part, self.step(e >> 1), _and)
+            out = _combine(out, part, _or)
         return out
 
 
@@ -225,25 +233,25 @@ def accepts_at_end(state: Dnf) -> bool:
     return any(all(not e & 1 for e in cube) for cube in state)
 
 
-def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[int]], list[bool | None]]:
+def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int]]], list[bool | None]]:
     """The LTLf DFA of ``f`` over the letters of ``alphabet`` (bitmasks over its atoms).
 
-    Returns ``(table, accepting)``: ``table[q][letter]`` is the successor and
-    ``accepting[q]`` whether a non-empty trace ending in ``q`` satisfies ``f``
-    under LTLf.  State 0 is the initial state, never re-entered, and its
-    ``accepting`` is None: LTLf has no verdict on the empty trace.
+    Returns ``(delta, accepting)``: ``delta[q]`` lists ``(guard, successor)``
+    pairs with disjoint guards covering every letter, ordered (and states
+    numbered) by the least letter of each guard, as a letter-by-letter
+    exploration would; ``accepting[q]`` is whether a non-empty trace ending
+    in ``q`` satisfies ``f`` under LTLf.  State 0 is the initial state, never
+    re-entered, and its ``accepting`` is None: LTLf has no verdict on the
+    empty trace.
     """
     nodes = _Nodes()
     root = nodes.convert(f, {a: 1 << i for i, a in enumerate(alphabet.atoms)})
-    prog = _Progression(nodes)
-    width = alphabet.num_letters
+    prog = _Progression(nodes, alphabet)
     states: Exploration[Dnf | None] = Exploration([None])  # None: the initial state
-    table: list[list[int]] = []
+    delta: list[list[tuple[Guard, int]]] = []
     for _, state in states:
-        row = []
-        for letter in range(width):
-            nxt = prog.step(root, letter) if state is None else prog.successor(state, letter)
-            row.append(states.number(nxt))
-        table.append(row)
+        partition = prog.step(root) if state is None else prog.successor(state)
+        row = sorted(((g, d) for d, g in partition.items()), key=lambda item: item[0].some_letter())
+        delta.append([(g, states.number(d)) for g, d in row])
     accepting: list[bool | None] = [None] + [accepts_at_end(s) for s in states.keys[1:]]
-    return table, accepting
+    return delta, accepting

@@ -2,16 +2,18 @@
 
 Moore's partition refinement: start from the partition by output, split
 classes by the class reached on every letter, until stable.  Guards are
-truth tables, so "the class reached on every letter" is a map from class to
-the union of the guards leading there.
+canonical BDDs, so "the class reached on every letter" is a map from class
+to the union of the guards leading there.
 """
 
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
+from ..automata.guards import FALSE, Guard
 
-def minimize_moore(delta: Sequence[Sequence[tuple[int, int]]], output: Sequence[Hashable]) -> list[int]:
+
+def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequence[Hashable]) -> list[int]:
     """Class number of every state in the coarsest output-respecting congruence.
 
     ``delta[q]`` is a list of ``(guard, successor)`` pairs with disjoint guards
@@ -23,10 +25,10 @@ def minimize_moore(delta: Sequence[Sequence[tuple[int, int]]], output: Sequence[
     while True:
         signatures = []
         for q, row in enumerate(delta):
-            by_class: dict[int, int] = {}
+            by_class: dict[int, Guard] = {}
             for guard, t in row:
                 c = classes[t]
-                by_class[c] = by_class.get(c, 0) | guard
+                by_class[c] = by_class.get(c, FALSE) | guard
             signatures.append((classes[q], frozenset(by_class.items())))
         refined = _renumber(signatures)
         new_count = max(refined, default=-1) + 1

@@ -25,7 +25,7 @@ from enum import Enum
 
 from ..automata.automaton import Automaton, Edge, Writable
 from ..automata.explore import Exploration
-from ..automata.guards import Alphabet
+from ..automata.guards import FALSE, Alphabet, Guard
 from ..automata.moore import MooreMachine
 from ..logic.formula import Formula, Not
 from ..logic.parser import as_formula
@@ -118,7 +118,7 @@ def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> Monito
     assert positive.atoms == negative.atoms == alphabet.atoms
     start = (frozenset(_live_initial(positive)), frozenset(_live_initial(negative)))
     states = Exploration([start])
-    delta: list[list[tuple[int, int]]] = []
+    delta: list[list[tuple[Guard, int]]] = []
     for _, (pos, neg) in states:
         edges = [(e, 0) for q in sorted(pos) for e in positive.edges[q]]
         edges += [(e, 1) for q in sorted(neg) for e in negative.edges[q]]
@@ -126,7 +126,7 @@ def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> Monito
         for part, members in split_letters([e.guard for e, _ in edges], alphabet.full):
             p = frozenset(edges[m][0].dst for m in members if edges[m][1] == 0)
             n = frozenset(edges[m][0].dst for m in members if edges[m][1] == 1)
-            successors[(p, n)] = successors.get((p, n), 0) | part
+            successors[(p, n)] = successors.get((p, n), FALSE) | part
         delta.append([(guard, states.number(key)) for key, guard in successors.items()])
     verdicts = [_verdict(p, n) for p, n in states.keys]
     classes = minimize_moore(delta, verdicts)
@@ -140,18 +140,21 @@ def _with_finite_output(machine: MonitorAutomaton, f: Formula) -> MonitorAutomat
     dfa, accepting = ltlf_dfa(f, machine.alphabet)
     # Minimise the DFA first (the initial state keeps its own class, having no
     # output yet) so that the product explores fewer pairs.
-    dfa_class = minimize_moore([[(1 << x, t) for x, t in enumerate(row)] for row in dfa], accepting)
-    ltl3 = machine.table()
+    dfa_class = minimize_moore(dfa, accepting)
     states = Exploration([(0, dfa_class[0])])
-    delta: list[list[tuple[int, int]]] = []
+    delta: list[list[tuple[Guard, int]]] = []
     representative = {c: q for q, c in reversed(list(enumerate(dfa_class)))}
     for _, (q3, c) in states:
-        row3, row = ltl3[q3], dfa[representative[c]]
-        guards: dict[int, int] = {}
-        for x in range(machine.alphabet.num_letters):
-            j = states.number((row3[x], dfa_class[row[x]]))
-            guards[j] = guards.get(j, 0) | 1 << x
-        delta.append([(g, j) for j, g in guards.items()])
+        pairs: dict[tuple[int, int], Guard] = {}
+        for g3, t3 in machine.delta[q3]:
+            for g, t in dfa[representative[c]]:
+                both = g3 & g
+                if both:
+                    key = (t3, dfa_class[t])
+                    pairs[key] = pairs[key] | both if key in pairs else both
+        # numbered by least letter, as a letter-by-letter product would
+        row = sorted(pairs.items(), key=lambda item: item[1].some_letter())
+        delta.append([(g, states.number(key)) for key, g in row])
     verdicts = [machine.verdicts[q3] for q3, _ in states.keys]
     accept = [accepting[representative[c]] for _, c in states.keys]
     # The initial state's LTLf output is free (no verdict on the empty trace):
@@ -195,13 +198,13 @@ def _quotient(alphabet, delta, verdicts, classes, text, finite=None) -> MonitorA
                 order[c] = len(order)
                 representative[c] = t
                 queue.append(t)
-    new_delta: list[list[tuple[int, int]]] = [[] for _ in order]
+    new_delta: list[list[tuple[Guard, int]]] = [[] for _ in order]
     new_verdicts: list[Verdict] = [Verdict.UNDECIDED] * len(order)
     for c, q in representative.items():
         merged: dict[int, int] = {}
         for guard, t in delta[q]:
             d = order[classes[t]]
-            merged[d] = merged.get(d, 0) | guard
+            merged[d] = merged.get(d, FALSE) | guard
         new_delta[order[c]] = [(g, d) for d, g in merged.items()]
         new_verdicts[order[c]] = verdicts[q]
     new_finite = None if finite is None else [bool(finite[representative[c]]) for c in order]

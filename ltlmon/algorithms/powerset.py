@@ -1,4 +1,4 @@
-"""Subset construction over guard truth tables.
+"""Subset construction over guards.
 
 Used by the minimal weak deterministic Büchi automata of obligation formulas
 (:mod:`ltlmon.algorithms.wdba`) and by the LTL3 monitors.
@@ -7,18 +7,19 @@ Used by the minimal weak deterministic Büchi automata of obligation formulas
 from __future__ import annotations
 
 from ..automata.automaton import Automaton
+from ..automata.guards import FALSE, Guard
 from ..automata.explore import Exploration
 from ..automata.moore import MooreMachine
 from ..errors import TooLarge
 
 
-def split_letters(guards: list[int], full: int) -> list[tuple[int, tuple[int, ...]]]:
+def split_letters(guards: list[Guard], full: Guard) -> list[tuple[Guard, tuple[int, ...]]]:
     """Partition the letters ``full`` into classes that no guard separates.
 
     Returns ``(class, indices of the guards that contain it)`` for every
     non-empty class.
     """
-    parts: list[tuple[int, tuple[int, ...]]] = [(full, ())]
+    parts: list[tuple[Guard, tuple[int, ...]]] = [(full, ())]
     for i, g in enumerate(guards):
         refined = []
         for part, members in parts:
@@ -43,12 +44,12 @@ def subset_construction(aut: Automaton, limit: int | None = None,
     full = aut.alphabet.full
     first = start if start is not None else frozenset((aut.initial,))
     states = Exploration([first], limit=limit, too_many=lambda n: TooLarge(f"more than {n} subsets"))
-    delta: list[list[tuple[int, int]]] = []
+    delta: list[list[tuple[Guard, int]]] = []
     for _, subset in states:
         edges = [e for q in sorted(subset) for e in aut.edges[q]]
-        successors: dict[frozenset[int], int] = {}
+        successors: dict[frozenset[int], Guard] = {}
         for part, members in split_letters([e.guard for e in edges], full):
             target = frozenset(edges[m].dst for m in members)
-            successors[target] = successors.get(target, 0) | part
+            successors[target] = successors.get(target, FALSE) | part
         delta.append([(guard, states.number(target)) for target, guard in successors.items()])
     return MooreMachine(aut.alphabet, delta, states.keys)

@@ -20,6 +20,7 @@ from collections import Counter
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.guards import FALSE, Guard
 
 
 def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int, num_sets: int | None = None) -> Automaton:
@@ -123,10 +124,10 @@ def merge_edges(aut: Automaton) -> Automaton:
     """Join edges with the same source, destination and marks."""
     edges = []
     for out in aut.edges:
-        joined: dict[tuple[int, int], int] = {}
+        joined: dict[tuple[int, int], Guard] = {}
         for e in out:
             key = (e.dst, e.marks)
-            joined[key] = joined.get(key, 0) | e.guard
+            joined[key] = joined.get(key, FALSE) | e.guard
         edges.append([Edge(d, g, m) for (d, m), g in joined.items() if g])
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
@@ -166,11 +167,11 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     else:
         low = high = [[e.marks for e in out] for out in aut.edges]
     n = aut.num_states()
-    enabled = [0] * n
+    enabled = [FALSE] * n
     for q, out in enumerate(aut.edges):
         for e in out:
             enabled[q] |= e.guard
-    sim = [{r for r in range(n) if enabled[q] & ~enabled[r] == 0} for q in range(n)]
+    sim = [{r for r in range(n) if enabled[q].implies(enabled[r])} for q in range(n)]
     changed = True
     while changed:
         changed = False
@@ -179,7 +180,7 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
                 if r == q:
                     continue
                 for i, e in enumerate(aut.edges[q]):
-                    covered = 0
+                    covered = FALSE
                     need = low[q][i]
                     for j, f in enumerate(aut.edges[r]):
                         if need & ~high[r][j] == 0 and f.dst in sim[e.dst]:
@@ -285,7 +286,7 @@ def _prune_little_brothers(aut: Automaton) -> Automaton:
         for i, e in enumerate(out):
             guard = e.guard
             for j, f in enumerate(out):
-                if i == j or not guard & f.guard or e.marks & ~f.marks:
+                if i == j or e.marks & ~f.marks or not guard & f.guard:  # the int test first
                     continue
                 better_target = f.dst in sim[e.dst] and e.dst not in sim[f.dst]
                 same_target_more_marks = f.dst == e.dst and f.marks != e.marks

@@ -21,14 +21,14 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.explore import Exploration
-from ..automata.guards import Alphabet
+from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.simplify import _Simplifier
 from ..logic.syntactic import is_syntactic_safety
 
 Obligations = frozenset[Formula]
-Term = tuple[int, Obligations, Obligations]
+Term = tuple[Guard, Obligations, Obligations]
 
 _EMPTY: Obligations = frozenset()
 
@@ -146,10 +146,10 @@ class Tableau:
     @staticmethod
     def _normalise(terms: list[Term]) -> list[Term]:
         """Merge terms with equal obligations, then remove dominated letters."""
-        grouped: dict[tuple[Obligations, Obligations], int] = {}
+        grouped: dict[tuple[Obligations, Obligations], Guard] = {}
         for g, n, p in terms:
             key = (n, p)
-            grouped[key] = grouped.get(key, 0) | g
+            grouped[key] = grouped.get(key, FALSE) | g
         if len(grouped) < 2:
             return [(g, n, p) for (n, p), g in grouped.items()]
         keys = list(grouped)
@@ -183,17 +183,17 @@ def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
     return fm.Or(*conj)
 
 
-def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
     """Per letter and postponed set, one successor: the disjunction of the
     obligations of all terms that read the letter (Couvreur's construction
     with "exprop", as in Spot).  Guards of the result are disjoint per
     postponed set."""
-    by_postponed: dict[Obligations, list[tuple[int, Obligations]]] = {}
+    by_postponed: dict[Obligations, list[tuple[Guard, Obligations]]] = {}
     for g, n, p in terms:
         by_postponed.setdefault(p, []).append((g, n))
     out = []
     for p, group in by_postponed.items():
-        parts: list[tuple[int, tuple[int, ...]]] = [(-1, ())]  # -1: all letters
+        parts: list[tuple[Guard, tuple[int, ...]]] = [(TRUE, ())]
         for i, (g, _) in enumerate(group):
             split = []
             for part, members in parts:
@@ -210,7 +210,7 @@ def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obli
     return out
 
 
-def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
     """One edge per term, to the conjunction of its obligations."""
     return [(g, _successor([n], tab), p) for g, n, p in terms]
 
@@ -228,13 +228,13 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
     states = Exploration([f])
-    raw_edges: list[list[tuple[int, int, Obligations]]] = []
+    raw_edges: list[list[tuple[int, Guard, Obligations]]] = []
     eventualities: set[Formula] = set()
     for _, state in states:
         out = []
         successors = _combine if merge_successors else _separate
         for guard, nxt, postponed in successors(tab.terms(state), tab):
-            out.append((states.number(nxt), guard & alphabet.full, postponed))
+            out.append((states.number(nxt), guard, postponed))
             eventualities |= postponed
         raw_edges.append(out)
     sets = {e: k for k, e in enumerate(sorted(eventualities, key=tab.sort_key))}

@@ -21,6 +21,7 @@ from collections import deque
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
+from ..automata.guards import FALSE, Guard
 from ..automata.moore import MooreMachine
 from ..errors import TooLarge
 from .minimize import minimize_moore
@@ -56,7 +57,7 @@ def _cycle_word(sub: MooreMachine, scc: set[int], paths_from_start) -> tuple[lis
     s = min(scc)
     prefix = paths_from_start(s)
     # shortest cycle through s inside the SCC
-    parent: dict[int, tuple[int, int]] = {}
+    parent: dict[int, tuple[int, Guard]] = {}
     queue = deque()
     for guard, t in sub.delta[s]:
         if t in scc and t not in parent:
@@ -72,16 +73,12 @@ def _cycle_word(sub: MooreMachine, scc: set[int], paths_from_start) -> tuple[lis
     node = s
     while True:
         prev, guard = parent[node]
-        loop.append(_some_letter(guard))
+        loop.append(guard.some_letter())
         node = prev
         if node == s:
             break
     loop.reverse()
     return prefix, loop
-
-
-def _some_letter(guard: int) -> int:
-    return (guard & -guard).bit_length() - 1
 
 
 def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
@@ -99,7 +96,7 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
         for _, t in row:
             graph.add_edge(q, t)
     # shortest letter paths from the start, for the lasso prefixes
-    parent: dict[int, tuple[int, int]] = {0: (-1, 0)}
+    parent: dict[int, tuple[int, Guard]] = {0: (-1, FALSE)}
     queue = deque([0])
     while queue:
         u = queue.popleft()
@@ -112,7 +109,7 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
         letters = []
         while s != 0:
             u, guard = parent[s]
-            letters.append(_some_letter(guard))
+            letters.append(guard.some_letter())
             s = u
         letters.reverse()
         return letters
@@ -147,7 +144,7 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
             merged: dict[int, int] = {}
             for guard, t in sub.delta[q]:
                 d = order[classes[t]]
-                merged[d] = merged.get(d, 0) | guard
+                merged[d] = merged.get(d, FALSE) | guard
             delta[c] = [(g, d) for d, g in merged.items()]
             accepting[c] = colours[q] % 2 == 0
     return WeakDBA(aut.alphabet, delta, accepting)

@@ -1,8 +1,8 @@
 """The ω-automaton type shared by every construction in ltlmon.
 
 An :class:`Automaton` has numbered states, one initial state, and edges
-``(dst, guard, marks)`` where ``guard`` is a truth table over the alphabet
-(see :mod:`ltlmon.automata.guards`) and ``marks`` a bitmask of acceptance sets.  The
+``(dst, guard, marks)`` where ``guard`` is a :class:`~ltlmon.automata.guards.Guard`
+(a BDD over the alphabet's atoms) and ``marks`` a bitmask of acceptance sets.  The
 acceptance condition is generalised Büchi: a run is accepting when it takes
 an edge of every set infinitely often (with zero sets every run is).  A
 state-based automaton is stored the same way, with all outgoing edges of an
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import networkx as nx
 
-from .guards import Alphabet
+from .guards import FALSE, Alphabet, Guard
 
 Letter = Iterable[str] | Mapping[str, bool]
 
@@ -56,7 +56,7 @@ class Edge:
     """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``."""
 
     dst: int
-    guard: int
+    guard: Guard
     marks: int = 0
 
 
@@ -142,7 +142,7 @@ class Automaton(Writable):
         if self.epsilon is not None and any(self.epsilon):
             return False
         for out in self.edges:
-            seen = 0
+            seen = FALSE
             for e in out:
                 if seen & e.guard:
                     return False
@@ -151,12 +151,11 @@ class Automaton(Writable):
 
     def is_complete(self) -> bool:
         """Every state has an edge for every letter."""
-        full = self.alphabet.full
         for out in self.edges:
-            union = 0
+            union = FALSE
             for e in out:
                 union |= e.guard
-            if union != full:
+            if not union.is_true():
                 return False
         return True
 
@@ -194,7 +193,7 @@ class Automaton(Writable):
                         graph.add_edge(node, succ, marks=0)
             j = i + 1 if i + 1 < n else start
             for e in self.edges[q]:
-                if e.guard >> letters[i] & 1:
+                if letters[i] in e.guard:
                     succ = (e.dst, j)
                     if succ not in graph:
                         todo.append(succ)

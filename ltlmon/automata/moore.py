@@ -3,7 +3,7 @@
 One type for the three deterministic constructions of ltlmon: the subset
 construction (output: the subset), the weak DBA (output: accepting or not)
 and the LTL3 monitor (output: the verdict).  ``delta[q]`` lists ``(guard,
-successor)`` pairs whose guards (truth tables over the alphabet, see
+successor)`` pairs whose guards (BDDs over the alphabet, see
 :mod:`ltlmon.automata.guards`) are pairwise disjoint and cover every letter;
 ``outputs[q]`` is the output after reaching ``q``; state 0 is initial.
 """
@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .guards import Alphabet
+from .guards import Alphabet, Guard
 
 
 @dataclass
@@ -22,7 +22,7 @@ class MooreMachine:
     """A complete deterministic machine over ``alphabet`` with ``outputs[q]`` per state (see the module)."""
 
     alphabet: Alphabet
-    delta: list[list[tuple[int, int]]]
+    delta: list[list[tuple[Guard, int]]]
     outputs: list[Any]
 
     @property
@@ -43,7 +43,7 @@ class MooreMachine:
     def successor(self, state: int, letter: int) -> int:
         """The state reached from ``state`` on the letter with index ``letter``."""
         for guard, t in self.delta[state]:
-            if guard >> letter & 1:
+            if letter in guard:
                 return t
         raise ValueError(f"letter {letter} out of range for {len(self.atoms)} atoms")  # pragma: no cover
 
@@ -56,13 +56,14 @@ class MooreMachine:
         return out
 
     def table(self) -> list[list[int]]:
-        """The dense transition table ``table[state][letter]``."""
+        """The dense transition table ``table[state][letter]`` (at most
+        :data:`~ltlmon.automata.guards.TABLE_ATOMS` atoms)."""
         width = self.alphabet.num_letters
         rows = []
         for row in self.delta:
             dense = [0] * width
             for guard, t in row:
-                g = guard
+                g = self.alphabet.table(guard)
                 while g:
                     low = g & -g
                     dense[low.bit_length() - 1] = t

@@ -36,7 +36,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from ..automata.automaton import Automaton, Edge
-from ..automata.guards import Alphabet
+from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..errors import HOASyntaxError, TranslationError
 from .hoa import EPSILON_ATOM
 
@@ -206,7 +206,7 @@ class _State:
     label: int | None
     name: str | None
     marks: int
-    edges: list[tuple[int | None, int, int, _Token]]  # (guard or None, dst, edge marks, first token)
+    edges: list[tuple[Guard | None, int, int, _Token]]  # (guard or None, dst, edge marks, first token)
 
 
 # Headers that may occur at most once (HOA: is handled separately).
@@ -376,7 +376,7 @@ class _Parser:
             raise self.error(f"state {tok.value}: ltlmon reads at most {MAX_STATES} states", tok)
 
     # -- labels ---------------------------------------------------------------
-    # A label is parsed to a small tree and evaluated to a truth table (see
+    # A label is parsed to a small tree and evaluated to a guard (see
     # ltlmon.automata.guards); aliases may precede AP:, so they are evaluated after
     # the header.  Trees: ("const", bool) ("ap", tok) ("alias", tok)
     # ("not", x) ("and", [x...]) ("or", [x...]).
@@ -419,10 +419,10 @@ class _Parser:
         self.expect("PUNCT", "']' or an operator in the label", "]")
         return tree
 
-    def evaluate(self, tree: tuple, tables: list[int], full: int, aliases: dict[str, int]) -> int:
+    def evaluate(self, tree: tuple, tables: list[Guard], full: Guard, aliases: dict[str, Guard]) -> Guard:
         kind = tree[0]
         if kind == "const":
-            return full if tree[1] else 0
+            return full if tree[1] else FALSE
         if kind == "ap":
             i = tree[1].value
             if i >= len(tables):
@@ -437,23 +437,19 @@ class _Parser:
         if kind == "not":
             return full & ~self.evaluate(tree[1], tables, full, aliases)
         values = [self.evaluate(x, tables, full, aliases) for x in tree[1]]
-        result = full if kind == "and" else 0
+        result = full if kind == "and" else FALSE
         for v in values:
             result = result & v if kind == "and" else result | v
         return result
 
-    def atom_tables(self, h: _Header) -> tuple[list[int], int, Alphabet]:
-        """Truth tables of the HOA atoms, their full table, and the alphabet
-        without a trailing ε atom (the one of the result if jumps are found)."""
+    def atom_tables(self, h: _Header) -> tuple[list[Guard], Guard, Alphabet]:
+        """Guards of the HOA atoms (a trailing ε atom included), the guard
+        of every letter, and the alphabet without a trailing ε atom (the one
+        of the result if jumps are found)."""
         eps_last = bool(h.atoms) and h.atoms[-1] == EPSILON_ATOM
         base = self.alphabet(h, h.atoms[:-1] if eps_last else h.atoms)
-        tables = [base.var(i) for i in range(len(base.atoms))]
-        if not eps_last:
-            return tables, base.full, base
-        # One more atom: the letters with the ε atom true are the upper half.
-        width = base.num_letters
-        tables = [t | t << width for t in tables] + [base.full << width]
-        return tables, (1 << (2 * width)) - 1, base
+        every = self.alphabet(h, h.atoms) if eps_last else base
+        return [every.var(i) for i in range(len(h.atoms))], every.full, base
 
     def alphabet(self, h: _Header, atoms: list[str]) -> Alphabet:
         try:
@@ -463,8 +459,8 @@ class _Parser:
             assert tok is not None  # without AP: there are no atoms
             raise self.error(f"cannot read this automaton: {err}", tok) from err
 
-    def evaluate_aliases(self, h: _Header, tables: list[int], full: int) -> dict[str, int]:
-        aliases: dict[str, int] = {}
+    def evaluate_aliases(self, h: _Header, tables: list[Guard], full: Guard) -> dict[str, int]:
+        aliases: dict[str, Guard] = {}
         for tok, tree in h.aliases:
             if tok.value in aliases:
                 raise self.error(f"alias {tok.value} is defined twice", tok)
@@ -558,7 +554,7 @@ class _Parser:
         return marks
 
     # -- body -----------------------------------------------------------------
-    def body(self, h: _Header, tables: list[int], full: int, aliases: dict[str, int],
+    def body(self, h: _Header, tables: list[Guard], full: Guard, aliases: dict[str, Guard],
              sets: dict[int, int] | None) -> dict[int, _State]:
         states: dict[int, _State] = {}
         while True:
@@ -580,8 +576,8 @@ class _Parser:
             else:
                 raise self.error(f"expected State: or --END--, found {_describe(tok)}", tok)
 
-    def state(self, h: _Header, tok: _Token, tables: list[int], full: int,
-              aliases: dict[str, int], sets: dict[int, int] | None) -> _State:
+    def state(self, h: _Header, tok: _Token, tables: list[Guard], full: Guard,
+              aliases: dict[str, Guard], sets: dict[int, int] | None) -> _State:
         label = self.evaluate(self.label(), tables, full, aliases) if self.at("PUNCT", "[") else None
         number = self.expect("INT", "a state number after State:")
         self.check_state(h, number)
@@ -605,11 +601,11 @@ class _Parser:
             raise self.error(f"state {number.value} mixes labelled and unlabelled edges", odd)
         if label is None and state.edges and not any(labelled):
             # Implicit labels: the i-th edge is for the letter whose bits are i.
-            if len(state.edges) != full.bit_length():  # full has one bit per letter
+            if len(state.edges) != 1 << len(tables):
                 raise self.error(f"state {number.value} has {len(state.edges)} edges with implicit "
                                  f"labels; there must be exactly one per letter, "
                                  f"2^{len(tables)} = {1 << len(tables)}", number)
-            state.edges = [(1 << i, d, m, t) for i, (_, d, m, t) in enumerate(state.edges)]
+            state.edges = [(_letter_guard(tables, i), d, m, t) for i, (_, d, m, t) in enumerate(state.edges)]
         elif label is not None:
             state.edges = [(label, d, m, t) for _, d, m, t in state.edges]
         return state
@@ -629,7 +625,7 @@ class _Parser:
         edges: list[list[Edge]] = [[] for _ in range(total)]
         jumps = self.follows_epsilon_convention(h, states, base)
         epsilon: list[list[int]] | None = [[] for _ in range(total)] if jumps else None
-        eps_table = base.full << base.num_letters
+        eps_table = _epsilon_guard(base)
         state_marked = edge_marked = False
         for q, state in states.items():
             state_marked |= bool(state.marks)
@@ -639,7 +635,7 @@ class _Parser:
                     epsilon[q].append(dst)  # ε-transitions carry no marks in ltlmon
                     continue
                 if epsilon is not None:
-                    guard &= base.full  # drop the ε atom, required false here
+                    guard = guard.cofactor(len(base.atoms), False)  # drop the ε atom, required false here
                 edges[q].append(Edge(dst, guard, marks | state.marks))
         # Without ε-jumps a trailing ε atom stays an ordinary atom.
         alphabet = base if jumps or len(base.atoms) == len(h.atoms) else self.alphabet(h, h.atoms)
@@ -663,7 +659,7 @@ class _Parser:
         """Does the automaton follow ltlmon's ε-jump convention (see read_hoa_all)?"""
         if len(base.atoms) == len(h.atoms):  # no trailing ε atom
             return False
-        eps_table = base.full << base.num_letters
+        eps_table = _epsilon_guard(base)
         found = False
         for state in states.values():
             for guard, _, marks, _ in state.edges:
@@ -672,3 +668,16 @@ class _Parser:
                 elif guard & eps_table:
                     return False  # the atom is used some other way: keep it as an atom
         return found
+
+
+def _letter_guard(atoms: list[Guard], v: int) -> Guard:
+    """The guard of the single letter ``v`` (bit ``i``: atom ``i``) over ``atoms``."""
+    g = TRUE
+    for i, atom in enumerate(atoms):
+        g &= atom if v >> i & 1 else ~atom
+    return g
+
+
+def _epsilon_guard(base: Alphabet) -> Guard:
+    """The label of ε-jumps: the atom after ``base``'s atoms, whatever the others."""
+    return base.cube([(len(base.atoms), True)])

@@ -28,7 +28,7 @@ import json
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict
 from ..automata.automaton import Automaton, Edge
-from ..automata.guards import Alphabet
+from ..automata.guards import Alphabet, Guard
 from ..errors import JSONFormatError
 from .dot import Exportable
 
@@ -81,8 +81,8 @@ def from_json(text: str) -> Exportable:
         if [s["id"] for s in states] != list(range(len(states))):
             raise JSONFormatError("state ids must be 0, 1, ..., n-1")
 
-        def guard(cubes) -> int:
-            g = 0
+        def guard(cubes) -> Guard:
+            g = alpha.empty
             for cube in cubes:
                 term = alpha.full
                 for i, positive in cube:

@@ -2,7 +2,10 @@
 
 :class:`Monitor` runs one LTL3 monitor: a dense transition table indexed by
 ``state * 2**len(atoms) + letter``, so a step is one list lookup once the
-letter is encoded.  Letters are an int bitmask over ``monitor.atoms`` (bit
+letter is encoded.  Over more than
+:data:`~ltlmon.automata.guards.TABLE_ATOMS` atoms, where that table would
+not fit, a step follows the current state's decision diagram instead (one
+bit test per atom on the path, :func:`~ltlmon.automata.guards.decision_diagram`).  Letters are an int bitmask over ``monitor.atoms`` (bit
 ``i`` is atom ``i``), a set of the true atoms, or a mapping atom → bool.
 
 :class:`MonitorBank` steps many monitors over many environments at once with
@@ -23,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton
+from ..automata.guards import TABLE_ATOMS, decision_diagram
 from ..errors import EmptyTraceError, LetterError, NoFiniteOutputError
 from ..logic.formula import Formula
 from .letters import Letter, LetterEncoder, project_letters
@@ -48,7 +52,12 @@ class Monitor:
         self.atoms: tuple[str, ...] = machine.atoms
         self.encoder = LetterEncoder(self.atoms, allow_unknown, missing_as_false)
         self._width = machine.alphabet.num_letters
-        self._table = [t for row in machine.table() for t in row]
+        if len(self.atoms) <= TABLE_ATOMS:
+            self._table = [t for row in machine.table() for t in row]
+        else:  # no dense table: the same two methods on decision diagrams (instance attributes)
+            self._diagrams = [decision_diagram(row) for row in machine.delta]
+            self.step = self._step_by_guards
+            self.advance = self._advance_by_guards
         self._verdicts = list(machine.verdicts)
         self._finite = None if machine.finite is None else [
             Verdict.SATISFIED if ok else Verdict.VIOLATED for ok in machine.finite]
@@ -111,6 +120,20 @@ class Monitor:
         self._state = state
         self._fresh = False
         return state
+
+    def _step_by_guards(self, letter: Letter) -> Verdict:
+        """:meth:`step` over many atoms."""
+        return self._verdicts[self._advance_by_guards(self.encoder.encode(letter))]
+
+    def _advance_by_guards(self, code: int) -> int:
+        """:meth:`advance` over many atoms: down the current state's decision diagram."""
+        node = self._diagrams[self._state]
+        while type(node) is tuple:
+            position, low, high = node
+            node = high if code >> position & 1 else low
+        self._state = node
+        self._fresh = False
+        return node
 
     def finish(self) -> Verdict:
         """The LTLf verdict of the finite trace read since the last reset:
