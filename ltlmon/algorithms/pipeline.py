@@ -100,10 +100,13 @@ def _checked_wdba(g: Formula, tgba: Automaton) -> WeakDBA | None:
     if is_syntactic_obligation(g):
         return wdba
     # Not syntactically an obligation: keep the WDBA only if it is exact.
-    negation = min(_tgbas(negate(g), tgba.alphabet), key=_size)
-    if not product(wdba.to_automaton(), negation).is_empty():
-        return None
+    # L(tgba) ⊆ L(wdba) needs no other automaton, so it is checked first; the
+    # emptiness check against !g needs any automaton of !g, not a small one:
+    # the tableau without simulation (which would cost more than the check).
     if not product(tgba, wdba.to_automaton(complement=True)).is_empty():
+        return None
+    negation = prune(tableau_tgba(negate(g), tgba.alphabet, merge_successors=False))
+    if not product(wdba.to_automaton(), negation).is_empty():
         return None
     return wdba
 

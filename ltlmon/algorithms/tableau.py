@@ -9,7 +9,9 @@ it, so an accepting run cannot postpone an eventuality forever (the
 construction of Couvreur, FM'99, with Spot's transition-based acceptance).
 
 Successor states drop eventuality-free obligations implied by others
-(:meth:`Tableau.without_implied`).
+(:meth:`Tableau.without_implied`), and obligations that a ``G``, ``R`` or
+``M`` obligation asserts anew at every step (``F p`` beside ``G F p``), so
+that ``GF p1 & ... & GF pn`` has one state instead of 2^n.
 
 Two sound reductions happen during expansion: terms with equal ``next`` and
 ``postponed`` are merged, and a term is removed on the letters where another
@@ -64,6 +66,8 @@ class Tableau:
         cached = self.reduced.get(obligations)
         if cached is not None:
             return cached
+        given = obligations
+        obligations = _without_reasserted(obligations)
         safe = sorted((f for f in obligations if is_syntactic_safety(f)), key=self.sort_key)
         dropped = set()
         if len(safe) > 1:
@@ -74,7 +78,7 @@ class Tableau:
                         dropped.add(x)
                         break
         result = obligations - dropped if dropped else obligations
-        self.reduced[obligations] = result
+        self.reduced[given] = result
         return result
 
     def sort_key(self, f: Formula) -> str:
@@ -165,6 +169,24 @@ class Tableau:
             if g:
                 out.append((g, n1, p1))
         return out
+
+
+def _without_reasserted(obligations: Obligations) -> Obligations:
+    """Drop each obligation φ that is a conjunct of the part ``b`` that some
+    ``G b``, ``a R b`` or ``a M b`` of the set must hold *now*.
+
+    Such a formula's terms are those of ``b`` times others, and the product of
+    φ's terms with themselves normalises to φ's terms (the cross terms are
+    dominated), so the set with and without φ has the same terms: the two
+    states are identical, not merely equivalent."""
+    reasserted: set[Formula] = set()
+    for f in obligations:
+        if f.op in (fm.G_OP, fm.R_OP, fm.M_OP):
+            now = conjuncts(f.children[-1])
+            if now:
+                reasserted |= now
+    reasserted &= obligations
+    return obligations - reasserted if reasserted else obligations
 
 
 def _contradictory(obligations: Obligations) -> bool:
