@@ -9,7 +9,9 @@ it, so an accepting run cannot postpone an eventuality forever (the
 construction of Couvreur, FM'99, with Spot's transition-based acceptance).
 
 Successor states drop eventuality-free obligations implied by others
-(:meth:`Tableau.without_implied`).
+(:meth:`Tableau.without_implied`), and obligations that a ``G``, ``R`` or
+``M`` obligation asserts anew at every step (``F p`` beside ``G F p``), so
+that ``GF p1 & ... & GF pn`` has one state instead of 2^n.
 
 Two sound reductions happen during expansion: terms with equal ``next`` and
 ``postponed`` are merged, and a term is removed on the letters where another
@@ -21,14 +23,14 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.explore import Exploration
-from ..automata.guards import Alphabet
+from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.simplify import _Simplifier
 from ..logic.syntactic import is_syntactic_safety
 
 Obligations = frozenset[Formula]
-Term = tuple[int, Obligations, Obligations]
+Term = tuple[Guard, Obligations, Obligations]
 
 _EMPTY: Obligations = frozenset()
 
@@ -64,6 +66,8 @@ class Tableau:
         cached = self.reduced.get(obligations)
         if cached is not None:
             return cached
+        given = obligations
+        obligations = _without_reasserted(obligations)
         safe = sorted((f for f in obligations if is_syntactic_safety(f)), key=self.sort_key)
         dropped = set()
         if len(safe) > 1:
@@ -74,7 +78,7 @@ class Tableau:
                         dropped.add(x)
                         break
         result = obligations - dropped if dropped else obligations
-        self.reduced[obligations] = result
+        self.reduced[given] = result
         return result
 
     def sort_key(self, f: Formula) -> str:
@@ -146,10 +150,10 @@ class Tableau:
     @staticmethod
     def _normalise(terms: list[Term]) -> list[Term]:
         """Merge terms with equal obligations, then remove dominated letters."""
-        grouped: dict[tuple[Obligations, Obligations], int] = {}
+        grouped: dict[tuple[Obligations, Obligations], Guard] = {}
         for g, n, p in terms:
             key = (n, p)
-            grouped[key] = grouped.get(key, 0) | g
+            grouped[key] = grouped.get(key, FALSE) | g
         if len(grouped) < 2:
             return [(g, n, p) for (n, p), g in grouped.items()]
         keys = list(grouped)
@@ -165,6 +169,24 @@ class Tableau:
             if g:
                 out.append((g, n1, p1))
         return out
+
+
+def _without_reasserted(obligations: Obligations) -> Obligations:
+    """Drop each obligation φ that is a conjunct of the part ``b`` that some
+    ``G b``, ``a R b`` or ``a M b`` of the set must hold *now*.
+
+    Such a formula's terms are those of ``b`` times others, and the product of
+    φ's terms with themselves normalises to φ's terms (the cross terms are
+    dominated), so the set with and without φ has the same terms: the two
+    states are identical, not merely equivalent."""
+    reasserted: set[Formula] = set()
+    for f in obligations:
+        if f.op in (fm.G_OP, fm.R_OP, fm.M_OP):
+            now = conjuncts(f.children[-1])
+            if now:
+                reasserted |= now
+    reasserted &= obligations
+    return obligations - reasserted if reasserted else obligations
 
 
 def _contradictory(obligations: Obligations) -> bool:
@@ -183,17 +205,17 @@ def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
     return fm.Or(*conj)
 
 
-def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
     """Per letter and postponed set, one successor: the disjunction of the
     obligations of all terms that read the letter (Couvreur's construction
     with "exprop", as in Spot).  Guards of the result are disjoint per
     postponed set."""
-    by_postponed: dict[Obligations, list[tuple[int, Obligations]]] = {}
+    by_postponed: dict[Obligations, list[tuple[Guard, Obligations]]] = {}
     for g, n, p in terms:
         by_postponed.setdefault(p, []).append((g, n))
     out = []
     for p, group in by_postponed.items():
-        parts: list[tuple[int, tuple[int, ...]]] = [(-1, ())]  # -1: all letters
+        parts: list[tuple[Guard, tuple[int, ...]]] = [(TRUE, ())]
         for i, (g, _) in enumerate(group):
             split = []
             for part, members in parts:
@@ -210,7 +232,7 @@ def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obli
     return out
 
 
-def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[int, Formula, Obligations]]:
+def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
     """One edge per term, to the conjunction of its obligations."""
     return [(g, _successor([n], tab), p) for g, n, p in terms]
 
@@ -228,13 +250,13 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
     states = Exploration([f])
-    raw_edges: list[list[tuple[int, int, Obligations]]] = []
+    raw_edges: list[list[tuple[int, Guard, Obligations]]] = []
     eventualities: set[Formula] = set()
     for _, state in states:
         out = []
         successors = _combine if merge_successors else _separate
         for guard, nxt, postponed in successors(tab.terms(state), tab):
-            out.append((states.number(nxt), guard & alphabet.full, postponed))
+            out.append((states.number(nxt), guard, postponed))
             eventualities |= postponed
         raw_edges.append(out)
     sets = {e: k for k, e in enumerate(sorted(eventualities, key=tab.sort_key))}
