@@ -1,9 +1,8 @@
-"""The ``ltlmon-rl`` command line (also ``python -m ltlmon_rl``): ``train`` and ``eval``."""
+"""The ``ltlmon-rl`` command line (also ``python -m ltlmon_rl``): ``train``, ``eval`` and ``experiment``."""
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 from pathlib import Path
@@ -12,7 +11,7 @@ from typing import Sequence
 from ltlmon import LTLError
 
 from .registry import ENVS, METHODS
-from .evaluation import evaluate, format_table
+from .evaluation import evaluate, format_table, save_evaluation
 from .training import VEC_ENVS, RunConfig, TrainingInterrupted, train
 
 
@@ -61,32 +60,29 @@ def cmd_eval(args: argparse.Namespace) -> int:
     result = evaluate(args.run_dir, episodes=args.episodes, deterministic=not args.stochastic,
                       policy="random" if args.random else "model", unsafe_load=args.unsafe_load)
     print(format_table(result))
-    run = Path(args.run_dir)
-    stem = "eval-random" if args.random else "eval"
-    (run / f"{stem}.json").write_text(json.dumps(result, indent=2) + "\n")
-    flat = {k: v for k, v in result.items() if not isinstance(v, (dict, list))}
-    for group in ("violation_rate", "rule_cost", "lambda"):
-        for rule, value in result[group].items():
-            flat[f"{group}/{rule}"] = value
-    with (run / f"{stem}.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(flat))
-        writer.writeheader()
-        writer.writerow(flat)
+    save_evaluation(args.run_dir, result, "eval-random" if args.random else "eval")
     return 0
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
+    from .sweep.backends import make_backend
 
+    backend = make_backend(args.backend, jobs=args.jobs, address=args.address, cpus_per_run=args.cpus_per_run)
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
     out.mkdir(parents=True, exist_ok=True)
     failed = None
     if not args.aggregate_only:
         try:
-            run_experiment(exp, out, jobs=args.jobs, labels=args.methods.split(",") if args.methods else None)
+            run_experiment(exp, out, labels=args.methods.split(",") if args.methods else None, backend=backend,
+                           force=args.force, cache=not args.no_cache)
         except RunFailed as failure:     # the finished runs still make a table
             failed = failure
+        except KeyboardInterrupt:
+            print("ltlmon-rl: interrupted; the running runs saved checkpoints: run the same command again to "
+                  "resume", file=sys.stderr)
+            return 130
     print(aggregate(exp, out))
     for path in plot(exp, out):
         print(f"wrote {path}")
@@ -130,7 +126,19 @@ def build_parser() -> argparse.ArgumentParser:
                                    "not finished yet (resumable), then write table.md, results.csv and plots.")
     p.add_argument("config", help="experiment TOML (see ltlmon_rl/experiments.py)")
     p.add_argument("--out", help="results directory (default results/<name>)")
-    p.add_argument("--jobs", type=int, default=2, help="runs in parallel (default 2)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: processes on this machine (default); ray: Ray tasks (pip install 'ltlmon[cluster]')")
+    p.add_argument("--address", metavar="auto|HOST:PORT",
+                   help="--backend ray: the cluster to join (default: start a Ray in this process with "
+                        "--jobs × --cpus-per-run CPUs)")
+    p.add_argument("--jobs", type=int, default=2,
+                   help="runs in parallel on the local backend, or the in-process Ray's CPUs (default 2)")
+    p.add_argument("--cpus-per-run", type=int, default=1, metavar="N",
+                   help="CPUs (Ray num_cpus) and torch threads per run (default 1)")
+    p.add_argument("--force", action="store_true",
+                   help="retrain the selected runs from scratch, even finished or cached ones")
+    p.add_argument("--no-cache", action="store_true",
+                   help="do not reuse runs finished with the same configuration in other experiment folders")
     p.add_argument("--aggregate-only", action="store_true", help="only rebuild the table and plots")
     p.add_argument("--methods", metavar="LABEL,...",
                    help="train only these methods (labels of the config), e.g. to run the cheap ones first")

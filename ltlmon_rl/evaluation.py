@@ -11,6 +11,7 @@ meets the same layouts (Zones) or traffic (driving).
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 from collections.abc import Callable
@@ -123,6 +124,23 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
             "train_steps": int(model.num_timesteps),
             "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
             **summarise(records, model.rule_names, config.env)}
+
+
+def save_evaluation(run: str | Path, result: dict, stem: str = "eval") -> Path:
+    """Write ``result`` (from :func:`evaluate`) into ``run`` as ``<stem>.json`` and a one-row
+    ``<stem>.csv`` (the scalars, and per rule its violation rate, cost and λ); returns the JSON path."""
+    run = Path(run)
+    path = run / f"{stem}.json"
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    flat = {k: v for k, v in result.items() if not isinstance(v, (dict, list))}
+    for group in ("violation_rate", "rule_cost", "lambda"):
+        for rule, value in result[group].items():
+            flat[f"{group}/{rule}"] = value
+    with (run / f"{stem}.csv").open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(flat))
+        writer.writeheader()
+        writer.writerow(flat)
+    return path
 
 
 def format_table(result: dict) -> str:

@@ -29,10 +29,12 @@ A longer budget can build on a finished experiment: ``continue_from =
 label and seed (and the same settings) before training it on to ``steps``,
 recording the source in ``continued_from.json`` and ``eval.json``.
 
-``run_experiment`` trains and evaluates every (method, seed) in its own
-process (``--jobs`` at a time, seed by seed) under ``<out>/runs/<label>-s<seed>``;
-a run with an ``eval.json`` for the full budget is skipped, an interrupted one
-resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (per
+``run_experiment`` trains and evaluates every (method, seed) under
+``<out>/runs/<label>-s<seed>``, each in its own process, on a backend
+(:mod:`ltlmon_rl.sweep`: local processes, ``--jobs`` at a time, or Ray tasks),
+seed by seed; a run with an ``eval.json`` for the full budget is skipped, one
+finished under the same configuration and code in another experiment folder is
+copied (the run cache), an interrupted one resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (per
 method the mean over seeds with a 95% Student-t interval; Welch tests of each
 PPO-LTL method against PPO and PPO-Lagrangian; the violation rates seen in the
 last tenth of training), ``results.csv`` and ``tests.json``; ``plot`` draws
@@ -44,20 +46,21 @@ from __future__ import annotations
 
 import csv
 import json
-import shutil
-import subprocess
-import sys
 import tomllib
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .registry import METHODS
-from .run_lock import holder
+from .registry import METHODS, resolve_spec
 from .statistics import t_interval, welch_test
-from .training import RunConfig, resume_source, read_progress, rules_of
+from .sweep.backends import Backend, LocalBackend
+from .sweep.job import RunJob
+from .sweep.runner import RunFailed, run_sweep
+from .training import RunConfig, read_progress, rules_of
+
+__all__ = ["Experiment", "MethodEntry", "RunFailed", "aggregate", "jobs_of", "load_runs", "plot", "run_dir",
+           "run_experiment", "untimed"]
 
 
 @dataclass
@@ -109,121 +112,41 @@ def run_dir(out: Path, entry: MethodEntry, seed: int) -> Path:
     return out / "runs" / f"{entry.label}-s{seed}"
 
 
-def _finished(directory: Path, steps: int) -> bool:
-    path = directory / "eval.json"
-    return path.exists() and json.loads(path.read_text()).get("train_steps", 0) >= steps
-
-
-def _changed_settings(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> list[str]:
-    """The settings (other than the budget) in which the run stored in ``directory``
-    differs from ``entry`` on ``seed``; none when the directory holds no run."""
-    path = directory / "config.json"
-    if not path.exists():
-        return []
-    stored = json.loads(path.read_text())
-    wanted = {"env": exp.env, "method": entry.method, "spec": entry.spec_of(exp), "seed": seed,
-              "algo": entry.algo, "limits": {k: float(v) for k, v in entry.limits.items()},
-              "drop_rules": list(entry.drop), "shield": entry.shield}
-    return sorted(k for k, v in wanted.items() if stored.get(k) != v)
-
-
-def _check_same_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
-    """Refuse to reuse or resume a run directory that a different configuration made."""
-    changed = _changed_settings(directory, exp, entry, seed)
-    if changed:
-        raise ValueError(f"{directory} was made with other settings ({', '.join(changed)} differ from "
-                         f"{exp.name}'s {entry.label!r}); delete it to train this configuration")
-
-
-CONTINUED_FROM = "continued_from.json"
-
-
-def _continue_run(directory: Path, exp: Experiment, entry: MethodEntry, seed: int) -> None:
-    """Seed a new run directory with the finished run of the same label and seed in
-    ``exp.continue_from`` (model, checkpoints, normalisation statistics, logs; not its
-    evaluation), so that training goes on from there instead of from scratch."""
-    source = run_dir(Path(exp.continue_from), entry, seed)
-    if resume_source(directory) is not None or not (source / "model.zip").exists():
-        return
-    changed = _changed_settings(source, exp, entry, seed)
-    if changed:
-        raise ValueError(f"continue_from: {source} was made with other settings ({', '.join(changed)} differ "
-                         f"from {exp.name}'s {entry.label!r})")
-    shutil.copytree(source, directory, dirs_exist_ok=True,
-                    ignore=shutil.ignore_patterns("eval.json", ".lock", "*.png"))
-    steps = json.loads((source / "eval.json").read_text())["train_steps"] if (source / "eval.json").exists() else None
-    (directory / CONTINUED_FROM).write_text(json.dumps({"run": str(source), "steps": steps}, indent=2) + "\n")
-
-
-def _run_one(exp: Experiment, entry: MethodEntry, seed: int, out: Path) -> str:
-    directory = run_dir(out, entry, seed)
-    _check_same_run(directory, exp, entry, seed)
-    if _finished(directory, exp.steps):
-        return f"{directory.name}: done already"
-    pid = holder(directory)
-    if pid is not None:     # another sweep over the same folder trains it now
-        return f"{directory.name}: skipped, being trained by process {pid}"
-    directory.mkdir(parents=True, exist_ok=True)
-    if exp.continue_from:
-        _continue_run(directory, exp, entry, seed)
-    cmd = [sys.executable, "-m", "ltlmon_rl", "train", "--env", exp.env, "--spec", entry.spec_of(exp),
-           "--method", entry.method, "--steps", str(exp.steps), "--seed", str(seed), "--out", str(directory)]
-    if resume_source(directory) is not None:     # an interrupted or shorter run: continue it
-        cmd.append("--resume")
-    if exp.n_envs:
-        cmd += ["--n-envs", str(exp.n_envs)]
-    if exp.checkpoint_every:
-        cmd += ["--checkpoint-every", str(exp.checkpoint_every)]
-    for key, value in entry.algo.items():
-        cmd += ["--algo", f"{key}={json.dumps(value)}"]
-    for rule, limit in entry.limits.items():
-        cmd += ["--limit", f"{rule}={limit}"]
-    for rule in entry.drop:
-        cmd += ["--drop", rule]
-    for key, value in entry.shield.items():
-        cmd += ["--shield", f"{key}={json.dumps(value)}"]
-    log_path = directory / "train.log"
-    with log_path.open("a") as log:
-        for step in (cmd, [sys.executable, "-m", "ltlmon_rl", "eval", str(directory), "--episodes",
-                           str(exp.episodes)]):
-            if subprocess.run(step, stdout=log, stderr=subprocess.STDOUT).returncode:
-                raise RunFailed(f"{directory.name}: FAILED ({step[3]}), see {log_path}")
-    if (directory / CONTINUED_FROM).exists():    # provenance beside the figures it qualifies
-        result = json.loads((directory / "eval.json").read_text())
-        result["continued_from"] = json.loads((directory / CONTINUED_FROM).read_text())
-        (directory / "eval.json").write_text(json.dumps(result, indent=2) + "\n")
-    return f"{directory.name}: trained and evaluated"
-
-
-class RunFailed(RuntimeError):
-    """A run of a sweep failed; the others go on (its log names the cause)."""
-
-
-def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list[str] | None = None) -> None:
-    """Train and evaluate every (method, seed) not finished yet, ``jobs`` at a time,
-    seed by seed (every method of a seed before the next seed), so that an
-    interrupted sweep compares all methods on the seeds it finished.  ``labels``
-    restricts the sweep to those methods."""
-    out = Path(out)
+def jobs_of(exp: Experiment, out: str | Path, labels: list[str] | None = None, threads: int = 1) -> list[RunJob]:
+    """The sweep's jobs, seed by seed (every method of a seed before the next seed), so that
+    an interrupted sweep compares all methods on the seeds it finished.  ``labels``
+    restricts them to those methods."""
+    out = Path(out).resolve()
     unknown = sorted(set(labels or ()) - {m.label for m in exp.methods})
     if unknown:
         raise ValueError(f"no methods labelled {unknown} in {exp.name}; labels: {[m.label for m in exp.methods]}")
     methods = [m for m in exp.methods if labels is None or m.label in labels]
-    tasks = [(entry, seed) for seed in exp.seeds for entry in methods]
-    failures = []
+    jobs = []
+    for seed in exp.seeds:
+        for entry in methods:
+            spec = str(resolve_spec(entry.spec_of(exp)))     # as `ltlmon-rl train --spec` records it
+            config = RunConfig(exp.env, entry.method, spec, exp.steps, seed=seed, n_envs=exp.n_envs,
+                               algo=dict(entry.algo), limits={k: float(v) for k, v in entry.limits.items()},
+                               drop_rules=list(entry.drop), shield=dict(entry.shield))
+            directory = run_dir(out, entry, seed)
+            source = str(run_dir(Path(exp.continue_from), entry, seed)) if exp.continue_from else ""
+            jobs.append(RunJob(name=directory.name, origin=f"{exp.name}'s {entry.label!r}", config=config,
+                               directory=str(directory), episodes=exp.episodes,
+                               checkpoint_every=exp.checkpoint_every, continue_from=source, threads=threads))
+    return jobs
 
-    def one(task: tuple[MethodEntry, int]) -> str:
-        try:
-            return _run_one(exp, task[0], task[1], out)
-        except RunFailed as failure:
-            failures.append(str(failure))
-            return str(failure)
 
-    with ThreadPoolExecutor(max_workers=jobs) as pool:  # each task is its own process
-        for message in pool.map(one, tasks):
-            print(message, flush=True)
-    if failures:
-        raise RunFailed(f"{len(failures)} of {len(tasks)} runs failed:\n" + "\n".join(failures))
+def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list[str] | None = None,
+                   backend: Backend | None = None, force: bool = False, cache: bool = True) -> None:
+    """Train and evaluate every (method, seed) of ``exp`` not finished yet into
+    ``<out>/runs/<label>-s<seed>``, on ``backend`` (default: :class:`LocalBackend` with
+    ``jobs`` processes), seed by seed (:func:`jobs_of`).  With ``cache``, a run finished
+    under the same key in any experiment folder beside ``out`` is copied instead of
+    trained (:mod:`ltlmon_rl.sweep.cache`); ``force`` retrains from scratch.  Raises
+    :class:`RunFailed` at the end if some runs failed (the others still ran)."""
+    backend = backend if backend is not None else LocalBackend(jobs)
+    sweep = jobs_of(exp, out, labels, threads=backend.cpus_per_run)
+    run_sweep(sweep, backend, cache_root=Path(out).resolve().parent if cache else None, force=force)
 
 
 def _mean_ci(values: list[float | None], digits: int = 3) -> str:
@@ -396,6 +319,22 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
             writer.writeheader()
             writer.writerows(records)
     return table
+
+
+def untimed(table_md: str) -> list[str]:
+    """The lines of a ``table.md`` with the training time column cut out of its main table:
+    what two trainings of the same runs must agree on (the time is a measurement)."""
+    lines, column = [], None
+    for line in table_md.splitlines():
+        cells = line.split("|")
+        if "train time (s)" in line:
+            column = [c.strip() for c in cells].index("train time (s)")
+        if column is not None and line.startswith("|"):
+            cells = cells[:column] + cells[column + 1:]
+        elif not line.startswith("|"):
+            column = None
+        lines.append("|".join(cells))
+    return lines
 
 
 def mean_curve(curves: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray] | None:

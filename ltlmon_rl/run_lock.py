@@ -2,14 +2,17 @@
 
 Two ``ltlmon-rl train --out DIR`` (or two experiment sweeps over the same
 results folder) would otherwise write the same ``model.zip``, checkpoints and
-``progress.csv`` at once.  The lock is ``DIR/.lock``, created exclusively; a
-lock whose process is gone (a killed trainer, a machine restart) is stale and
-taken over.
+``progress.csv`` at once.  The lock is ``DIR/.lock``, created exclusively, holding
+the trainer's process id and host name; a lock whose process is gone (a killed
+trainer, a machine restart) is stale and taken over.  A lock taken on another
+host (a cluster sweep over a shared filesystem) cannot be checked from here and
+counts as held: if that machine is gone, delete the lock file.
 """
 
 from __future__ import annotations
 
 import os
+import socket
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -31,14 +34,33 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def holder(directory: str | Path) -> int | None:
-    """The process id of the live trainer holding ``directory``'s lock, or None."""
+def lock_holder(directory: str | Path) -> tuple[int, str] | None:
+    """(process id, host) of the trainer holding ``directory``'s lock: a live process of
+    this host or any process of another host; None when unlocked or stale."""
     try:
-        text = (Path(directory) / LOCK_NAME).read_text().strip()
+        pid_text, _, host = (Path(directory) / LOCK_NAME).read_text().strip().partition(" ")
     except (FileNotFoundError, NotADirectoryError):
         return None
-    pid = int(text) if text.isdigit() else None
-    return pid if pid is not None and pid != os.getpid() and _alive(pid) else None
+    if not pid_text.isdigit():
+        return None
+    pid, host = int(pid_text), host or socket.gethostname()   # a bare pid: a lock from before hosts were written
+    if host != socket.gethostname():
+        return pid, host
+    return (pid, host) if pid != os.getpid() and _alive(pid) else None
+
+
+def holder(directory: str | Path) -> int | None:
+    """The process id of the trainer holding ``directory``'s lock (:func:`lock_holder`), or None."""
+    held = lock_holder(directory)
+    return held[0] if held else None
+
+
+def describe_holder(directory: str | Path) -> str | None:
+    """``process 123`` (``process 123 on node-b`` for another host), or None when unlocked."""
+    held = lock_holder(directory)
+    if held is None:
+        return None
+    return f"process {held[0]}" + ("" if held[1] == socket.gethostname() else f" on {held[1]}")
 
 
 @contextmanager
@@ -50,19 +72,19 @@ def run_lock(directory: str | Path) -> Iterator[None]:
         try:
             fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
         except FileExistsError:
-            pid = holder(directory)
-            if pid is not None:
-                raise RunLocked(f"{directory} is being trained by process {pid} (lock file {path}); "
+            who = describe_holder(directory)
+            if who is not None:
+                raise RunLocked(f"{directory} is being trained by {who} (lock file {path}); "
                                 "wait for it or stop it") from None
             path.unlink(missing_ok=True)     # stale: its process is gone
             continue
         with os.fdopen(fd, "w") as fh:
-            fh.write(f"{os.getpid()}\n")
+            fh.write(f"{os.getpid()} {socket.gethostname()}\n")
         break
     else:
         raise RunLocked(f"{directory}: could not take the lock file {path}")
     try:
         yield
     finally:
-        if path.exists() and path.read_text().strip() == str(os.getpid()):
+        if path.exists() and path.read_text().split()[:1] == [str(os.getpid())]:
             path.unlink()

@@ -1,5 +1,7 @@
 """One trainer per run directory (ltlmon_rl/run_lock.py)."""
 
+import os
+import socket
 import subprocess
 import sys
 
@@ -61,3 +63,15 @@ def test_cli_train_refuses_an_out_that_is_a_file(tmp_path, capsys):
     target.write_text("")
     assert rl_main(["train", "--env", "gridworld", "--steps", "64", "--out", str(target)]) == 2
     assert "not a directory" in capsys.readouterr().err
+
+
+def test_a_lock_taken_on_another_host_counts_as_held(tmp_path):
+    (tmp_path / LOCK_NAME).write_text("4242 some-other-node\n")     # a cluster worker, not checkable here
+    assert holder(tmp_path) == 4242
+    with pytest.raises(RunLocked, match="being trained by process 4242 on some-other-node"):
+        with run_lock(tmp_path):
+            pass
+    (tmp_path / LOCK_NAME).write_text(f"{2 ** 22 + 7} {socket.gethostname()}\n")   # this host, no such process
+    assert holder(tmp_path) is None
+    with run_lock(tmp_path):
+        assert (tmp_path / LOCK_NAME).read_text() == f"{os.getpid()} {socket.gethostname()}\n"

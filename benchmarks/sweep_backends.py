@@ -1,0 +1,112 @@
+"""Experiment sweeps on local processes and on Ray: wall time on the same machine, and the same tables.
+
+Usage: python benchmarks/sweep_backends.py [CONFIG] [--jobs 2] [--repeats 1]
+       (default CONFIG: experiments/gridworld-smoke.toml, 10 runs: 5 methods x 2 seeds, 12000 steps)
+
+Targets (issue 17): on 2 cores, the 10-run sweep on ``--backend ray`` takes at
+most 1.1x the local backend with ``--jobs 2``, and finishes with the same
+``table.md`` (less the training-time column, which is a measurement).
+
+Both backends run from this one process, one after the other, each into an
+empty results folder with the run cache off, so that each trains every run; with
+``--repeats N`` the order alternates (local, ray, then ray, local, ...) and the
+median ratio is reported.  The Ray backend is what ``--backend ray`` without
+``--address`` gives: a Ray started in the process with ``jobs`` CPUs, so its
+start-up and shutdown are inside its time.  That start-up is also timed on its
+own: importing ray, ``ray.init``, the first (empty) task, ``ray.shutdown``.
+
+Timings are meaningful only on an otherwise idle machine: the load average is
+printed before and after.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from ltlmon_rl.experiments import Experiment, aggregate, run_experiment, untimed
+from ltlmon_rl.sweep.backends import LocalBackend, RayBackend, local_ray_options
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _load() -> str:
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+
+
+def ray_startup(cpus: int) -> dict[str, float]:
+    """Seconds to import ray, start a local Ray, run a first empty task, and shut it down."""
+    start = time.perf_counter()
+    import ray
+
+    imported = time.perf_counter()
+    ray.init(**local_ray_options(cpus))
+    started = time.perf_counter()
+    ray.get(ray.remote(lambda: None).remote())
+    first = time.perf_counter()
+    ray.shutdown()
+    stopped = time.perf_counter()
+    return {"import": imported - start, "init": started - imported, "first task": first - started,
+            "shutdown": stopped - first}
+
+
+def sweep(exp: Experiment, out: Path, backend) -> float:
+    """Wall seconds of one sweep from an empty folder, the run cache off (its messages swallowed)."""
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        run_experiment(exp, out, backend=backend, cache=False)
+    seconds = time.perf_counter() - start
+    with contextlib.redirect_stdout(io.StringIO()):
+        aggregate(exp, out)
+    return seconds
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("config", nargs="?", default=str(ROOT / "experiments" / "gridworld-smoke.toml"))
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=1)
+    args = parser.parse_args()
+    os.chdir(ROOT)                 # the configs' spec paths are relative to the checkout
+    exp = Experiment.load(args.config)
+    runs = len(exp.seeds) * len(exp.methods)
+    print(f"{exp.name}: {runs} runs ({len(exp.methods)} methods x {len(exp.seeds)} seeds, {exp.steps} steps each), "
+          f"--jobs {args.jobs}, {os.cpu_count()} CPUs, Python {platform.python_version()}")
+    print(f"load before: {_load()}")
+    startup = ray_startup(args.jobs)
+    print("Ray start-up on its own: " + ", ".join(f"{k} {v:.2f} s" for k, v in startup.items())
+          + f" (total {sum(startup.values()):.2f} s)")
+    ratios, same = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for repeat in range(args.repeats):
+            order = ["local", "ray"] if repeat % 2 == 0 else ["ray", "local"]
+            seconds = {}
+            for name in order:
+                out = Path(tmp) / f"r{repeat}" / name / exp.name
+                backend = LocalBackend(args.jobs) if name == "local" else RayBackend(jobs=args.jobs)
+                seconds[name] = sweep(exp, out, backend)
+            tables = [(Path(tmp) / f"r{repeat}" / name / exp.name / "table.md").read_text() for name in order]
+            same.append(untimed(tables[0]) == untimed(tables[1]))
+            ratios.append(seconds["ray"] / seconds["local"])
+            print(f"repeat {repeat + 1} ({' then '.join(order)}): local {seconds['local']:.1f} s, "
+                  f"ray {seconds['ray']:.1f} s, ray/local x{ratios[-1]:.3f}; "
+                  f"table.md {'the same' if same[-1] else 'DIFFERENT'} less the training-time column")
+    ratio = statistics.median(ratios)
+    print(f"ray/local: x{ratio:.3f} (median of {len(ratios)}); target <= x1.10: {'met' if ratio <= 1.1 else 'MISSED'}")
+    print(f"tables: {'identical' if all(same) else 'DIFFERENT'} in {sum(same)} of {len(same)} repeats")
+    print(f"load after: {_load()}")
+    print("command: python benchmarks/sweep_backends.py " + " ".join(sys.argv[1:]))
+    return 0 if all(same) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,256 @@
+"""Where a sweep's runs execute: on this machine, or as Ray tasks on a Ray cluster.
+
+Every run, on either backend, is :func:`run_in_process`: a fresh
+``python -m ltlmon_rl.sweep`` process that reads the job as JSON on stdin and
+calls :func:`ltlmon_rl.sweep.job.run_job` (so ``train`` and ``evaluate`` with the
+job's config object), its BLAS/OpenMP threads and torch threads set to the run's
+CPUs.  A crash, a leak or a thread setting of one run cannot touch another or
+the process that supervises it, and the run's output goes to its ``train.log``.
+
+* :class:`LocalBackend`: ``jobs`` runs at a time, each supervised by a thread.
+* :class:`RayBackend`: one Ray task per run with ``num_cpus=cpus_per_run``: the
+  task runs :func:`run_in_process` on whichever node Ray places it, so Ray's
+  worker processes stay warm and are reused while each run still gets its own
+  interpreter.  On the cluster at ``address`` (``"auto"`` or ``HOST:PORT``) or on
+  a Ray started in this process with ``jobs × cpus_per_run`` CPUs.  Ray is
+  imported only here, and only when this backend is chosen.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+import signal
+import socket
+import subprocess
+import sys
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from pathlib import Path
+from typing import Any, Protocol
+
+from .job import RunJob, read_status
+
+INSTALL_HINT = "--backend ray needs Ray, an optional extra: pip install 'ltlmon[cluster]'"
+
+
+class RayMissing(ValueError):
+    """``--backend ray`` without Ray installed (a one-line error with the install command)."""
+
+
+class Backend(Protocol):
+    """What the runner needs of a backend."""
+
+    #: how the progress line names it, e.g. "local (2 jobs)"
+    description: str
+    #: CPUs (and torch threads) per run
+    cpus_per_run: int
+
+    def start(self) -> None: ...
+
+    def submit(self, job: RunJob) -> None: ...
+
+    def wait(self, timeout: float) -> list[tuple[RunJob, dict[str, Any]]]:
+        """The jobs that finished within ``timeout`` seconds, each with its final status."""
+        ...
+
+    def pending(self) -> int: ...
+
+    def cancel(self) -> None:
+        """Interrupt the running jobs (they save a checkpoint) and drop the queued ones."""
+        ...
+
+    def close(self) -> None: ...
+
+
+#: the status of a job dropped from the queue before it started
+CANCELLED = {"state": "interrupted", "stage": "setup", "error": "cancelled before it started"}
+
+
+def _check_cpus(jobs: int, cpus_per_run: int) -> None:
+    if jobs < 1 or cpus_per_run < 1:
+        raise ValueError("--jobs and --cpus-per-run must be at least 1")
+
+
+def run_in_process(job: RunJob, started: Callable[[subprocess.Popen], None] | None = None) -> dict[str, Any]:
+    """Run ``job`` in a fresh ``python -m ltlmon_rl.sweep`` process on this machine and
+    return its final status; an interrupt (Ctrl-C, a cancelled Ray task) is passed on to
+    the process, which saves a checkpoint.  ``started`` is told the process."""
+    if not Path(job.directory).is_dir() or not Path(job.cwd).is_dir():
+        # the driver made the directory: a node that cannot see it does not share the results' filesystem
+        return {"state": "failed", "stage": "setup", "host": socket.gethostname(),
+                "error": f"{job.directory} is not visible on {socket.gethostname()}: on a cluster the results "
+                         "and the working directory must be on a filesystem every node mounts at the same path"}
+    threads = str(job.threads)     # BLAS and OpenMP threads; torch's are set by train(threads=)
+    env = {**os.environ, "OMP_NUM_THREADS": threads, "MKL_NUM_THREADS": threads, "OPENBLAS_NUM_THREADS": threads}
+    with job.log.open("a") as log:   # what the worker prints before it redirects itself lands here too
+        try:
+            # its own session: a Ctrl-C at the terminal reaches the driver only, which passes
+            # exactly one interrupt on (a second one could cut the checkpoint being saved)
+            process = subprocess.Popen([sys.executable, "-m", "ltlmon_rl.sweep"], stdin=subprocess.PIPE,
+                                       stdout=log, stderr=subprocess.STDOUT, cwd=job.cwd, env=env, text=True,
+                                       start_new_session=True)
+        except OSError as error:
+            return {"state": "failed", "stage": "setup", "error": f"cannot start a worker process: {error}"}
+        if started is not None:
+            started(process)
+        try:
+            with contextlib.suppress(BrokenPipeError):     # a worker that died at once: its exit code says so
+                try:
+                    process.stdin.write(job.to_json())
+                finally:
+                    process.stdin.close()
+            while process.poll() is None:
+                # short waits, not one blocking call: Ray cancels a task by raising
+                # KeyboardInterrupt in its thread, which happens only between Python calls
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    process.wait(timeout=0.5)
+        except KeyboardInterrupt:
+            process.send_signal(signal.SIGINT)       # train() saves a checkpoint and exits 130
+            while process.poll() is None:
+                try:
+                    process.wait()
+                except KeyboardInterrupt:            # more interrupts: the one sent is enough
+                    continue
+    status = read_status(job.directory)
+    if status.get("state") in (None, "queued", "training", "evaluating"):   # it died without saying why
+        return {"state": "failed", "stage": _stage(status),
+                "error": f"the worker process exited with code {process.returncode}"}
+    return status
+
+
+class LocalBackend:
+    """``jobs`` runs at a time on this machine, each in its own process (:func:`run_in_process`)."""
+
+    def __init__(self, jobs: int = 2, cpus_per_run: int = 1):
+        _check_cpus(jobs, cpus_per_run)
+        self.jobs, self.cpus_per_run = jobs, cpus_per_run
+        self.description = f"local ({jobs} job{'s' if jobs > 1 else ''})"
+        self._pool: ThreadPoolExecutor | None = None
+        self._futures: dict[Future, RunJob] = {}
+        self._processes: list[subprocess.Popen] = []
+
+    def start(self) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=self.jobs)
+
+    def submit(self, job: RunJob) -> None:
+        assert self._pool is not None, "start() first"
+        self._futures[self._pool.submit(run_in_process, job, self._processes.append)] = job
+
+    def wait(self, timeout: float) -> list[tuple[RunJob, dict[str, Any]]]:
+        finished, _ = wait(self._futures, timeout=timeout, return_when=FIRST_COMPLETED)
+        return [(self._futures.pop(f), CANCELLED if f.cancelled() else f.result()) for f in finished]
+
+    def pending(self) -> int:
+        return len(self._futures)
+
+    def cancel(self) -> None:
+        for future in self._futures:
+            future.cancel()
+        for process in self._processes:
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)    # train() saves a checkpoint and exits 130
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stage(status: dict[str, Any]) -> str:
+    return {"training": "train", "evaluating": "eval"}.get(status.get("state", ""), "setup")
+
+
+def import_ray():
+    """The ``ray`` module, or :class:`RayMissing` with the install command."""
+    try:
+        return importlib.import_module("ray")
+    except ImportError:
+        raise RayMissing(INSTALL_HINT) from None
+
+
+def local_ray_options(cpus: int) -> dict[str, Any]:
+    """``ray.init`` options of the private single-machine Ray that :class:`RayBackend` starts
+    without an address: ``cpus`` CPUs, no dashboard, a small object store (results are a
+    few hundred bytes), the workers' output left in their logs (each run has its train.log)."""
+    return {"num_cpus": cpus, "include_dashboard": False, "object_store_memory": 100 * 1024 * 1024,
+            "log_to_driver": False, "logging_level": "WARNING"}
+
+
+class RayBackend:
+    """One Ray task per run (see the module docstring)."""
+
+    def __init__(self, address: str | None = None, jobs: int = 2, cpus_per_run: int = 1):
+        _check_cpus(jobs, cpus_per_run)
+        self.ray = import_ray()
+        self.address, self.jobs, self.cpus_per_run = address, jobs, cpus_per_run
+        where = f"at {address}" if address else f"in-process, {jobs * cpus_per_run} CPUs"
+        self.description = f"ray ({where})"
+        self._started_ray = False
+        self._refs: dict[Any, RunJob] = {}
+        self._remote = None
+
+    def start(self) -> None:
+        ray = self.ray
+        if not ray.is_initialized():
+            if self.address:
+                options: dict[str, Any] = {"address": self.address, "log_to_driver": False, "logging_level": "WARNING"}
+            else:
+                options = local_ray_options(self.jobs * self.cpus_per_run)
+            try:
+                ray.init(**options)
+            except (ConnectionError, RuntimeError, ValueError) as error:
+                raise ValueError(f"cannot start or reach Ray{f' at {self.address}' if self.address else ''}: "
+                                 f"{str(error).splitlines()[0] if str(error) else type(error).__name__}") from None
+            self._started_ray = True
+        # max_retries=0: a failed run is reported, and rerunning the sweep resumes it
+        self._remote = ray.remote(num_cpus=self.cpus_per_run, max_retries=0)(run_in_process)
+
+    def submit(self, job: RunJob) -> None:
+        assert self._remote is not None, "start() first"
+        self._refs[self._remote.remote(job)] = job
+
+    def wait(self, timeout: float) -> list[tuple[RunJob, dict[str, Any]]]:
+        if not self._refs:
+            return []
+        ready, _ = self.ray.wait(list(self._refs), num_returns=len(self._refs), timeout=timeout)
+        if not ready:
+            return []
+        finished = []
+        for ref in ready:
+            job = self._refs.pop(ref)
+            try:
+                status = self.ray.get(ref)
+            except Exception as error:   # noqa: BLE001 - a crashed worker, a lost node, a cancelled task
+                status = read_status(job.directory)
+                if status.get("state") not in ("done", "interrupted", "failed", "skipped"):  # the run said nothing
+                    status = {"state": "failed", "stage": _stage(status),
+                              "error": f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"}
+            finished.append((job, status))
+        return finished
+
+    def pending(self) -> int:
+        return len(self._refs)
+
+    def cancel(self) -> None:
+        for ref in self._refs:
+            self.ray.cancel(ref)     # not force: the task gets KeyboardInterrupt, its run saves a checkpoint
+
+    def close(self) -> None:
+        if self._started_ray:
+            self.ray.shutdown()
+            self._started_ray = False
+
+
+BACKENDS = ("local", "ray")
+
+
+def make_backend(name: str, jobs: int = 2, address: str | None = None, cpus_per_run: int = 1) -> Backend:
+    """The backend called ``name`` (:data:`BACKENDS`); ``address`` only for ``"ray"``."""
+    if name == "local":
+        if address:
+            raise ValueError("--address is for --backend ray")
+        return LocalBackend(jobs, cpus_per_run)
+    if name == "ray":
+        return RayBackend(address, jobs, cpus_per_run)
+    raise ValueError(f"unknown backend {name!r}; expected one of {', '.join(BACKENDS)}")

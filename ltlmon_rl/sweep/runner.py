@@ -1,0 +1,192 @@
+"""A sweep: every job's run directory checked and prepared here, the runs to train handed to a backend.
+
+Before anything runs, every job's directory is checked (:func:`check_same_run`:
+a directory made by other settings is refused, as is a ``continue_from`` source
+made by other settings), so that a mistake in a config stops the sweep before
+hours of training.  Then, job by job in the given order (seed by seed):
+
+* finished already (an ``eval.json`` for the full budget): nothing to do;
+* being trained by another live sweep (its lock, :mod:`ltlmon_rl.run_lock`): skipped;
+* finished under the same key elsewhere under the results root
+  (:class:`ltlmon_rl.sweep.cache.RunCache`): copied, not trained;
+* otherwise: ``continue_from``'s run copied in when there is one, and the job
+  submitted; the worker resumes from the newest checkpoint or model.
+
+``force`` empties the run directory first and bypasses the cache.  Each outcome
+is printed as it comes; a failed run names its log and the others go on.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+from ..run_lock import describe_holder
+from ..training import resume_source
+from .backends import Backend
+from .cache import RunCache, reuse
+from .job import CONTINUED_FROM, RunJob, write_status
+from .progress import SweepProgress
+from .keys import code_version, run_key
+
+
+class RunFailed(RuntimeError):
+    """A run of a sweep failed; the others go on (its log names the cause)."""
+
+
+#: the settings that identify a run directory (the budget may grow: a longer run resumes)
+_IDENTITY = ("env", "method", "spec", "seed", "algo", "limits", "drop_rules", "shield")
+
+
+def changed_settings(directory: Path, job: RunJob) -> list[str]:
+    """The settings (other than the budget) in which the run stored in ``directory``
+    differs from ``job``'s; none when the directory holds no run."""
+    path = directory / "config.json"
+    if not path.exists():
+        return []
+    stored = json.loads(path.read_text())
+    wanted = asdict(job.config)
+    return sorted(k for k in _IDENTITY if stored.get(k) != wanted[k])
+
+
+def check_same_run(job: RunJob) -> None:
+    """Refuse a run directory, or a ``continue_from`` source run, that a different configuration made."""
+    changed = changed_settings(Path(job.directory), job)
+    if changed:
+        raise ValueError(f"{job.directory} was made with other settings ({', '.join(changed)} differ from "
+                         f"{job.origin}); delete it to train this configuration")
+    if job.continue_from:
+        changed = changed_settings(Path(job.continue_from), job)
+        if changed:
+            raise ValueError(f"continue_from: {job.continue_from} was made with other settings "
+                             f"({', '.join(changed)} differ from {job.origin})")
+
+
+def finished(directory: Path, steps: int) -> bool:
+    """Whether ``directory`` holds an evaluated run of at least ``steps`` steps."""
+    path = directory / "eval.json"
+    return path.exists() and json.loads(path.read_text()).get("train_steps", 0) >= steps
+
+
+def _continues(job: RunJob) -> str:
+    """What the run continues, for its key: the source's key, else its path and steps; "" when
+    it starts from scratch."""
+    directory = Path(job.directory)
+    record = directory / CONTINUED_FROM
+    source = Path(job.continue_from) if job.continue_from else None
+    if record.exists():                        # copied in by an earlier, interrupted sweep
+        source = Path(json.loads(record.read_text())["run"])
+    elif source is None or resume_source(directory) is not None or not (source / "model.zip").exists():
+        return ""
+    evaluation = source / "eval.json"
+    result = json.loads(evaluation.read_text()) if evaluation.exists() else {}
+    return result.get("run_key") or f"{source.resolve()}@{result.get('train_steps')}"
+
+
+def _continue_run(job: RunJob) -> None:
+    """Seed a new run directory with the finished run ``job.continue_from`` (model,
+    checkpoints, normalisation statistics, logs; not its evaluation), so that training
+    goes on from there instead of from scratch."""
+    directory, source = Path(job.directory), Path(job.continue_from)
+    if resume_source(directory) is not None or not (source / "model.zip").exists():
+        return
+    shutil.copytree(source, directory, dirs_exist_ok=True,
+                    ignore=shutil.ignore_patterns("eval.json", "eval.csv", ".lock", ".sweep-status.json*", "*.png"))
+    steps = json.loads((source / "eval.json").read_text())["train_steps"] if (source / "eval.json").exists() else None
+    (directory / CONTINUED_FROM).write_text(json.dumps({"run": job.continue_from, "steps": steps}, indent=2) + "\n")
+
+
+def _prepare(job: RunJob, cache: RunCache | None, force: bool) -> str | None:
+    """Settle ``job`` without training where possible: the message if it is settled
+    (done, skipped, reused), None when it must be trained (its directory then ready)."""
+    directory = Path(job.directory)
+    who = describe_holder(directory)
+    if who is not None:     # another sweep over the same folder trains it now
+        return f"{job.name}: skipped, being trained by {who}"
+    if force and directory.exists():
+        shutil.rmtree(directory)
+    elif finished(directory, job.config.steps):
+        return f"{job.name}: done already"
+    job.code, job.continues = code_version(), _continues(job)
+    job.key = run_key(job.config, job.episodes, job.code, job.continues)
+    source = cache.find(job.key, exclude=directory) if cache is not None and not force else None
+    if source is not None and resume_source(directory) is None:
+        reuse(source, directory, job.key)
+        return f"{job.name}: reused {source} (same configuration and code)"
+    directory.mkdir(parents=True, exist_ok=True)
+    if job.continue_from:
+        _continue_run(job)
+    return None
+
+
+def _outcome(job: RunJob, status: dict) -> tuple[str, bool]:
+    """The line reporting a finished job, and whether it failed."""
+    state = status.get("state")
+    if state == "done":
+        return f"{job.name}: trained and evaluated", False
+    if state == "skipped":
+        return f"{job.name}: skipped, {status.get('error', 'locked by another trainer')}", False
+    stage = status.get("stage", "setup")
+    if stage == "setup" or not job.log.exists():
+        return f"{job.name}: FAILED ({stage}): {status.get('error', 'unknown error')}", True
+    word = "INTERRUPTED" if state == "interrupted" else "FAILED"
+    return f"{job.name}: {word} ({stage}), see {job.log}", True
+
+
+def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | None = None, force: bool = False,
+              say: Callable[[str], None] = print, poll: float = 1.0) -> None:
+    """Run ``jobs`` (in this order) on ``backend``: see the module docstring.  ``cache_root``:
+    the results folder whose experiments' finished runs may be reused (None: no cache).
+    Raises :class:`RunFailed` at the end when some runs failed."""
+    for job in jobs:
+        check_same_run(job)
+    cache = RunCache(cache_root) if cache_root is not None else None
+    failures = []
+    progress = SweepProgress(backend.description)
+
+    def report(message: str) -> None:
+        progress.clear()
+        say(message)
+
+    todo = []
+    for job in jobs:
+        message = _prepare(job, cache, force)
+        if message is None:
+            todo.append(job)
+        else:
+            report(message)
+    if todo:
+        started = time.monotonic()
+        backend.start()
+        try:
+            for job in todo:
+                write_status(job.directory, state="queued")
+                backend.submit(job)
+                progress.submitted(job)
+            while backend.pending():
+                for job, status in backend.wait(poll):
+                    message, failed = _outcome(job, status)
+                    progress.done(job, status.get("state", "failed"))
+                    if failed:
+                        failures.append(message)
+                    report(message)
+                progress.update()
+        except KeyboardInterrupt:     # let the running runs save a checkpoint, then stop
+            progress.clear()
+            backend.cancel()
+            deadline = time.monotonic() + 60
+            while backend.pending() and time.monotonic() < deadline:
+                for job, status in backend.wait(poll):
+                    report(_outcome(job, status)[0])
+            raise
+        finally:
+            backend.close()
+        progress.clear()
+        say(f"{backend.description}: {len(todo)} run{'s' if len(todo) != 1 else ''} in "
+            f"{time.monotonic() - started:.0f} s")
+    if failures:
+        raise RunFailed(f"{len(failures)} of {len(jobs)} runs failed:\n" + "\n".join(failures))

@@ -1,0 +1,209 @@
+"""Sweeps (ltlmon_rl.sweep): backends, the run cache, the progress line, on the tiny grid-world experiment.
+
+The Ray tests share one local Ray (``ray.init(num_cpus=2)``) and skip when Ray is not installed.
+"""
+
+import io
+import json
+import shutil
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("matplotlib")
+
+from ltlmon_rl.cli import main  # noqa: E402
+from ltlmon_rl.experiments import (  # noqa: E402
+    Experiment, RunFailed, aggregate, jobs_of, run_dir, run_experiment, untimed)
+from ltlmon_rl.sweep import progress as progress_module  # noqa: E402
+from ltlmon_rl.sweep.backends import INSTALL_HINT, LocalBackend, RayBackend, run_in_process  # noqa: E402
+from ltlmon_rl.sweep.keys import run_key  # noqa: E402
+from ltlmon_rl.sweep.job import RunJob, read_status, write_status  # noqa: E402
+from ltlmon_rl.sweep.progress import SweepProgress  # noqa: E402
+from ltlmon_rl.sweep.runner import run_sweep  # noqa: E402
+from ltlmon_rl.training import RunConfig  # noqa: E402
+
+from test_experiments import CONFIG  # noqa: E402  (tests/rl is on the path: pytest prepends it)
+
+#: n_steps=0 makes SB3 fail at construction: the first method's run fails, the second still trains
+FAILING = CONFIG.replace("algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }",
+                         "algo = { n_steps = 0, batch_size = 64, n_epochs = 1 }", 1)
+
+
+@pytest.fixture(scope="module")
+def ray():
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="WARNING")
+    yield ray
+    ray.shutdown()
+
+
+def _experiment(tmp_path: Path, text: str = CONFIG) -> Experiment:
+    path = tmp_path / "tiny.toml"
+    path.write_text(text)
+    return Experiment.load(path)
+
+
+def test_the_ray_backend_gives_the_local_backends_table(tmp_path, ray, capsys):
+    exp = _experiment(tmp_path)
+    run_experiment(exp, tmp_path / "local", jobs=2, cache=False)
+    assert main(["experiment", str(tmp_path / "tiny.toml"), "--out", str(tmp_path / "ray"), "--backend", "ray",
+                 "--no-cache"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("trained and evaluated") == 4 and "ray (in-process, 2 CPUs): 2 runs in" in out
+    aggregate(exp, tmp_path / "local")
+    local, on_ray = ((tmp_path / d / "table.md").read_text() for d in ("local", "ray"))
+    assert untimed(local) == untimed(on_ray) and "| PPO-LTL-strict | PPO |" in local
+    for entry in exp.methods:          # the same run directories, whichever backend made them
+        first, second = run_dir(tmp_path / "local", entry, 0), run_dir(tmp_path / "ray", entry, 0)
+        assert {p.name for p in first.iterdir()} == {p.name for p in second.iterdir()}
+        a, b = (json.loads((d / "eval.json").read_text()) for d in (first, second))
+        assert a["run_key"] == b["run_key"] and a["per_episode"] == b["per_episode"]
+        assert f"training {entry.method} on gridworld" in (second / "train.log").read_text()
+
+
+def test_a_cached_run_is_reused_not_retrained_and_force_retrains(tmp_path, ray, capsys):
+    exp = _experiment(tmp_path)
+    run_experiment(exp, tmp_path / "first", backend=RayBackend())
+    capsys.readouterr()
+    run_experiment(exp, tmp_path / "second", backend=RayBackend())
+    out = capsys.readouterr().out
+    assert out.count("reused ") == 2 and "trained and evaluated" not in out and "runs in" not in out  # Ray unused
+    directory = run_dir(tmp_path / "second", exp.methods[0], 0)
+    result = json.loads((directory / "eval.json").read_text())
+    source = run_dir(tmp_path / "first", exp.methods[0], 0).resolve()
+    assert result["cached_from"] == {"run": str(source), "run_key": result["run_key"]}
+    assert result["run"] == str(directory.resolve()) and (directory / "model.zip").exists()
+    aggregate(exp, tmp_path / "first")
+    aggregate(exp, tmp_path / "second")
+    first, second = ((tmp_path / d / "table.md").read_text() for d in ("first", "second"))
+    assert first == second       # the copies' training times too: their train.log and progress.csv came along
+    run_experiment(exp, tmp_path / "second", backend=RayBackend(), force=True, labels=["PPO"])
+    assert "PPO-s0: trained and evaluated" in capsys.readouterr().out
+    assert "cached_from" not in json.loads((directory / "eval.json").read_text())
+
+
+def test_a_failing_run_does_not_stop_a_ray_sweep(tmp_path, ray, capsys):
+    exp = _experiment(tmp_path, FAILING)
+    with pytest.raises(RunFailed, match="1 of 2 runs failed"):
+        run_experiment(exp, tmp_path / "out", backend=RayBackend())
+    out = capsys.readouterr().out
+    log = run_dir(tmp_path / "out", exp.methods[0], 0).resolve() / "train.log"
+    assert f"PPO-s0: FAILED (train), see {log}" in out and "PPO-LTL-strict-s0: trained and evaluated" in out
+    assert "Traceback" in log.read_text()
+
+
+def test_backend_ray_without_ray_says_how_to_install_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ray", None)       # import ray raises ImportError
+    (tmp_path / "tiny.toml").write_text(CONFIG)
+    assert main(["experiment", str(tmp_path / "tiny.toml"), "--out", str(tmp_path / "out"), "--backend", "ray"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"ltlmon-rl: error: {INSTALL_HINT}\n" and "pip install 'ltlmon[cluster]'" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_address_is_for_the_ray_backend(tmp_path, capsys):
+    (tmp_path / "tiny.toml").write_text(CONFIG)
+    assert main(["experiment", str(tmp_path / "tiny.toml"), "--address", "auto"]) == 2
+    assert capsys.readouterr().err == "ltlmon-rl: error: --address is for --backend ray\n"
+
+
+def test_the_run_key_follows_the_configuration_spec_contents_and_code(tmp_path):
+    spec = Path("specs/gridworld.toml")
+    config = RunConfig("gridworld", "ppo", str(spec), 512, seed=0, algo={"n_steps": 64})
+    key = run_key(config, 2, "0.1.0+a")
+    copy = tmp_path / "renamed.toml"
+    shutil.copy(spec, copy)
+    assert run_key(replace(config, spec=str(copy)), 2, "0.1.0+a") == key       # the contents, not the path
+    copy.write_text(copy.read_text().replace("weight = 1.0", "weight = 2.0") + "\n# edited\n")
+    others = [run_key(replace(config, spec=str(copy)), 2, "0.1.0+a"), run_key(config, 3, "0.1.0+a"),
+              run_key(config, 2, "0.1.0+b"), run_key(config, 2, "0.1.0+a", continued_from="abc")]
+    others += [run_key(replace(config, **change), 2, "0.1.0+a") for change in (
+        {"seed": 1}, {"steps": 1024}, {"algo": {"n_steps": 32}}, {"limits": {"blue-until-green": 0.5}},
+        {"drop_rules": ["blue-until-green"]}, {"n_envs": 2}, {"method": "ppo-ltl"}, {"preset": "zones"})]
+    assert len(set(others)) == len(others) and key not in others
+
+
+def test_a_worker_that_cannot_see_the_run_directory_says_so(tmp_path):
+    job = RunJob("PPO-s0", "tiny's 'PPO'", RunConfig("gridworld", "ppo"), str(tmp_path / "elsewhere"), 2)
+    status = run_in_process(job)
+    assert status["state"] == "failed" and status["stage"] == "setup"
+    assert "filesystem every node mounts at the same path" in status["error"]
+
+
+def test_a_crashed_local_worker_is_reported_and_the_sweep_goes_on(tmp_path, monkeypatch, capsys):
+    exp = _experiment(tmp_path)
+    jobs = jobs_of(exp, tmp_path / "out")
+    monkeypatch.setattr(sys, "executable", shutil.which("false"))    # every worker process exits 1 at once
+    with pytest.raises(RunFailed, match="2 of 2 runs failed"):
+        run_sweep(jobs, LocalBackend(2))
+    out = capsys.readouterr().out
+    assert "PPO-s0: FAILED (setup): the worker process exited with code 1" in out
+    assert "PPO-LTL-strict-s0: FAILED (setup)" in out
+
+
+def test_the_progress_line_counts_runs_and_estimates_the_time_left(tmp_path, monkeypatch):
+    clock = [100.0]
+    monkeypatch.setattr(progress_module.time, "monotonic", lambda: clock[0])
+    jobs = [RunJob(f"r{i}", "x", RunConfig("gridworld", "ppo", steps=1000), str(tmp_path / f"r{i}"), 2)
+            for i in range(4)]
+    stream = io.StringIO()
+    progress = SweepProgress("local (2 jobs)", stream=stream, every=10)
+    for job in jobs:
+        Path(job.directory).mkdir()
+        write_status(job.directory, state="queued")
+        progress.submitted(job)
+    progress.done(jobs[0], "done")
+    write_status(jobs[1].directory, state="training", steps=200, start_steps=0, total=1000)
+    assert progress.line() == "local (2 jobs): 1 done, 1 running, 2 queued | 0s so far"
+    clock[0] += 2
+    write_status(jobs[1].directory, state="training", steps=600, start_steps=0, total=1000)
+    # 400 steps in 2 s; left: 400 of the running run and 2 x 1000 queued, at 200 steps/s
+    assert progress.line() == "local (2 jobs): 1 done, 1 running, 2 queued | 200 steps/s | 12s left | 2s so far"
+    progress.done(jobs[2], "failed")
+    progress.update()                  # not due yet: every 10 s
+    assert stream.getvalue() == ""
+    clock[0] += 10
+    progress.update()
+    assert stream.getvalue().startswith("local (2 jobs): 1 done, 1 running, 1 queued, 1 failed or skipped |")
+
+
+def _interrupt_a_training_run(tmp_path: Path, backend) -> tuple[RunJob, dict]:
+    """Start a long run on ``backend``, cancel it once it has trained a rollout, and
+    return the job with its final status."""
+    exp = _experiment(tmp_path, CONFIG.replace("steps = 512", "steps = 10000000"))
+    job = jobs_of(exp, tmp_path / "out", labels=["PPO"])[0]
+    Path(job.directory).mkdir(parents=True)
+    write_status(job.directory, state="queued")
+    backend.start()
+    try:
+        backend.submit(job)
+        deadline = time.monotonic() + 180
+        while read_status(job.directory).get("steps", 0) == 0:      # no rollout trained yet
+            assert time.monotonic() < deadline, "the run did not start training"
+            time.sleep(0.2)
+        backend.cancel()
+        finished, deadline = [], time.monotonic() + 120
+        while not finished:
+            assert time.monotonic() < deadline, "the run went on training after the cancel"
+            finished = backend.wait(1.0)
+    finally:
+        backend.close()
+    return job, finished[0][1]
+
+
+def test_cancelling_a_local_sweep_lets_the_running_run_save_a_checkpoint(tmp_path):
+    job, status = _interrupt_a_training_run(tmp_path, LocalBackend(1))
+    assert status["state"] == "interrupted" and status["stage"] == "train"
+    assert list((Path(job.directory) / "checkpoints").glob("model_*_steps.zip"))
+    assert "continue with --resume" in job.log.read_text()
+
+
+def test_cancelling_a_ray_sweep_lets_the_running_run_save_a_checkpoint(tmp_path, ray):
+    job, status = _interrupt_a_training_run(tmp_path, RayBackend())
+    assert status["state"] == "interrupted" and status["stage"] == "train"
+    assert list((Path(job.directory) / "checkpoints").glob("model_*_steps.zip"))
