@@ -35,8 +35,10 @@ class SweepProgress:
         self.jobs: dict[str, RunJob] = {}
         self.finished: dict[str, str] = {}        # directory -> final state
         self.steps: dict[str, int] = {}           # directory -> steps trained in this sweep
+        self.start_steps: dict[str, int] = {}     # directory -> steps it had when this sweep started it
+        self.counts = (0, 0, 0, 0, 0)             # done, failed, running, queued, steps left
         self.started = time.monotonic()
-        self.samples: deque[tuple[float, int]] = deque(maxlen=60)
+        self.samples: deque[tuple[float, int]] = deque(maxlen=60)   # a minute of samples, one a second
         self.last_draw = self.started
         self.width = 0
 
@@ -45,9 +47,11 @@ class SweepProgress:
 
     def done(self, job: RunJob, state: str) -> None:
         self.finished[job.directory] = state
+        if state == "done":         # its last rollouts may have ended between two looks
+            self.steps[job.directory] = job.config.steps - self.start_steps.get(job.directory, 0)
 
-    def _counts(self) -> tuple[int, int, int, int, int]:
-        """(done, failed, running, queued, steps left), reading the unfinished runs' status."""
+    def sample(self) -> None:
+        """Read the unfinished runs' status files: counts, and steps trained for the rate."""
         running = queued = left = 0
         for directory, job in self.jobs.items():
             if directory in self.finished:
@@ -57,19 +61,25 @@ class SweepProgress:
                 running += 1
                 steps = int(status.get("steps", 0))
                 if "start_steps" in status:
+                    self.start_steps[directory] = int(status["start_steps"])
                     self.steps[directory] = steps - int(status["start_steps"])
                 left += max(0, int(status.get("total", job.config.steps)) - steps)
             else:
                 queued += 1
                 left += job.config.steps      # a resumed run has less to do: the estimate is an upper bound
         failed = sum(state != "done" for state in self.finished.values())
-        return len(self.finished) - failed, failed, running, queued, left
+        self.counts = (len(self.finished) - failed, failed, running, queued, left)
+        self.samples.append((time.monotonic(), sum(self.steps.values())))
 
     def line(self) -> str:
-        """The current line, e.g. ``local (2 jobs): 3 done, 2 running, 5 queued | 1830 steps/s | 4m10s left``."""
-        done, failed, running, queued, left = self._counts()
-        now = time.monotonic()
-        self.samples.append((now, sum(self.steps.values())))
+        """The line after a fresh :meth:`sample`, e.g.
+        ``local (2 jobs): 3 done, 2 running, 5 queued | 1830 steps/s | 4m10s left | 1m02s so far``."""
+        self.sample()
+        return self._text()
+
+    def _text(self) -> str:
+        done, failed, running, queued, left = self.counts
+        now = self.samples[-1][0]
         text = f"{self.backend}: {done} done, {running} running, {queued} queued"
         if failed:
             text += f", {failed} failed or skipped"
@@ -80,12 +90,13 @@ class SweepProgress:
         return text + f" | {_duration(now - self.started)} so far"
 
     def update(self, force: bool = False) -> None:
-        """Draw the line if it is due (every :attr:`every` seconds) or ``force``."""
+        """Sample, and draw the line if it is due (every :attr:`every` seconds) or ``force``."""
+        self.sample()        # every call (once a second): a short run is seen even between two lines
         now = time.monotonic()
         if not force and now - self.last_draw < self.every:
             return
         self.last_draw = now
-        text = self.line()
+        text = self._text()
         if self.live:
             self.stream.write("\r" + text.ljust(self.width))
             self.width = len(text)

@@ -166,10 +166,13 @@ def test_the_progress_line_counts_runs_and_estimates_the_time_left(tmp_path, mon
     assert progress.line() == "local (2 jobs): 1 done, 1 running, 2 queued | 200 steps/s | 12s left | 2s so far"
     progress.done(jobs[2], "failed")
     progress.update()                  # not due yet: every 10 s
+    assert progress.steps[jobs[1].directory] == 600
+    progress.done(jobs[1], "done")     # its last rollouts count, seen or not
+    assert progress.steps[jobs[1].directory] == 1000
     assert stream.getvalue() == ""
     clock[0] += 10
     progress.update()
-    assert stream.getvalue().startswith("local (2 jobs): 1 done, 1 running, 1 queued, 1 failed or skipped |")
+    assert stream.getvalue().startswith("local (2 jobs): 2 done, 0 running, 1 queued, 1 failed or skipped |")
 
 
 def _interrupt_a_training_run(tmp_path: Path, backend) -> tuple[RunJob, dict]:
