@@ -14,13 +14,14 @@ from pathlib import Path
 import pytest
 
 import ltlmon
+from ltlmon.automata.guards import MAX_ATOMS
 from ltlmon.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 ZONES = (ROOT / "specs" / "zones.toml").read_text(encoding="utf-8")
 EPISODE = (ROOT / "specs" / "zones-episode.toml").read_text(encoding="utf-8")
 BOM = b"\xef\xbb\xbf"
-WIDE = " & ".join(f"p{i}" for i in range(21))  # more atoms than one formula may have
+WIDE = " & ".join(f"p{i}" for i in range(MAX_ATOMS + 1))  # more atoms than one formula may have
 MULTI = b"""name = "multi"
 [[rules]]
 name = "multi"
@@ -109,12 +110,12 @@ ROWS = {
     # specs: translation errors and multi-line formulas are positioned
     "too many atoms: check": (["check", "s.toml", "-"],
                               {"s.toml": spec(f'name = "w"\n[[rules]]\nname = "wide"\nformula = "G({WIDE})"\n')},
-                              b"", 2, "s.toml:4: rule 'wide': cannot translate the formula: 21 atomic propositions"),
+                              b"", 2, f"s.toml:4: rule 'wide': cannot translate the formula: {MAX_ATOMS + 1} atomic propositions"),
     "too many atoms: compile": (["compile", "s.toml"],
                                 {"s.toml": spec(f'name = "w"\n[[rules]]\nname = "wide"\n\nformula = "G({WIDE})"\n')},
                                 b"", 2, "s.toml:5: rule 'wide': cannot translate the formula"),
     "too many atoms: formula file": (["info", "-F", "f.ltl"], {"f.ltl": spec(f"G a\nG({WIDE})\n")}, b"", 2,
-                                     "f.ltl:2: cannot translate the formula: 21 atomic propositions"),
+                                     f"f.ltl:2: cannot translate the formula: {MAX_ATOMS + 1} atomic propositions"),
     "syntax error in a multi-line formula": (["info", "s.toml"], {"s.toml": MULTI}, b"", 2,
                                              "s.toml:7: rule 'multi': formula line 3, column 9: missing ')'"),
     "undeclared atom in a multi-line formula": (["info", "s.toml"], {"s.toml": UNDECLARED}, b"", 2,
@@ -173,7 +174,7 @@ def test_every_command_has_a_description(capsys, command, words):
     (lambda: ltlmon.read_hoa("HOA: v1 Acceptance: 0 t --BODY-- State: 0 [t] 99999 --END--"), ltlmon.HOASyntaxError,
      "state 99999: 100000 states in a text of 59 characters"),
     (lambda: ltlmon.parse_spec(f'[[rules]]\nname = "wide"\nformula = "G({WIDE})"\n', "w.toml").rules[0].monitor(),
-     ltlmon.TranslationError, "w.toml:3: rule 'wide': cannot translate the formula: 21 atomic propositions"),
+     ltlmon.TranslationError, f"w.toml:3: rule 'wide': cannot translate the formula: {MAX_ATOMS + 1} atomic propositions"),
 ])
 def test_bad_input_to_the_api(call, error, words):
     with pytest.raises(error) as info:
