@@ -3,7 +3,13 @@
 Moore's partition refinement: start from the partition by output, split
 classes by the class reached on every letter, until stable.  Guards are
 truth tables, so "the class reached on every letter" is a map from class to
-the union of the guards leading there.
+the union of the guards leading there (a state's *signature*).
+
+Only the signatures that can have changed are recomputed: those of the
+predecessors of states that moved to a new class (a work-list, as in
+Hopcroft's algorithm).  Refining every state in rounds would take one round
+per state on the long chains of counter states that bounded operators give
+(``X[1000] a``), quadratic in all.
 """
 
 from __future__ import annotations
@@ -19,20 +25,45 @@ def minimize_moore(delta: Sequence[Sequence[tuple[int, int]]], output: Sequence[
     numbered in order of their first state.
     """
     classes = _renumber(list(output))
-    count = max(classes, default=-1) + 1
-    while True:
-        signatures = []
-        for q, row in enumerate(delta):
-            by_class: dict[int, int] = {}
-            for guard, t in row:
-                c = classes[t]
-                by_class[c] = by_class.get(c, 0) | guard
-            signatures.append((classes[q], frozenset(by_class.items())))
-        refined = _renumber(signatures)
-        new_count = max(refined, default=-1) + 1
-        if new_count == count:
-            return refined
-        classes, count = refined, new_count
+    members: list[set[int]] = [set() for _ in range(max(classes, default=-1) + 1)]
+    for q, c in enumerate(classes):
+        members[c].add(q)
+    into: list[list[int]] = [[] for _ in delta]
+    for q, row in enumerate(delta):
+        for _, t in row:
+            into[t].append(q)
+
+    def signature(q: int) -> frozenset[tuple[int, int]]:
+        by_class: dict[int, int] = {}
+        for guard, t in delta[q]:
+            c = classes[t]
+            by_class[c] = by_class.get(c, 0) | guard
+        return frozenset(by_class.items())
+
+    # Invariant: in every class, the states not marked dirty share one signature.
+    dirty: dict[int, set[int]] = {c: set(ms) for c, ms in enumerate(members)}
+    while dirty:
+        c, marked = dirty.popitem()
+        groups: dict[frozenset[tuple[int, int]], list[int]] = {}
+        for q in marked:
+            groups.setdefault(signature(q), []).append(q)
+        clean = next((q for q in members[c] if q not in marked), None)
+        if clean is not None:
+            groups.pop(signature(clean), None)  # those stay with the clean states
+        else:
+            groups.pop(max(groups, key=lambda s: len(groups[s])))  # the largest group stays
+        moved = []
+        for group in groups.values():
+            new = len(members)
+            members.append(set(group))
+            for q in group:
+                members[c].discard(q)
+                classes[q] = new
+            moved.extend(group)
+        for q in moved:
+            for p in into[q]:
+                dirty.setdefault(classes[p], set()).add(p)
+    return _renumber(classes)
 
 
 def _renumber(keys: list[Hashable]) -> list[int]:

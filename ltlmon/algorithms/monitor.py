@@ -118,16 +118,43 @@ def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> Monito
     assert positive.atoms == negative.atoms == alphabet.atoms
     start = (frozenset(_live_initial(positive)), frozenset(_live_initial(negative)))
     states = Exploration([start])
+    # A prefix u that reaches the subset P of the positive automaton has the
+    # residual language L(P) = u^-1 L(f); one that reaches the subset N of the
+    # negative automaton has its complement L(N).  Either subset alone thus
+    # fixes every later verdict: a pair sharing its P or its N with a known
+    # pair is that state.  Where one side is deterministic this keeps the
+    # other side's subsets from multiplying (G(req -> F[0..n] ack): n + 2
+    # pairs instead of 2^n).  The minimal machine is the same.
+    by_pos: dict[frozenset[int], int] = {start[0]: 0}
+    by_neg: dict[frozenset[int], int] = {start[1]: 0}
+
+    def state(p: frozenset[int], n: frozenset[int]) -> int:
+        i = by_pos.get(p)
+        if i is None:
+            i = by_neg.get(n)
+        if i is None:
+            i = states.number((p, n))
+        by_pos.setdefault(p, i)
+        by_neg.setdefault(n, i)
+        return i
+
     delta: list[list[tuple[int, int]]] = []
     for _, (pos, neg) in states:
-        edges = [(e, 0) for q in sorted(pos) for e in positive.edges[q]]
-        edges += [(e, 1) for q in sorted(neg) for e in negative.edges[q]]
-        successors: dict[tuple[frozenset[int], frozenset[int]], int] = {}
-        for part, members in split_letters([e.guard for e, _ in edges], alphabet.full):
-            p = frozenset(edges[m][0].dst for m in members if edges[m][1] == 0)
-            n = frozenset(edges[m][0].dst for m in members if edges[m][1] == 1)
-            successors[(p, n)] = successors.get((p, n), 0) | part
-        delta.append([(guard, states.number(key)) for key, guard in successors.items()])
+        # Targets grouped by guard, so that letters are split once per distinct
+        # guard (a subset of many counter states has few distinct guards).
+        targets: dict[int, tuple[set[int], set[int]]] = {}
+        for side, aut, subset in ((0, positive, pos), (1, negative, neg)):
+            for q in sorted(subset):
+                for e in aut.edges[q]:
+                    targets.setdefault(e.guard, (set(), set()))[side].add(e.dst)
+        guards = list(targets)
+        successors: dict[int, int] = {}
+        for part, members in split_letters(guards, alphabet.full):
+            p = frozenset().union(*(targets[guards[m]][0] for m in members))
+            n = frozenset().union(*(targets[guards[m]][1] for m in members))
+            j = state(p, n)
+            successors[j] = successors.get(j, 0) | part
+        delta.append([(guard, j) for j, guard in successors.items()])
     verdicts = [_verdict(p, n) for p, n in states.keys]
     classes = minimize_moore(delta, verdicts)
     machine = _quotient(alphabet, delta, verdicts, classes, str(f))

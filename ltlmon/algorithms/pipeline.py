@@ -18,7 +18,7 @@ from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
 from .ldba import semi_determinize
 from .product import product
-from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from .reduce import SIMULATION_LIMIT, cleanup_acceptance, merge_edges, prune, simulation_reduce
 from .tableau import tableau_tgba
 from .wdba import WeakDBA, weak_dba
 
@@ -75,8 +75,14 @@ def _size(aut: Automaton) -> tuple[int, int]:
 
 def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
-    (neither is always smaller)."""
-    return [reduce_tgba(tableau_tgba(g, alphabet, merge_successors=m)) for m in (True, False)]
+    (neither is always smaller).  Above :data:`SIMULATION_LIMIT` states only
+    the first is built: such automata (the counter chains of bounded
+    operators) get no simulation reductions, and the second construction
+    would double their cost for the same states."""
+    first = reduce_tgba(tableau_tgba(g, alphabet, merge_successors=True))
+    if first.num_states() > SIMULATION_LIMIT:
+        return [first]
+    return [first, reduce_tgba(tableau_tgba(g, alphabet, merge_successors=False))]
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that

@@ -69,9 +69,7 @@ def prune(aut: Automaton) -> Automaton:
     good = {q for q in aut.states() if accepting[scc_of[q]]}
     if not good & reachable:
         return _empty_like(aut)
-    useful = set(good)
-    for q in good:
-        useful |= nx.ancestors(g, q)
+    useful = _reaching(g, good)
     keep = sorted(reachable & useful)
     if aut.initial in keep:
         keep.remove(aut.initial)
@@ -97,6 +95,19 @@ def prune(aut: Automaton) -> Automaton:
         return out
 
     return _rebuild(aut, keep, edges_of, aut.initial)
+
+
+def _reaching(g: nx.DiGraph, targets: set[int]) -> set[int]:
+    """The states with a path to ``targets`` (included): one backward search,
+    not one per target (those are quadratic on long chains of states)."""
+    seen = set(targets)
+    todo = list(targets)
+    while todo:
+        for p in g.predecessors(todo.pop()):
+            if p not in seen:
+                seen.add(p)
+                todo.append(p)
+    return seen
 
 
 def _weak_accepting_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool]) -> set[int]:
@@ -158,7 +169,7 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     each pair still gives L(q) ⊆ L(r), but the relation is not transitive,
     so it may justify neither a quotient nor removing edges, only the
     redirection of transient states (:func:`_redirect_transients`).  Computed as the
-    greatest fixpoint by repeated refinement.
+    greatest fixpoint by refinement from a work-list of pairs.
     """
     if relaxed:
         scc_of, _ = scc_info(aut)
@@ -166,35 +177,75 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     else:
         low = high = [[e.marks for e in out] for out in aut.edges]
     n = aut.num_states()
+    edges = aut.edges
     enabled = [0] * n
-    for q, out in enumerate(aut.edges):
+    for q, out in enumerate(edges):
         for e in out:
             enabled[q] |= e.guard
-    sim = [{r for r in range(n) if enabled[q] & ~enabled[r] == 0} for q in range(n)]
-    changed = True
-    while changed:
-        changed = False
-        for q in range(n):
-            for r in list(sim[q]):
-                if r == q:
-                    continue
-                for i, e in enumerate(aut.edges[q]):
-                    covered = 0
-                    need = low[q][i]
-                    for j, f in enumerate(aut.edges[r]):
-                        if need & ~high[r][j] == 0 and f.dst in sim[e.dst]:
-                            covered |= f.guard
-                    if e.guard & ~covered:
-                        sim[q].discard(r)
-                        changed = True
-                        break
+    # Candidates: r enables every letter q does.  States are grouped by their
+    # enabled letters so that this costs (distinct guards)^2, not n^2.
+    groups: dict[int, list[int]] = {}
+    for q in range(n):
+        groups.setdefault(enabled[q], []).append(q)
+    sim: list[set[int]] = [set() for _ in range(n)]
+    for g1, members in groups.items():
+        above = [r for g2, rs in groups.items() if not g1 & ~g2 for r in rs]
+        for q in members:
+            sim[q] = set(above)
+    into: list[list[int]] = [[] for _ in range(n)]  # predecessors of each state
+    for q, out in enumerate(edges):
+        for e in out:
+            into[e.dst].append(q)
+
+    def matched(q: int, r: int) -> bool:
+        """Every edge of q is matched by r's edges into states simulating its target."""
+        for i, e in enumerate(edges[q]):
+            covered = 0
+            need = low[q][i]
+            target = sim[e.dst]
+            for j, f in enumerate(edges[r]):
+                if need & ~high[r][j] == 0 and f.dst in target:
+                    covered |= f.guard
+            if e.guard & ~covered:
+                return False
+        return True
+
+    # Greatest fixpoint with a work-list: when r stops simulating q, only the
+    # pairs (p, s) with p -> q and s -> r can lose their justification, and
+    # only those are checked again (a pair is queued once at a time).
+    # Refinement passes over all pairs would take one pass per state on the
+    # long chains of counter states that bounded operators give (X[100] a).
+    todo = [(q, r) for q in range(n) for r in sim[q] if r != q]
+    queued = set(todo)
+    while todo:
+        pair = todo.pop()
+        queued.discard(pair)
+        q, r = pair
+        if matched(q, r):
+            continue
+        sim[q].discard(r)
+        for p in into[q]:
+            for s in into[r]:
+                if s != p and s in sim[p] and (p, s) not in queued:
+                    queued.add((p, s))
+                    todo.append((p, s))
     return sim
+
+
+# Simulation-based reductions are skipped on automata larger than this (as
+# Spot's simul-max): computing the relation is at least quadratic in the
+# states, and the long counter chains of bounded operators (X[1000] a) come
+# out of the tableau with nothing left for simulation to merge.
+SIMULATION_LIMIT = 256
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
     """Merge simulation-equivalent states, redirect transient states into
-    equivalent ones, then remove little brothers."""
+    equivalent ones, then remove little brothers (nothing above
+    :data:`SIMULATION_LIMIT` states)."""
     if aut.num_states() == 1 and not aut.edges[0]:
+        return aut
+    if aut.num_states() > SIMULATION_LIMIT:
         return aut
     merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut)))))
     return prune(merge_edges(_prune_little_brothers(merged)))

@@ -24,6 +24,7 @@ from ..automata.explore import Exploration
 from ..automata.guards import Alphabet
 from ..logic import formula as fm
 from ..logic.formula import Formula
+from ..logic.printer import to_spot
 from ..logic.simplify import _Simplifier
 from ..logic.syntactic import is_syntactic_safety
 
@@ -78,10 +79,11 @@ class Tableau:
         return result
 
     def sort_key(self, f: Formula) -> str:
-        """A deterministic order on formulas (hashes vary between runs)."""
+        """A deterministic order on formulas (hashes vary between runs): their
+        text, rendered once per subformula for the whole tableau."""
         name = self.names.get(f)
         if name is None:
-            name = self.names[f] = str(f)
+            name = to_spot(f, self.names)
         return name
 
     def terms(self, f: Formula) -> list[Term]:
@@ -248,5 +250,5 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
                 pending |= 1 << sets[e]
             row.append(Edge(dst, guard, full & ~pending))
         edges.append(row)
-    names = [str(s) for s in states.keys]
+    names = [tab.sort_key(s) for s in states.keys]
     return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names)

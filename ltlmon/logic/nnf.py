@@ -14,19 +14,24 @@ _DUAL = {fm.F_OP: fm.G, fm.G_OP: fm.F, fm.U_OP: fm.R, fm.R_OP: fm.U, fm.W_OP: fm
 
 def nnf(f: Formula) -> Formula:
     """An equivalent formula in negation normal form."""
-    return _Converter().convert(f, False)
+    return Converter().convert(f, False)
 
 
 def negate(f: Formula) -> Formula:
     """The negation of ``f``, in negation normal form."""
-    return _Converter().convert(f, True)
+    return Converter().convert(f, True)
 
 
-class _Converter:
+class Converter:
+    """NNF conversion with a memo kept between calls, for callers that negate
+    many formulas sharing subformulas (the simplifier negates every operand of
+    a long bounded chain, each containing the previous one)."""
+
     def __init__(self) -> None:
         self.memo: dict[tuple[Formula, bool], Formula] = {}
 
     def convert(self, f: Formula, negated: bool) -> Formula:
+        """``f`` (``negated``: ``!f``) in negation normal form."""
         # Explicit stack instead of recursion: long X chains nest deeply.
         stack = [(f, negated, False)]
         while stack:

@@ -20,7 +20,7 @@ PAST_OPERATORS = {
     "S": "since", "T": "trigger",
 }
 RESERVED_ATOMS = {"U", "R", "V", "W", "M", "xor"}
-MAX_BOUND = 1_000
+MAX_BOUND = 10_000
 
 _TOKEN_NAMES = {
     "IDENT": "an atomic proposition", "STRING": "a quoted atomic proposition",
@@ -111,11 +111,11 @@ class _ToFormula(Transformer):
     def always_range(self, _op, bounds, f):
         return _bounded(fm.G, fm.And, bounds, f)
 
-    def and_(self, a, _op, b):
-        return fm.And(a, b)
+    def and_(self, *items):
+        return fm.And(*items[::2])  # operands at even positions, '&' tokens between
 
-    def or_(self, a, _op, b):
-        return fm.Or(a, b)
+    def or_(self, *items):
+        return fm.Or(*items[::2])
 
     def xor(self, a, _op, b):
         return fm.Xor(a, b)
@@ -153,14 +153,15 @@ def _bounded(unbounded, combine, bounds: tuple[int, int | None], f: Formula) -> 
 def grammar_text() -> str:
     """The Lark grammar of formulas, ``grammars/ltl.lark`` at the top of the repository.
 
-    A wheel ships it as the package data of ``ltlmon.grammars`` (see
-    pyproject.toml); a source tree that is not installed has it two folders
-    above this file.
+    A source tree has it two folders above this file, and that copy wins: a
+    checkout (or git worktree) whose code runs through another tree's editable
+    install must still parse with its own grammar.  A wheel ships it as the
+    package data of ``ltlmon.grammars`` (see pyproject.toml).
     """
-    try:
-        return files("ltlmon.grammars").joinpath("ltl.lark").read_text(encoding="utf-8")
-    except ModuleNotFoundError:
-        return (Path(__file__).resolve().parents[2] / "grammars" / "ltl.lark").read_text(encoding="utf-8")
+    beside = Path(__file__).resolve().parents[2] / "grammars" / "ltl.lark"
+    if beside.is_file():
+        return beside.read_text(encoding="utf-8")
+    return files("ltlmon.grammars").joinpath("ltl.lark").read_text(encoding="utf-8")
 
 
 @functools.lru_cache(maxsize=1)

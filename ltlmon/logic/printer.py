@@ -38,12 +38,30 @@ def quote_atom(name: str) -> str:
     return name
 
 
-def to_spot(f: Formula) -> str:
-    """Render ``f`` in Spot's LTL syntax."""
-    memo: dict[Formula, str] = {}
+def to_spot(f: Formula, memo: dict[Formula, str] | None = None) -> str:
+    """Render ``f`` in Spot's LTL syntax.
+
+    ``memo`` (formula -> text) is read and filled: a caller that prints many
+    formulas sharing subformulas (the tableau names every state) passes the
+    same dictionary each time, so that each node is rendered once.
+    """
+    memo = {} if memo is None else memo
+    text = memo.get(f)
+    if text is not None:
+        return text
     # Iterative post-order so that deep formulas (long X chains) do not hit
-    # Python's recursion limit.
-    for node in f.subformulas():
+    # Python's recursion limit; nodes already in the memo are not entered.
+    stack = [f]
+    while stack:
+        node = stack[-1]
+        if node in memo:
+            stack.pop()
+            continue
+        missing = [c for c in node.children if c not in memo]
+        if missing:
+            stack.extend(missing)
+            continue
+        stack.pop()
         memo[node] = _render(node, memo)
     return memo[f]
 

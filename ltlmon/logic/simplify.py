@@ -24,8 +24,9 @@ random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
 from __future__ import annotations
 
 from . import formula as fm
+from .bounded import Windows, window_implies
 from .formula import Formula
-from .nnf import negate, nnf
+from .nnf import Converter, nnf
 from .parser import as_formula
 from .syntactic import is_eventual, is_suspendable, is_universal
 
@@ -36,10 +37,22 @@ def simplify(f: Formula | str) -> Formula:
     return _Simplifier().run(nnf(f))
 
 
+# Formulas up to this size are small enough for the recursive implication
+# rules even when they are bounded chains.
+_SHALLOW = 64
+_CHAIN_OPS = frozenset({fm.X_OP, fm.AND, fm.OR})
+
+
 class _Simplifier:
     def __init__(self) -> None:
         self.memo: dict[Formula, Formula] = {}
         self.implications: dict[tuple[Formula, Formula], bool] = {}
+        self.negations = Converter()
+        self.windows = Windows()
+
+    def negate(self, f: Formula) -> Formula:
+        """``!f`` in NNF, memoised for the life of the simplifier."""
+        return self.negations.convert(f, True)
 
     def run(self, f: Formula) -> Formula:
         for node in f.subformulas():
@@ -61,7 +74,7 @@ class _Simplifier:
                 return a.children[0]
             if a.op == fm.AP:
                 return fm.Not(a)
-            return self.run(negate(a))
+            return self.run(self.negate(a))
         if op == fm.AND:
             return self._and(kids)
         if op == fm.OR:
@@ -242,14 +255,14 @@ class _Simplifier:
                 if i == j:
                     continue
                 if is_and:
-                    if self.implies(x, negate(y)):
+                    if self.implies(x, self.negate(y)):
                         return fm.FALSE
                     # drop x when y implies it (keep the first of equivalent pairs)
                     if self.implies(y, x) and (j < i or not self.implies(x, y)):
                         redundant = True
                         break
                 else:
-                    if self.implies(negate(x), y):
+                    if self.implies(self.negate(x), y):
                         return fm.TRUE
                     if self.implies(x, y) and (j < i or not self.implies(y, x)):
                         redundant = True
@@ -320,6 +333,18 @@ class _Simplifier:
             return True
         if y is fm.FALSE or x is fm.TRUE:
             return False
+        if x.size + y.size > _SHALLOW and (x.op in _CHAIN_OPS or y.op in _CHAIN_OPS):
+            # Bounded chains (X[n], F[a..b], G[a..b]) are compared by their
+            # bounds: the rules below would peel them one X at a time, as
+            # deep as the bound.  Small formulas keep the rules below.
+            wx = self.windows.of(x) if x.op in _CHAIN_OPS else None
+            wy = self.windows.of(y) if y.op in _CHAIN_OPS else None
+            if wx is not None and wy is not None:
+                return window_implies(wx, wy, self.implies)
+            if wy is not None and x.op == fm.G_OP:
+                return self.implies(x, wy.body)  # G a holds at every step of the window
+            if wx is not None and y.op == fm.F_OP:
+                return self.implies(wx.body, y)  # the window's steps are all in F's reach
         xo, yo = x.op, y.op
         xk, yk = x.children, y.children
         # Decompose the right-hand side first where it is exact.

@@ -9,57 +9,94 @@
 
 from __future__ import annotations
 
+import weakref
+
 from . import formula as fm
 from .formula import Formula
 
+_EVENTUAL, _UNIVERSAL, _SAFETY, _GUARANTEE, _OBLIGATION = 1, 2, 4, 8, 16
+
+# Classes of every formula seen, computed once per node from its children's:
+# bounded operators expand into chains thousands of X deep, which a recursive
+# check per call would walk again (quadratic) and overflow the stack on.
+_classes: "weakref.WeakKeyDictionary[Formula, int]" = weakref.WeakKeyDictionary()
+
+
+def _node_classes(f: Formula, kids: list[int]) -> int:
+    """The class bits of ``f`` given those of its children."""
+    op = f.op
+    every = -1
+    for k in kids:
+        every &= k
+    last = kids[-1] if kids else 0
+    out = 0
+    if (op in (fm.TRUE_OP, fm.FALSE_OP, fm.F_OP)
+            or (op in (fm.AND, fm.OR, fm.X_OP, fm.G_OP) and every & _EVENTUAL)
+            or (op == fm.U_OP and last & _EVENTUAL)
+            or (op == fm.M_OP and every & _EVENTUAL)):
+        out |= _EVENTUAL
+    if (op in (fm.TRUE_OP, fm.FALSE_OP, fm.G_OP)
+            or (op in (fm.AND, fm.OR, fm.X_OP, fm.F_OP) and every & _UNIVERSAL)
+            or (op == fm.R_OP and last & _UNIVERSAL)
+            or (op == fm.W_OP and every & _UNIVERSAL)):
+        out |= _UNIVERSAL
+    if op not in (fm.F_OP, fm.U_OP, fm.M_OP) and every & _SAFETY:
+        out |= _SAFETY
+    if op not in (fm.G_OP, fm.R_OP, fm.W_OP) and every & _GUARANTEE:
+        out |= _GUARANTEE
+    if out & (_SAFETY | _GUARANTEE) or (op in (fm.AND, fm.OR, fm.X_OP) and every & _OBLIGATION):
+        out |= _OBLIGATION
+    return out
+
+
+def _class_bits(f: Formula) -> int:
+    bits = _classes.get(f)
+    if bits is not None:
+        return bits
+    stack = [f]
+    while stack:
+        node = stack[-1]
+        if node in _classes:
+            stack.pop()
+            continue
+        missing = [c for c in node.children if c not in _classes]
+        if missing:
+            stack.extend(missing)
+            continue
+        stack.pop()
+        _classes[node] = _node_classes(node, [_classes[c] for c in node.children])
+    return _classes[f]
+
 
 def is_eventual(f: Formula) -> bool:
-    """Syntactic check that ``f`` is equivalent to ``F f`` (a "pure eventuality")."""
-    op, kids = f.op, f.children
-    if op in (fm.TRUE_OP, fm.FALSE_OP, fm.F_OP):
-        return True
-    if op in (fm.AND, fm.OR):
-        return all(is_eventual(k) for k in kids)
-    if op in (fm.X_OP, fm.G_OP):
-        return is_eventual(kids[0])
-    if op in (fm.U_OP, fm.M_OP):
-        return is_eventual(kids[1]) and (op == fm.U_OP or is_eventual(kids[0]))
-    return False
+    """Syntactic check that ``f`` is equivalent to ``F f`` (a "pure eventuality"):
+    ``true``, ``false``, ``F a``, ``&``/``|``/``X``/``G`` of eventual formulas,
+    ``a U e`` and ``e M e'`` for eventual ``e``, ``e'``."""
+    return bool(_class_bits(f) & _EVENTUAL)
 
 
 def is_universal(f: Formula) -> bool:
-    """Syntactic check that ``f`` is equivalent to ``G f`` (a "pure invariant")."""
-    op, kids = f.op, f.children
-    if op in (fm.TRUE_OP, fm.FALSE_OP, fm.G_OP):
-        return True
-    if op in (fm.AND, fm.OR):
-        return all(is_universal(k) for k in kids)
-    if op in (fm.X_OP, fm.F_OP):
-        return is_universal(kids[0])
-    if op in (fm.R_OP, fm.W_OP):
-        return is_universal(kids[1]) and (op == fm.R_OP or is_universal(kids[0]))
-    return False
+    """Syntactic check that ``f`` is equivalent to ``G f`` (a "pure invariant"):
+    ``true``, ``false``, ``G a``, ``&``/``|``/``X``/``F`` of universal formulas,
+    ``a R u`` and ``u W u'`` for universal ``u``, ``u'``."""
+    return bool(_class_bits(f) & _UNIVERSAL)
 
 
 def is_suspendable(f: Formula) -> bool:
     """Both eventual and universal: ``f ≡ X f``, its truth ignores any finite prefix."""
-    return is_eventual(f) and is_universal(f)
+    return _class_bits(f) & (_EVENTUAL | _UNIVERSAL) == _EVENTUAL | _UNIVERSAL
 
 
 def is_syntactic_safety(f: Formula) -> bool:
     """NNF ``f`` built from literals with & | X G R W only."""
-    return all(n.op not in (fm.F_OP, fm.U_OP, fm.M_OP) for n in f.subformulas())
+    return bool(_class_bits(f) & _SAFETY)
 
 
 def is_syntactic_guarantee(f: Formula) -> bool:
     """NNF ``f`` built from literals with & | X F U M only."""
-    return all(n.op not in (fm.G_OP, fm.R_OP, fm.W_OP) for n in f.subformulas())
+    return bool(_class_bits(f) & _GUARANTEE)
 
 
 def is_syntactic_obligation(f: Formula) -> bool:
     """NNF ``f`` is a positive Boolean combination, under X, of safety and guarantee formulas."""
-    if is_syntactic_safety(f) or is_syntactic_guarantee(f):
-        return True
-    if f.op in (fm.AND, fm.OR, fm.X_OP):
-        return all(is_syntactic_obligation(k) for k in f.children)
-    return False
+    return bool(_class_bits(f) & _OBLIGATION)
