@@ -198,16 +198,27 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
         for e in out:
             into[e.dst].append(q)
 
+    # The hot loop works on the raw BDD nodes (a Guard per operation cost half
+    # the time) and stops as soon as an edge's letters are all matched.
+    node = [[e.guard.node for e in out] for out in edges]
+    unmatched = [[(~e.guard).node for e in out] for out in edges]
+    empty = FALSE.node
+
     def matched(q: int, r: int) -> bool:
         """Every edge of q is matched by r's edges into states simulating its target."""
+        r_edges, r_high, r_unmatched = edges[r], high[r], unmatched[r]
         for i, e in enumerate(edges[q]):
-            covered = FALSE
             need = low[q][i]
             target = sim[e.dst]
-            for j, f in enumerate(edges[r]):
-                if need & ~high[r][j] == 0 and f.dst in target:
-                    covered |= f.guard
-            if e.guard & ~covered:
+            rest = node[q][i]       # e's letters not matched yet
+            if rest == empty:
+                continue
+            for j, f in enumerate(r_edges):
+                if need & ~r_high[j] == 0 and f.dst in target:
+                    rest = rest & r_unmatched[j]
+                    if rest == empty:
+                        break
+            else:
                 return False
         return True
 
