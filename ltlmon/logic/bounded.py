@@ -17,6 +17,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .operators import AND, OR, X_OP
+from .traversal import fill_bottom_up
 
 
 class Window(NamedTuple):
@@ -32,6 +33,12 @@ class Window(NamedTuple):
 _NONE = Window("", -1, -1, None)  # memoised "not a window"
 
 
+def _chain_step(node) -> tuple:
+    """The one node whose window ``node``'s window is read from (none or one)."""
+    nxt = _chain_next(node)
+    return () if nxt is None else (nxt,)
+
+
 class Windows:
     """Windows of formulas, memoised (formulas are interned: one entry per node)."""
 
@@ -41,23 +48,8 @@ class Windows:
     def of(self, f) -> Window | None:
         """The window of ``f``, or None when ``f`` is neither an ``X`` formula nor
         a chain of ``F[a..b]`` or ``G[a..b]``."""
-        memo = self.memo
-        w = memo.get(f)
-        if w is None:
-            # Children first, without recursion: chains nest thousands deep.
-            stack = [f]
-            while stack:
-                node = stack[-1]
-                if node in memo:
-                    stack.pop()
-                    continue
-                nxt = _chain_next(node)
-                if nxt is not None and nxt not in memo:
-                    stack.append(nxt)
-                    continue
-                stack.pop()
-                memo[node] = self._window(node)
-            w = memo[f]
+        # children first, without recursion: chains nest thousands deep
+        w = fill_bottom_up(f, self.memo, _chain_step, self._window)
         return None if w is _NONE else w
 
     def _window(self, node) -> Window:

@@ -12,6 +12,7 @@ import re
 from typing import TYPE_CHECKING
 
 from .operators import AP, FALSE_OP, NARY_OPS, TRUE_OP, UNARY_OPS
+from .traversal import fill_bottom_up
 
 if TYPE_CHECKING:  # pragma: no cover
     from .formula import Formula
@@ -46,24 +47,7 @@ def to_spot(f: Formula, memo: dict[Formula, str] | None = None) -> str:
     same dictionary each time, so that each node is rendered once.
     """
     memo = {} if memo is None else memo
-    text = memo.get(f)
-    if text is not None:
-        return text
-    # Iterative post-order so that deep formulas (long X chains) do not hit
-    # Python's recursion limit; nodes already in the memo are not entered.
-    stack = [f]
-    while stack:
-        node = stack[-1]
-        if node in memo:
-            stack.pop()
-            continue
-        missing = [c for c in node.children if c not in memo]
-        if missing:
-            stack.extend(missing)
-            continue
-        stack.pop()
-        memo[node] = _render(node, memo)
-    return memo[f]
+    return fill_bottom_up(f, memo, lambda node: node.children, lambda node: _render(node, memo))
 
 
 def _render(node: Formula, memo: dict[Formula, str]) -> str:

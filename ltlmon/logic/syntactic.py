@@ -13,6 +13,7 @@ import weakref
 
 from . import formula as fm
 from .formula import Formula
+from .traversal import fill_bottom_up
 
 _EVENTUAL, _UNIVERSAL, _SAFETY, _GUARANTEE, _OBLIGATION = 1, 2, 4, 8, 16
 
@@ -50,22 +51,8 @@ def _node_classes(f: Formula, kids: list[int]) -> int:
 
 
 def _class_bits(f: Formula) -> int:
-    bits = _classes.get(f)
-    if bits is not None:
-        return bits
-    stack = [f]
-    while stack:
-        node = stack[-1]
-        if node in _classes:
-            stack.pop()
-            continue
-        missing = [c for c in node.children if c not in _classes]
-        if missing:
-            stack.extend(missing)
-            continue
-        stack.pop()
-        _classes[node] = _node_classes(node, [_classes[c] for c in node.children])
-    return _classes[f]
+    return fill_bottom_up(f, _classes, lambda node: node.children,
+                          lambda node: _node_classes(node, [_classes[c] for c in node.children]))
 
 
 def is_eventual(f: Formula) -> bool:
