@@ -18,6 +18,7 @@ random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
   ``G(a R b) = G b``, ``G(a W b) = G(a | b)``, ``F(a M b) = F(a & b)``,
   ``a U e = e``, ``a R u = u``, ``a U b = b`` when ``a`` implies ``b``,
   ``X a & X b = X(a & b)``, ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``,
+  ``F G a & F G b = F G(a & b)``, ``G F a | G F b = G F(a | b)``,
   ``X a U X b = X(a U b)`` (also for R, W, M).
 """
 
@@ -222,6 +223,7 @@ class _Simplifier:
         flat: list[Formula] = []
         for k in kids:
             flat.extend(k.children if k.op == op else (k,))
+        flat = self._merge_limits(flat, is_and)
         items: dict[Formula, None] = {}
         nexts: list[Formula] = []
         merged: list[Formula] = []
@@ -272,6 +274,23 @@ class _Simplifier:
         if len(keep) == 1:
             return keep[0]
         return fm.And(*keep) if is_and else fm.Or(*keep)
+
+    def _merge_limits(self, flat: list[Formula], is_and: bool) -> list[Formula]:
+        """``F G a & F G b = F G(a & b)`` and ``G F a | G F b = G F(a | b)``: one
+        limit obligation instead of n, which the tableau would otherwise guess
+        the start of independently (2^n states for ``FG p1 & ... & FG pn``)."""
+        outer, inner = (fm.F_OP, fm.G_OP) if is_and else (fm.G_OP, fm.F_OP)
+        bodies = [k.children[0].children[0] for k in flat
+                  if k.op == outer and k.children[0].op == inner]
+        if len(bodies) < 2:
+            return flat
+        rest = [k for k in flat if not (k.op == outer and k.children[0].op == inner)]
+        if is_and:
+            limit = self._f(self._g(self._and(bodies)))
+        else:
+            limit = self._g(self._f(self._or(bodies)))
+        junction = fm.AND if is_and else fm.OR
+        return rest + (list(limit.children) if limit.op == junction else [limit])
 
     def _in_context(self, parts: list[Formula], is_and: bool) -> list[Formula]:
         """``a & ((a & b) | c) = a & (b | c)`` and ``a | ((a | b) & c) = a | (b & c)``:
