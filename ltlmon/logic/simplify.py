@@ -14,10 +14,12 @@ random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
   and, more generally, dropping a conjunct implied by another one (the
   implication check is syntactic and conservative);
 * temporal: ``F e = e``, ``G u = u``, ``X s = s``, ``F(a & s) = F a & s``,
-  ``G(a | s) = G a | s``, ``F(a U b) = F b``,
+  ``G(a | s) = G a | s``, ``F(a | F b) = F(a | b)``, ``F(a U b) = F b``,
   ``G(a R b) = G b``, ``G(a W b) = G(a | b)``, ``F(a M b) = F(a & b)``,
   ``a U e = e``, ``a R u = u``, ``a U b = b`` when ``a`` implies ``b``,
-  ``X a & X b = X(a & b)``, ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``,
+  ``X a & X b = X(a & b)``, ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``
+  (suspendable operands too, and ``F a | e = F(a | e)``: one postponed
+  eventuality instead of several, Spot's ``F(G a | GF b)`` for ``FG a | GF b``),
   ``F G a & F G b = F G(a & b)``, ``G F a | G F b = G F(a | b)``,
   ``X a U X b = X(a U b)`` (also for R, W, M).
 """
@@ -115,12 +117,8 @@ class _Simplifier:
                 rest = [k for k in kids if not is_suspendable(k)]
                 return self._and([self._f(self._and(rest))] + susp)
         if op == fm.OR:
-            # F(a | F b) = F(a | b);  F(a | u) = F a | F u
+            # F(a | F b) = F(a | b)
             inner = [k.children[0] if k.op == fm.F_OP else k for k in kids]
-            univ = [k for k in inner if is_universal(k)]
-            if univ:
-                rest = [k for k in inner if not is_universal(k)]
-                return self._or([self._f(self._or(rest))] + [self._f(u) for u in univ])
             if inner != list(kids):
                 return self._f(self._or(inner))
         if op == fm.G_OP:
@@ -224,6 +222,7 @@ class _Simplifier:
         for k in kids:
             flat.extend(k.children if k.op == op else (k,))
         flat = self._merge_limits(flat, is_and)
+        has_f = any(k.op == fm.F_OP for k in flat)
         items: dict[Formula, None] = {}
         nexts: list[Formula] = []
         merged: list[Formula] = []
@@ -234,8 +233,10 @@ class _Simplifier:
                 continue
             if k.op == fm.X_OP:
                 nexts.append(k.children[0])
-            elif k.op == merge_op and not is_suspendable(k):
+            elif k.op == merge_op and not (is_and and is_suspendable(k)):
                 merged.append(k.children[0])
+            elif not is_and and has_f and is_eventual(k):
+                merged.append(k)  # e = F e: F a | e = F(a | e), as Spot writes it
             else:
                 items[k] = None
         if len(nexts) > 1:
