@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
-from ..errors import TranslationError
+from ..errors import TooLarge, TranslationError
 from ..logic.formula import Formula
 from ..logic.nnf import negate
 from ..logic.parser import as_formula
@@ -18,7 +18,7 @@ from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
 from .ldba import semi_determinize
 from .product import product
-from .reduce import SIMULATION_LIMIT, cleanup_acceptance, merge_edges, prune, simulation_reduce
+from .reduce import SIMULATION_LIMIT, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba
 from .wdba import WeakDBA, weak_dba
 
@@ -63,7 +63,12 @@ def _candidates(f: Formula, type: str) -> list[Automaton]:
         variants = [dict(state_based=True)] if type == "buchi" else [dict(state_based=False, carry=c)
                                                                       for c in (False, True)]
         candidates = [simulation_reduce(prune(degeneralize(a, **v))) for a in tgbas for v in variants]
-    wdba = _checked_wdba(g, min(tgbas, key=_size))
+    smallest = min(tgbas, key=_size)
+    # For the translation the subset construction also stops at a multiple of
+    # the TGBA's size: on the literature set no WDBA that was kept needed more
+    # than 18x the TGBA's states in subsets, and 2^n subsets of an n-state
+    # safety automaton (((p1 R p2) R ...) R p9) cost seconds for nothing.
+    wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64))
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
     return candidates
@@ -73,21 +78,35 @@ def _size(aut: Automaton) -> tuple[int, int]:
     return aut.num_states(), aut.num_edges()
 
 
+# The merged-successor tableau is abandoned beyond this many times the other's states.
+VARIANT_RATIO = 3
+
+
 def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
-    (neither is always smaller).  Above :data:`SIMULATION_LIMIT` states only
-    the first is built: such automata (the counter chains of bounded
-    operators) get no simulation reductions, and the second construction
-    would double their cost for the same states."""
-    first = reduce_tgba(tableau_tgba(g, alphabet, merge_successors=True))
-    if first.num_states() > SIMULATION_LIMIT:
-        return [first]
-    return [first, reduce_tgba(tableau_tgba(g, alphabet, merge_successors=False))]
+    (neither is always smaller).  Automata above :data:`SIMULATION_LIMIT`
+    states (the counter chains of bounded operators) get no simulation
+    reductions (see :func:`reduce_tgba`)."""
+    # The variant with separate successors first: where the merged one blows
+    # up it does (((p1 R p2) R ...) R p10: 512 merged-successor states against
+    # 10), and the merged one is built only up to VARIANT_RATIO times its size.
+    # On the literature set the raw sizes never differ by more than 2x, and
+    # the raw-larger variant never wins.
+    separate = tableau_tgba(g, alphabet, merge_successors=False)
+    try:
+        merged = tableau_tgba(g, alphabet, merge_successors=True,
+                              limit=VARIANT_RATIO * max(separate.num_states(), 4))
+    except TooLarge:
+        return [reduce_tgba(separate)]
+    if same_automaton(merged, separate):  # no term ever shared a letter (u-left)
+        return [reduce_tgba(separate)]
+    return [reduce_tgba(merged), reduce_tgba(separate)]
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that
 # large is rarely smaller than the Büchi automaton it would replace.
 WDBA_LIMIT = 512
+WDBA_RATIO = 16
 
 
 def checked_wdba(formula: Formula | str) -> WeakDBA | None:
@@ -98,9 +117,9 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
     return _checked_wdba(g, min(_tgbas(g, Alphabet(f.atoms())), key=_size))
 
 
-def _checked_wdba(g: Formula, tgba: Automaton) -> WeakDBA | None:
+def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakDBA | None:
     """The minimal WDBA of ``g`` when it provably recognises ``g``."""
-    wdba = weak_dba(tgba, limit=WDBA_LIMIT)
+    wdba = weak_dba(tgba, limit=limit)
     if wdba is None or not wdba.is_weak():
         return None
     if is_syntactic_obligation(g):

@@ -193,54 +193,83 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
         above = [r for g2, rs in groups.items() if g1.implies(g2) for r in rs]
         for q in members:
             sim[q] = set(above)
-    into: list[list[int]] = [[] for _ in range(n)]  # predecessors of each state
+    into: list[set[int]] = [set() for _ in range(n)]  # predecessors of each state
     for q, out in enumerate(edges):
         for e in out:
-            into[e.dst].append(q)
+            into[e.dst].add(q)
 
-    # The hot loop works on the raw BDD nodes (a Guard per operation cost half
-    # the time) and stops as soon as an edge's letters are all matched.
-    node = [[e.guard.node for e in out] for out in edges]
-    unmatched = [[(~e.guard).node for e in out] for out in edges]
+    # A pair is checked by one BDD implication (as Spot computes simulation):
+    # auxiliary variables above the alphabet's encode a state (``point``)
+    # and the acceptance marks.  q's edge (g, M, q') becomes the term
+    # g & point(q') & down(M), with down(M) the mark valuations within M;
+    # r's edge (g', M', r') the term g' & below(r') & down(M'), with
+    # below(r') the points of the states that r' simulates.  Every term of
+    # q implies the disjunction of r's terms exactly when each letter of
+    # each q edge is read by an r edge with M ⊆ M' into a state simulating
+    # q' (take the valuation M itself).  below(r) shrinks with sim, so r's
+    # disjunction is rebuilt when one of its targets lost a state.
+    atoms = len(aut.alphabet.atoms)
+    bits = max(1, (n - 1).bit_length())
+    cube = aut.alphabet.cube
+    point = [cube((atoms + b, bool(q >> b & 1)) for b in range(bits)).node for q in range(n)]
+    marks_at = atoms + bits
+    downs: dict[int, object] = {}
+
+    def down(marks: int):
+        node = downs.get(marks)
+        if node is None:
+            node = downs[marks] = cube((marks_at + k, False) for k in range(aut.num_sets)
+                                       if not marks >> k & 1).node
+        return node
+
     empty = FALSE.node
+    asks = []
+    for q, out in enumerate(edges):
+        term = empty
+        for e, need in zip(out, low[q]):
+            term = term | (e.guard.node & point[e.dst] & down(need))
+        asks.append(term)
+    # r's edges as (target, guard & down(marks)); the offer adds below(target)
+    offered = [[(e.dst, e.guard.node & down(marks)) for e, marks in zip(out, high[q])]
+               for q, out in enumerate(edges)]
+    below = [empty] * n
+    for q in range(n):
+        for r in sim[q]:
+            below[r] = below[r] | point[q]
+    offers: list = [empty] * n
 
-    def matched(q: int, r: int) -> bool:
-        """Every edge of q is matched by r's edges into states simulating its target."""
-        r_edges, r_high, r_unmatched = edges[r], high[r], unmatched[r]
-        for i, e in enumerate(edges[q]):
-            need = low[q][i]
-            target = sim[e.dst]
-            rest = node[q][i]       # e's letters not matched yet
-            if rest == empty:
-                continue
-            for j, f in enumerate(r_edges):
-                if need & ~r_high[j] == 0 and f.dst in target:
-                    rest = rest & r_unmatched[j]
-                    if rest == empty:
-                        break
-            else:
-                return False
-        return True
+    def refresh(r: int) -> None:
+        term = empty
+        for dst, part in offered[r]:
+            term = term | (part & below[dst])
+        offers[r] = term
 
-    # Greatest fixpoint with a work-list: when r stops simulating q, only the
-    # pairs (p, s) with p -> q and s -> r can lose their justification, and
-    # only those are checked again (a pair is queued once at a time).
-    # Refinement passes over all pairs would take one pass per state on the
-    # long chains of counter states that bounded operators give (X[100] a).
+    # Greatest fixpoint in rounds: when r stops simulating q, below(r)
+    # shrinks, so the offers of r's predecessors s do, and only the pairs
+    # (p, s) can lose their justification (p's terms are fixed): those are
+    # checked in the next round, after their offers are rebuilt.  A pair
+    # checked on an offer that shrank later in its round is among them, so
+    # the last round (no removal) is exact.  Passes over all pairs would
+    # take one pass per state on the long chains of counter states that
+    # bounded operators give (X[100] a).
+    simulated = [set() for _ in range(n)]  # simulated[r]: the q with r in sim[q]
+    for q in range(n):
+        for r in sim[q]:
+            simulated[r].add(q)
     todo = [(q, r) for q in range(n) for r in sim[q] if r != q]
-    queued = set(todo)
+    stale = set(range(n))
     while todo:
-        pair = todo.pop()
-        queued.discard(pair)
-        q, r = pair
-        if matched(q, r):
-            continue
-        sim[q].discard(r)
-        for p in into[q]:
-            for s in into[r]:
-                if s != p and s in sim[p] and (p, s) not in queued:
-                    queued.add((p, s))
-                    todo.append((p, s))
+        for r in stale:
+            refresh(r)
+        stale = set()
+        for q, r in todo:
+            if r not in sim[q] or asks[q] & ~offers[r] == empty:
+                continue
+            sim[q].discard(r)
+            simulated[r].discard(q)
+            below[r] = below[r] & ~point[q]
+            stale.update(into[r])
+        todo = [(p, s) for s in stale for p in simulated[s] if p != s]
     return sim
 
 
@@ -259,18 +288,29 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         return aut
     if aut.num_states() > SIMULATION_LIMIT:
         return aut
-    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut)))))
-    return prune(merge_edges(_prune_little_brothers(merged)))
+    sim = direct_simulation(aut, relaxed=False)
+    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim)))))
+    # Where neither step changed anything (automata that come out of the
+    # tableau already reduced, such as ((p1 U p2) U ...) U pn), the relation
+    # is still the one computed above.
+    if not same_automaton(merged, aut):
+        sim = None
+    return prune(merge_edges(_prune_little_brothers(merged, sim)))
 
 
-def _quotient(aut: Automaton) -> Automaton:
+def same_automaton(a: Automaton, b: Automaton) -> bool:
+    """Do ``a`` and ``b`` have the same states, initial state, edges and acceptance sets?"""
+    return (a.initial == b.initial and a.num_sets == b.num_sets and a.state_based == b.state_based
+            and a.edges == b.edges)
+
+
+def _quotient(aut: Automaton, sim: list[set[int]]) -> Automaton:
     """Merge states that directly simulate each other.
 
     The relation is the genuine one: a preorder, so a class's representative
     simulates every member and its edges suffice.  Representatives are the
     members in the SCC that comes last in topological order.
     """
-    sim = direct_simulation(aut, relaxed=False)
     scc_of, _ = scc_info(aut)
     depth = _topological_depth(aut, scc_of)
     n = aut.num_states()
@@ -336,25 +376,28 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     return _rebuild(aut, [initial] + keep, edges_of, initial)
 
 
-def _prune_little_brothers(aut: Automaton) -> Automaton:
+def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) -> Automaton:
     """Remove letters of an edge that a strictly better edge of the same state
     reads: one into a strictly simulating state with at least the same marks,
     or into the same state with more marks (Clemente & Mayr's pruning with
-    direct simulation, which needs the unrelaxed relation)."""
-    sim = direct_simulation(aut, relaxed=False)
+    direct simulation, which needs the unrelaxed relation; ``sim`` when it is known)."""
+    if sim is None:
+        sim = direct_simulation(aut, relaxed=False)
     edges = []
     for out in aut.edges:
         row = []
         for i, e in enumerate(out):
-            guard = e.guard
+            better = FALSE  # the letters of strictly better edges (set tests before BDD ones)
+            above = sim[e.dst]
             for j, f in enumerate(out):
-                if i == j or e.marks & ~f.marks or not guard & f.guard:  # the int test first
+                if i == j or e.marks & ~f.marks:
                     continue
-                better_target = f.dst in sim[e.dst] and e.dst not in sim[f.dst]
-                same_target_more_marks = f.dst == e.dst and f.marks != e.marks
-                identical = f.dst == e.dst and f.marks == e.marks and j < i  # keep the first
-                if better_target or same_target_more_marks or identical:
-                    guard &= ~f.guard
+                if f.dst == e.dst:  # more marks, or an identical edge (keep the first)
+                    if f.marks != e.marks or j < i:
+                        better = better | f.guard
+                elif f.dst in above and e.dst not in sim[f.dst]:
+                    better = better | f.guard
+            guard = e.guard & ~better if better else e.guard
             if guard:
                 row.append(Edge(e.dst, guard, e.marks))
         edges.append(row)

@@ -239,19 +239,21 @@ def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, O
     return [(g, _successor([n], tab), p) for g, n, p in terms]
 
 
-def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors: bool = True) -> Automaton:
+def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors: bool = True,
+                 limit: int | None = None) -> Automaton:
     """The (unreduced) TGBA of an NNF formula ``f``; states are formulas.
 
     With ``merge_successors`` the terms that read the same letter and postpone
     the same eventualities lead to one state, the disjunction of their
     obligations; without it every term has its own edge.  Neither is always
     smaller, so :func:`ltlmon.translate` builds both and keeps the smaller.
+    More than ``limit`` states raise :class:`~ltlmon.errors.TooLarge`.
     """
     alphabet = alphabet or Alphabet(f.atoms())
     tab = Tableau(alphabet)
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
-    states = Exploration([f])
+    states = Exploration([f], limit=limit)
     raw_edges: list[list[tuple[int, Guard, Obligations]]] = []
     eventualities: set[Formula] = set()
     for _, state in states:
