@@ -32,6 +32,7 @@ def main() -> None:
             for row in csv.DictReader(fh):
                 spot[str(parse(row["formula"]))] = row
     sizes: dict[str, dict[str, int]] = {}
+    seconds: dict[str, float] = {}
     print(f"{len(formulas)} formulas from {args.formulas.name}")
     print(f"{'type':8} {'states':>8} {'edges':>8} {'seconds':>8}")
     for kind in ("tgba", "tba", "buchi"):
@@ -42,8 +43,9 @@ def main() -> None:
             states += aut.num_states()
             edges += aut.num_edges()
             sizes.setdefault(text, {})[kind] = aut.num_states()
-        elapsed = time.perf_counter() - t0
+        seconds[kind] = elapsed = time.perf_counter() - t0
         print(f"{kind:8} {states:8d} {edges:8d} {elapsed:8.2f}")
+    live_spot_times(formulas, seconds)
     if spot:
         # Spot's "BA" column is translate(f, "BA"): transition-based Büchi.
         ref = {"tgba": "tgba_states", "tba": "ba_states"}
@@ -67,6 +69,24 @@ def main() -> None:
         for gap, text in gaps[: args.worst]:
             if gap > 0:
                 print(f"  +{gap:<3d} spot={spot[str(parse(text))]['ba_states']:>3}  {text}")
+
+
+SPOT_OPTIONS = {"tgba": ("TGBA",), "tba": ("BA",), "buchi": ("BA", "sbacc")}
+
+
+def live_spot_times(formulas: list[str], ours: dict[str, float]) -> None:
+    """Spot's states and translation time for the same formulas in this run, and ltlmon's
+    time as a multiple of Spot's; nothing when Spot is not installed."""
+    try:
+        import spot as spot_lib
+    except ImportError:
+        return
+    for kind, options in SPOT_OPTIONS.items():
+        spot_lib.translate("a", *options)  # warm up
+        t0 = time.perf_counter()
+        states = sum(spot_lib.translate(t, *options).num_states() for t in formulas)
+        elapsed = time.perf_counter() - t0
+        print(f"spot {kind:5} {states:6d} states {elapsed:8.2f} s   ltlmon time / spot = {ours[kind] / elapsed:.1f}")
 
 
 if __name__ == "__main__":
