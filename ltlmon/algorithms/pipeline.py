@@ -62,7 +62,8 @@ def _candidates(f: Formula, type: str) -> list[Automaton]:
         # Degeneralisation variants: neither is always smaller either.
         variants = [dict(state_based=True)] if type == "buchi" else [dict(state_based=False, carry=c)
                                                                       for c in (False, True)]
-        candidates = [simulation_reduce(prune(degeneralize(a, **v))) for a in tgbas for v in variants]
+        candidates = [a if _is_reduced_tba(a, type) else simulation_reduce(prune(degeneralize(a, **v)))
+                      for a in tgbas for v in variants[:1 if _is_reduced_tba(a, type) else None]]
     smallest = min(tgbas, key=_size)
     # For the translation the subset construction also stops at a multiple of
     # the TGBA's size: on the literature set no WDBA that was kept needed more
@@ -72,6 +73,12 @@ def _candidates(f: Formula, type: str) -> list[Automaton]:
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
     return candidates
+
+
+def _is_reduced_tba(aut: Automaton, type: str) -> bool:
+    """A reduced TGBA with one acceptance set is already its own TBA: degeneralising
+    returns it as it is, and reducing it again changes nothing."""
+    return type == "tba" and aut.num_sets == 1 and not aut.state_based
 
 
 def _size(aut: Automaton) -> tuple[int, int]:
