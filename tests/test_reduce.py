@@ -38,3 +38,55 @@ def test_simulation_reduce_keeps_edges_that_a_transient_simulation_relies_on():
         assert aut.accepts([set()], [{"p1"}]) and not aut.accepts([], [{"p1"}, set()])
     aut = translate("G(a -> F b)", "tgba")
     assert simulation_reduce(aut).num_states() == aut.num_states()
+
+
+def reference_simulation(aut: Automaton, relaxed: bool) -> list[set[int]]:
+    """Direct simulation by its definition, letter by letter, as a naive greatest fixpoint."""
+    from ltlmon.algorithms.reduce import _relaxed_marks, scc_info
+
+    if relaxed:
+        low, high = _relaxed_marks(aut, scc_info(aut)[0])
+    else:
+        low = high = [[e.marks for e in out] for out in aut.edges]
+    letters = range(1 << len(aut.atoms))
+    sim = [set(aut.states()) for _ in aut.states()]
+    changed = True
+    while changed:
+        changed = False
+        for q in aut.states():
+            for r in list(sim[q]):
+                ok = all(any(letter in f.guard and not need & ~high[r][j] and f.dst in sim[e.dst]
+                             for j, f in enumerate(aut.edges[r]))
+                         for e, need in zip(aut.edges[q], low[q]) for letter in letters if letter in e.guard)
+                if not ok:
+                    sim[q].discard(r)
+                    changed = True
+    return sim
+
+
+@settings(max_examples=150, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12))
+def test_direct_simulation_is_the_definition(f):
+    # On raw tableaux, where simulation has something to find.
+    from ltlmon.algorithms.reduce import prune
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.simplify import simplify
+
+    for merge in (True, False):
+        aut = prune(tableau_tgba(simplify(f), merge_successors=merge))
+        for relaxed in (True, False):
+            assert direct_simulation(aut, relaxed=relaxed) == reference_simulation(aut, relaxed)
+
+
+def test_scc_numbers_partition_like_networkx_and_follow_edges():
+    import networkx as nx
+
+    for text in ("GF a & F(b U c)", "a U (b R (c W d))", "G(a -> X(b U c)) & F G !d", "X X X a"):
+        aut = translate(text, "tgba")
+        numbers = aut.scc_numbers()
+        expected = {frozenset(c) for c in nx.strongly_connected_components(aut.graph())}
+        got: dict[int, set[int]] = {}
+        for q, c in enumerate(numbers):
+            got.setdefault(c, set()).add(q)
+        assert {frozenset(c) for c in got.values()} == expected
+        assert all(numbers[e.dst] <= numbers[q] for q, out in enumerate(aut.edges) for e in out)

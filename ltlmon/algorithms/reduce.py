@@ -43,34 +43,34 @@ def _empty_like(aut: Automaton) -> Automaton:
 
 def scc_info(aut: Automaton) -> tuple[list[int], list[bool]]:
     """For each state its SCC number, and for each SCC whether it is accepting."""
-    g = aut.graph()
-    comps = list(nx.strongly_connected_components(g))
-    scc_of = [0] * aut.num_states()
-    for i, comp in enumerate(comps):
-        for q in comp:
-            scc_of[q] = i
-    accepting = [False] * len(comps)
-    marks = [0] * len(comps)
-    cyclic = [False] * len(comps)
+    scc_of = aut.scc_numbers()
+    count = max(scc_of) + 1
+    accepting = [False] * count
+    marks = [0] * count
+    cyclic = [False] * count
     for q, out in enumerate(aut.edges):
         for e in out:
             if scc_of[e.dst] == scc_of[q]:
                 cyclic[scc_of[q]] = True
                 marks[scc_of[q]] |= e.marks
-    for i in range(len(comps)):
+    for i in range(count):
         accepting[i] = cyclic[i] and marks[i] & aut.all_marks == aut.all_marks
     return scc_of, accepting
 
 
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle."""
-    g = aut.graph()
-    reachable = nx.descendants(g, aut.initial) | {aut.initial}
+    succ = aut.successors()
+    reachable = _closure(succ, {aut.initial})
     scc_of, accepting = scc_info(aut)
     good = {q for q in aut.states() if accepting[scc_of[q]]}
     if not good & reachable:
         return _empty_like(aut)
-    useful = _reaching(g, good)
+    pred: list[list[int]] = [[] for _ in succ]
+    for q, out in enumerate(succ):
+        for t in out:
+            pred[t].append(q)
+    useful = _closure(pred, good)
     keep = sorted(reachable & useful)
     if aut.initial in keep:
         keep.remove(aut.initial)
@@ -98,13 +98,13 @@ def prune(aut: Automaton) -> Automaton:
     return _rebuild(aut, keep, edges_of, aut.initial)
 
 
-def _reaching(g: nx.DiGraph, targets: set[int]) -> set[int]:
-    """The states with a path to ``targets`` (included): one backward search,
-    not one per target (those are quadratic on long chains of states)."""
-    seen = set(targets)
-    todo = list(targets)
+def _closure(step: list[list[int]], start: set[int]) -> set[int]:
+    """The states reachable from ``start`` (included) along ``step``: one search
+    from all of them at once, not one per state (quadratic on long chains)."""
+    seen = set(start)
+    todo = list(start)
     while todo:
-        for p in g.predecessors(todo.pop()):
+        for p in step[todo.pop()]:
             if p not in seen:
                 seen.add(p)
                 todo.append(p)
