@@ -246,12 +246,14 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
 
     # Greatest fixpoint in rounds: when r stops simulating q, below(r)
     # shrinks, so the offers of r's predecessors s do, and only the pairs
-    # (p, s) can lose their justification (p's terms are fixed): those are
-    # checked in the next round, after their offers are rebuilt.  A pair
-    # checked on an offer that shrank later in its round is among them, so
-    # the last round (no removal) is exact.  Passes over all pairs would
-    # take one pass per state on the long chains of counter states that
-    # bounded operators give (X[100] a).
+    # (p, s) with p -> q can lose their justification (p's terms are fixed):
+    # those are checked in the next round, after their offers are rebuilt.
+    # A pair checked on an offer that shrank later in its round is among
+    # them, so the last round (no removal) is exact.  Where q has many
+    # predecessors (dense automata) listing those pairs per removal costs
+    # more than rechecking, once per round, every pair of the columns s.
+    # Passes over all pairs would take one pass per state on the long chains
+    # of counter states that bounded operators give (X[100] a).
     simulated = [set() for _ in range(n)]  # simulated[r]: the q with r in sim[q]
     for q in range(n):
         for r in sim[q]:
@@ -262,6 +264,8 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
         for r in stale:
             refresh(r)
         stale = set()
+        pairs: set[tuple[int, int]] = set()
+        columns: set[int] = set()
         for q, r in todo:
             if r not in sim[q] or asks[q] & ~offers[r] == empty:
                 continue
@@ -269,8 +273,19 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
             simulated[r].discard(q)
             below[r] = below[r] & ~point[q]
             stale.update(into[r])
-        todo = [(p, s) for s in stale for p in simulated[s] if p != s]
+            if len(into[q]) <= FEW_PREDECESSORS:
+                for p in into[q]:
+                    above = sim[p]
+                    pairs.update((p, s) for s in into[r] if s in above and s != p)
+            else:
+                columns.update(into[r])
+        todo = list(pairs) + [(p, s) for s in columns for p in simulated[s] if p != s]
     return sim
+
+
+# direct_simulation lists the pairs to recheck after a removal (q, r) when q
+# has at most this many predecessors, else rechecks the columns of r's.
+FEW_PREDECESSORS = 4
 
 
 # Simulation-based reductions are skipped on automata larger than this (as
