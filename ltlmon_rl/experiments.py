@@ -52,6 +52,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ltlmon.io.textfile import read_text
+
 from .registry import METHODS, resolve_spec
 from .statistics import t_interval, welch_test
 from .sweep.backends import Backend, LocalBackend
@@ -92,7 +94,10 @@ class Experiment:
 
     @classmethod
     def load(cls, path: str | Path) -> "Experiment":
-        data = tomllib.loads(Path(path).read_text())
+        try:  # UTF-8 with or without a BOM, as every file ltlmon reads
+            data = tomllib.loads(read_text(path, "the experiment config"))
+        except tomllib.TOMLDecodeError as error:
+            raise ValueError(f"{path}: invalid TOML: {error}") from None
         methods = [MethodEntry(**m) for m in data.pop("methods")]
         exp = cls(methods=methods, **data)
         for m in methods:

@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from ltlmon.io.textfile import read_text, strip_bom
+
 
 @dataclass(frozen=True)
 class Method:
@@ -157,7 +159,7 @@ def load_preset(name_or_path: str | Path) -> dict[str, Any]:
     or a TOML file with the same keys (``n_envs``, ``vec_env``, ``[normalize]``, ``[algo]``)."""
     path = Path(name_or_path)
     if path.suffix == ".toml" and path.is_file():
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, "the preset")
     else:
         presets = importlib.resources.files("ltlmon_rl").joinpath("presets")
         resource = presets.joinpath(f"{name_or_path}.toml")
@@ -165,7 +167,7 @@ def load_preset(name_or_path: str | Path) -> dict[str, Any]:
             names = sorted(p.name[:-5] for p in presets.iterdir() if p.name.endswith(".toml"))
             raise FileNotFoundError(f"{name_or_path}: no such preset file or shipped preset "
                                     f"(shipped: {', '.join(names)})")
-        text = resource.read_text(encoding="utf-8")
+        text = strip_bom(resource.read_text(encoding="utf-8"))
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

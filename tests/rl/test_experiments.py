@@ -96,6 +96,23 @@ def test_unknown_rule_in_a_config(tmp_path):
         Experiment.load(path)
 
 
+def test_a_config_with_a_bom_loads_and_bad_toml_names_the_file(tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + CONFIG.encode())
+    assert Experiment.load(path).methods
+    path.write_text(CONFIG + "\nsteps = [\n")
+    with pytest.raises(ValueError, match="bom.toml: invalid TOML"):
+        Experiment.load(path)
+
+
+def test_a_preset_file_with_a_bom_loads(tmp_path):
+    from ltlmon_rl.registry import load_preset
+
+    path = tmp_path / "preset.toml"
+    path.write_bytes(b"\xef\xbb\xbfn_envs = 4\n")
+    assert load_preset(path) == {"n_envs": 4}
+
+
 @pytest.mark.parametrize("config", sorted(Path(__file__).parents[2].glob("experiments/*.toml")),
                          ids=lambda p: p.stem)
 def test_every_shipped_config_loads(config):
