@@ -32,7 +32,6 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from .registry import ENVS, METHODS, default_spec, load_preset, resolve_spec
 from .run_lock import run_lock

@@ -18,7 +18,7 @@ from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
 from .ldba import semi_determinize
 from .product import product
-from .reduce import SIMULATION_LIMIT, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
+from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba
 from .wdba import WeakDBA, weak_dba
 
@@ -91,7 +91,7 @@ VARIANT_RATIO = 3
 
 def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
-    (neither is always smaller).  Automata above :data:`SIMULATION_LIMIT`
+    (neither is always smaller).  Automata above :data:`~ltlmon.algorithms.reduce.SIMULATION_LIMIT`
     states (the counter chains of bounded operators) get no simulation
     reductions (see :func:`reduce_tgba`)."""
     # The variant with separate successors first: where the merged one blows

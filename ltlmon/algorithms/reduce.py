@@ -23,7 +23,8 @@ from ..automata.automaton import Automaton, Edge
 from ..automata.guards import FALSE, Guard
 
 
-def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int, num_sets: int | None = None) -> Automaton:
+def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int,
+             num_sets: int | None = None) -> Automaton:
     """A copy of ``aut`` restricted to ``keep`` (in that order), renumbered."""
     number = {q: i for i, q in enumerate(keep)}
     edges = []
