@@ -190,7 +190,9 @@ def _interrupt_a_training_run(tmp_path: Path, backend) -> tuple[RunJob, dict]:
             assert time.monotonic() < deadline, "the run did not start training"
             time.sleep(0.2)
         backend.cancel()
-        finished, deadline = [], time.monotonic() + 120
+        # The run trains 10M steps if the cancel is lost, so a generous bound still
+        # tells the two apart on a loaded machine (120 s was exceeded at load 6).
+        finished, deadline = [], time.monotonic() + 400
         while not finished:
             assert time.monotonic() < deadline, "the run went on training after the cancel"
             finished = backend.wait(1.0)
