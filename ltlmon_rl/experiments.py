@@ -381,10 +381,26 @@ def _curves(exp: Experiment, out: Path) -> dict[str, dict[str, list[tuple[np.nda
     return series
 
 
+#: at most this many rules get panels (the driving spec has ten); the most violated ones
+PLOTTED_RULES = 4
+
+
+def _plotted_rules(rows) -> list[str]:
+    """The rules worth a panel: those some run breaks in at least 5% of its evaluation
+    episodes, the :data:`PLOTTED_RULES` most violated of them, in the spec's order (all
+    rules when none is broken that often)."""
+    rules = _rules(rows)
+    worst = {r: max((e["violation_rate"].get(r) or 0.0 for _, evals in rows for e in evals), default=0.0)
+             for r in rules}
+    broken = sorted((r for r in rules if worst[r] >= 0.05), key=lambda r: -worst[r])[:PLOTTED_RULES]
+    return [r for r in rules if r in broken] or rules[:PLOTTED_RULES]
+
+
 def plot(exp: Experiment, out: str | Path) -> list[Path]:
     """``learning_curves.png`` (mean over seeds of the training reward, each rule's
     violation rate and λ against steps) and ``pareto.png`` (per rule, evaluation reward
-    and task progress against the violation rate, one point per seed)."""
+    and task progress against the violation rate, one point per seed); the rules of
+    :func:`_plotted_rules`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -394,7 +410,7 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     colours = {entry.label: f"C{i}" for i, entry in enumerate(exp.methods)}
     series = _curves(exp, out)
     rows = load_runs(exp, out)   # every finished run's eval.json, read once for the rules and the Pareto plot
-    rules = _rules(rows)
+    rules = _plotted_rules(rows)
     keys = ["rollout/ep_rew_mean"] + [f"cost/{r}/violation_rate" for r in rules] + [f"lagrange/{r}" for r in rules]
     keys = [k for k in keys if k in series]
     files = []

@@ -272,3 +272,13 @@ def test_continue_from_refuses_a_source_run_with_other_settings(tmp_path):
     path.write_text(changed.replace("steps = 512", "steps = 1024"))
     with pytest.raises(ValueError, match="continue_from: .* [(]limits differ"):
         run_experiment(Experiment.load(path), tmp_path / "longer", jobs=1, labels=["PPO-LTL-strict"])
+
+
+def test_plots_show_the_most_violated_rules_in_spec_order():
+    from ltlmon_rl.experiments import _plotted_rules
+
+    rates = {"a": 0.0, "b": 0.3, "c": 0.06, "d": 0.9, "e": 0.01, "f": 0.5, "g": 0.2}
+    rows = [(None, [{"violation_rate": rates}]), (None, [{"violation_rate": {**rates, "a": 0.04}}])]
+    assert _plotted_rules(rows) == ["b", "d", "f", "g"]
+    quiet = [(None, [{"violation_rate": {"x": 0.0, "y": 0.01}}])]
+    assert _plotted_rules(quiet) == ["x", "y"]
