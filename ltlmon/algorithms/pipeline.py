@@ -62,8 +62,12 @@ def _candidates(f: Formula, type: str) -> list[Automaton]:
         # Degeneralisation variants: neither is always smaller either.
         variants = [dict(state_based=True)] if type == "buchi" else [dict(state_based=False, carry=c)
                                                                       for c in (False, True)]
-        candidates = [a if _is_reduced_tba(a, type) else simulation_reduce(prune(degeneralize(a, **v)))
-                      for a in tgbas for v in variants[:1 if _is_reduced_tba(a, type) else None]]
+        candidates = []
+        for a in tgbas:
+            if _is_reduced_tba(a, type):
+                candidates.append(a)
+            else:
+                candidates += [simulation_reduce(prune(degeneralize(a, **v))) for v in variants]
     smallest = min(tgbas, key=_size)
     # For the translation the subset construction also stops at a multiple of
     # the TGBA's size: on the literature set no WDBA that was kept needed more

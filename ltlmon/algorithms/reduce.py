@@ -234,9 +234,11 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     offered = [[(e.dst, e.guard.node & down(marks)) for e, marks in zip(out, high[q])]
                for q, out in enumerate(edges)]
     below = [empty] * n
+    simulated: list[set[int]] = [set() for _ in range(n)]  # simulated[r]: the q with r in sim[q]
     for q in range(n):
         for r in sim[q]:
             below[r] = below[r] | point[q]
+            simulated[r].add(q)
     offers: list = [empty] * n
 
     def refresh(r: int) -> None:
@@ -255,10 +257,6 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     # more than rechecking, once per round, every pair of the columns s.
     # Passes over all pairs would take one pass per state on the long chains
     # of counter states that bounded operators give (X[100] a).
-    simulated = [set() for _ in range(n)]  # simulated[r]: the q with r in sim[q]
-    for q in range(n):
-        for r in sim[q]:
-            simulated[r].add(q)
     todo = [(q, r) for q in range(n) for r in sim[q] if r != q]
     stale = set(range(n))
     while todo:
