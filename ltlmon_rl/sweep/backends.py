@@ -14,6 +14,16 @@ the process that supervises it, and the run's output goes to its ``train.log``.
   interpreter.  On the cluster at ``address`` (``"auto"`` or ``HOST:PORT``) or on
   a Ray started in this process with ``jobs × cpus_per_run`` CPUs.  Ray is
   imported only here, and only when this backend is chosen.
+
+Cancelling (Ctrl-C at the driver) works the same way on both: the backend writes
+a marker file (:data:`CANCEL`) into each run directory, and every
+:func:`run_in_process` that sees its marker passes one SIGINT on to its worker
+(which saves a checkpoint) or, not started yet, returns at once.  Ray's own
+``ray.cancel`` is not used for this: it raises KeyboardInterrupt in the task's
+thread, which a task waiting on its process does not always receive (seen here;
+ray-project/ray#32954), and which can land anywhere, even between starting the
+worker process and keeping its handle.  The results' filesystem is shared by
+every node anyway (the run directories), so the marker reaches every task.
 """
 
 from __future__ import annotations
@@ -25,7 +35,6 @@ import signal
 import socket
 import subprocess
 import sys
-from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Protocol
@@ -66,6 +75,24 @@ class Backend(Protocol):
 
 #: the status of a job dropped from the queue before it started
 CANCELLED = {"state": "interrupted", "stage": "setup", "error": "cancelled before it started"}
+#: the marker file in a run directory that asks the task running it to stop (see the module docstring)
+CANCEL = ".sweep-cancel"
+
+
+def request_cancel(job: RunJob) -> None:
+    """Ask whichever task runs (or will run) ``job`` to stop: write its :data:`CANCEL` marker."""
+    with contextlib.suppress(OSError):      # a directory gone: there is nothing left to stop
+        (Path(job.directory) / CANCEL).write_text("cancel requested by the sweep's driver\n")
+
+
+def clear_cancel(job: RunJob) -> None:
+    """Remove a marker left by an earlier, cancelled sweep (before ``job`` is submitted again)."""
+    (Path(job.directory) / CANCEL).unlink(missing_ok=True)
+
+
+def cancel_requested(job: RunJob) -> bool:
+    """Whether the driver asked ``job`` to stop (:func:`request_cancel`)."""
+    return (Path(job.directory) / CANCEL).exists()
 
 
 def _check_cpus(jobs: int, cpus_per_run: int) -> None:
@@ -73,15 +100,18 @@ def _check_cpus(jobs: int, cpus_per_run: int) -> None:
         raise ValueError("--jobs and --cpus-per-run must be at least 1")
 
 
-def run_in_process(job: RunJob, started: Callable[[subprocess.Popen], None] | None = None) -> dict[str, Any]:
+def run_in_process(job: RunJob, poll: float = 0.5) -> dict[str, Any]:
     """Run ``job`` in a fresh ``python -m ltlmon_rl.sweep`` process on this machine and
-    return its final status; an interrupt (Ctrl-C, a cancelled Ray task) is passed on to
-    the process, which saves a checkpoint.  ``started`` is told the process."""
+    return its final status.  A cancel (:func:`request_cancel`, checked every ``poll``
+    seconds) or an interrupt of this thread (Ctrl-C, Ray's own cancel) is passed on to the
+    process as one SIGINT, on which it saves a checkpoint."""
     if not Path(job.directory).is_dir() or not Path(job.cwd).is_dir():
         # the driver made the directory: a node that cannot see it does not share the results' filesystem
         return {"state": "failed", "stage": "setup", "host": socket.gethostname(),
                 "error": f"{job.directory} is not visible on {socket.gethostname()}: on a cluster the results "
                          "and the working directory must be on a filesystem every node mounts at the same path"}
+    if cancel_requested(job):
+        return CANCELLED
     threads = str(job.threads)     # BLAS and OpenMP threads; torch's are set by train(threads=)
     env = {**os.environ, "OMP_NUM_THREADS": threads, "MKL_NUM_THREADS": threads, "OPENBLAS_NUM_THREADS": threads}
     with job.log.open("a") as log:   # what the worker prints before it redirects itself lands here too
@@ -93,27 +123,32 @@ def run_in_process(job: RunJob, started: Callable[[subprocess.Popen], None] | No
                                        start_new_session=True)
         except OSError as error:
             return {"state": "failed", "stage": "setup", "error": f"cannot start a worker process: {error}"}
-        if started is not None:
-            started(process)
-        try:
-            with contextlib.suppress(BrokenPipeError):     # a worker that died at once: its exit code says so
-                try:
-                    process.stdin.write(job.to_json())
-                finally:
-                    process.stdin.close()
-            while process.poll() is None:
-                # short waits, not one blocking call: Ray cancels a task by raising
-                # KeyboardInterrupt in its thread, which happens only between Python calls
+        interrupted = False            # one SIGINT at most: a second one could cut the checkpoint
+        while process.poll() is None:
+            try:
+                if not process.stdin.closed:
+                    with contextlib.suppress(BrokenPipeError):   # a worker that died at once: its exit code says so
+                        try:
+                            process.stdin.write(job.to_json())
+                        finally:
+                            process.stdin.close()
+                if not interrupted and cancel_requested(job):
+                    interrupted = True
+                    process.send_signal(signal.SIGINT)     # train() saves a checkpoint and exits 130
+                # short waits, not one blocking call, so that the marker is seen
                 with contextlib.suppress(subprocess.TimeoutExpired):
-                    process.wait(timeout=0.5)
-        except KeyboardInterrupt:
-            process.send_signal(signal.SIGINT)       # train() saves a checkpoint and exits 130
-            while process.poll() is None:
-                try:
-                    process.wait()
-                except KeyboardInterrupt:            # more interrupts: the one sent is enough
-                    continue
+                    process.wait(timeout=poll)
+            except KeyboardInterrupt:                      # Ctrl-C in-process, or Ray's own cancel
+                if not interrupted:
+                    interrupted = True
+                    process.send_signal(signal.SIGINT)
+        if not process.stdin.closed:      # a worker that exited before it was given the job
+            with contextlib.suppress(BrokenPipeError):
+                process.stdin.close()
+    clear_cancel(job)
     status = read_status(job.directory)
+    if interrupted and status.get("state") in (None, "queued"):   # stopped before it began
+        return CANCELLED
     if status.get("state") in (None, "queued", "training", "evaluating"):   # it died without saying why
         return {"state": "failed", "stage": _stage(status),
                 "error": f"the worker process exited with code {process.returncode}"}
@@ -129,14 +164,14 @@ class LocalBackend:
         self.description = f"local ({jobs} job{'s' if jobs > 1 else ''})"
         self._pool: ThreadPoolExecutor | None = None
         self._futures: dict[Future, RunJob] = {}
-        self._processes: list[subprocess.Popen] = []
 
     def start(self) -> None:
         self._pool = ThreadPoolExecutor(max_workers=self.jobs)
 
     def submit(self, job: RunJob) -> None:
         assert self._pool is not None, "start() first"
-        self._futures[self._pool.submit(run_in_process, job, self._processes.append)] = job
+        clear_cancel(job)
+        self._futures[self._pool.submit(run_in_process, job)] = job
 
     def wait(self, timeout: float) -> list[tuple[RunJob, dict[str, Any]]]:
         finished, _ = wait(self._futures, timeout=timeout, return_when=FIRST_COMPLETED)
@@ -146,11 +181,9 @@ class LocalBackend:
         return len(self._futures)
 
     def cancel(self) -> None:
-        for future in self._futures:
-            future.cancel()
-        for process in self._processes:
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)    # train() saves a checkpoint and exits 130
+        for future, job in self._futures.items():
+            future.cancel()          # a queued one: dropped
+            request_cancel(job)      # a running one: its supervisor passes one SIGINT on
 
     def close(self) -> None:
         if self._pool is not None:
@@ -208,6 +241,7 @@ class RayBackend:
 
     def submit(self, job: RunJob) -> None:
         assert self._remote is not None, "start() first"
+        clear_cancel(job)
         self._refs[self._remote.remote(job)] = job
 
     def wait(self, timeout: float) -> list[tuple[RunJob, dict[str, Any]]]:
@@ -233,8 +267,10 @@ class RayBackend:
         return len(self._refs)
 
     def cancel(self) -> None:
-        for ref in self._refs:
-            self.ray.cancel(ref)     # not force: the task gets KeyboardInterrupt, its run saves a checkpoint
+        # the marker, not ray.cancel (see the module docstring): a queued task that starts
+        # later sees it and returns at once, so the queue empties in moments too
+        for job in self._refs.values():
+            request_cancel(job)
 
     def close(self) -> None:
         if self._started_ray:

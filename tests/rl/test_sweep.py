@@ -20,7 +20,8 @@ from ltlmon_rl.cli import main  # noqa: E402
 from ltlmon_rl.experiments import (  # noqa: E402
     Experiment, RunFailed, aggregate, jobs_of, run_dir, run_experiment, untimed)
 from ltlmon_rl.sweep import progress as progress_module  # noqa: E402
-from ltlmon_rl.sweep.backends import INSTALL_HINT, LocalBackend, RayBackend, run_in_process  # noqa: E402
+from ltlmon_rl.sweep.backends import (  # noqa: E402
+    CANCEL, CANCELLED, INSTALL_HINT, LocalBackend, RayBackend, clear_cancel, request_cancel, run_in_process)
 from ltlmon_rl.sweep.keys import run_key  # noqa: E402
 from ltlmon_rl.sweep.job import RunJob, read_status, write_status  # noqa: E402
 from ltlmon_rl.sweep.progress import SweepProgress  # noqa: E402
@@ -175,44 +176,60 @@ def test_the_progress_line_counts_runs_and_estimates_the_time_left(tmp_path, mon
     assert stream.getvalue().startswith("local (2 jobs): 2 done, 0 running, 1 queued, 1 failed or skipped |")
 
 
-def _interrupt_a_training_run(tmp_path: Path, backend) -> tuple[RunJob, dict]:
-    """Start a long run on ``backend``, cancel it once it has trained a rollout, and
-    return the job with its final status."""
+def _cancel_a_sweep_while_it_trains(tmp_path: Path, backend) -> dict[str, tuple[RunJob, dict]]:
+    """Submit two long runs to ``backend`` (which runs one at a time), cancel once the
+    first has trained a rollout, and return each run's job and final status by name."""
     exp = _experiment(tmp_path, CONFIG.replace("steps = 512", "steps = 10000000"))
-    job = jobs_of(exp, tmp_path / "out", labels=["PPO"])[0]
-    Path(job.directory).mkdir(parents=True)
-    write_status(job.directory, state="queued")
+    jobs = jobs_of(exp, tmp_path / "out")
+    for job in jobs:
+        Path(job.directory).mkdir(parents=True)
+        write_status(job.directory, state="queued")
     backend.start()
+    finished = []
     try:
-        backend.submit(job)
+        for job in jobs:
+            backend.submit(job)
         deadline = time.monotonic() + 180
-        while read_status(job.directory).get("steps", 0) == 0:      # no rollout trained yet
-            assert time.monotonic() < deadline, "the run did not start training"
+        while not any(read_status(job.directory).get("steps", 0) for job in jobs):   # no rollout trained yet
+            assert time.monotonic() < deadline, "no run started training"
             time.sleep(0.2)
         backend.cancel()
-        # The run trains 10M steps if the cancel is lost, so a generous bound still
-        # tells the two apart on a loaded machine (120 s was exceeded at load 6).
-        finished, deadline = [], time.monotonic() + 400
-        while not finished:
-            assert time.monotonic() < deadline, "the run went on training after the cancel"
-            finished = backend.wait(1.0)
+        # A lost cancel trains on for 10M steps: the bound only has to tell that apart
+        # from a checkpoint saved on a loaded machine.
+        deadline = time.monotonic() + 300
+        while backend.pending():
+            assert time.monotonic() < deadline, "a run went on after the cancel"
+            finished += backend.wait(1.0)
     finally:
         backend.close()
-    return job, finished[0][1]
+    return {job.name: (job, status) for job, status in finished}
+
+
+def _assert_cancelled(runs: dict[str, tuple[RunJob, dict]]) -> None:
+    """One run was stopped in training with a checkpoint, the other never started."""
+    (trained, stopped), (queued, dropped) = sorted(runs.values(), key=lambda run: run[1]["stage"] != "train")
+    assert stopped["state"] == "interrupted" and stopped["stage"] == "train"
+    assert list((Path(trained.directory) / "checkpoints").glob("model_*_steps.zip"))
+    assert "continue with --resume" in trained.log.read_text()
+    assert dropped == CANCELLED
+    assert not (Path(queued.directory) / "checkpoints").exists()
 
 
 def test_cancelling_a_local_sweep_lets_the_running_run_save_a_checkpoint(tmp_path):
-    job, status = _interrupt_a_training_run(tmp_path, LocalBackend(1))
-    assert status["state"] == "interrupted" and status["stage"] == "train"
-    assert list((Path(job.directory) / "checkpoints").glob("model_*_steps.zip"))
-    assert "continue with --resume" in job.log.read_text()
+    _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, LocalBackend(1)))
 
 
-@pytest.mark.skip(reason="known intermittent bug (issue 17): on the Ray backend the cancel sometimes "
-                         "never reaches the training process, which then trains on (seen twice on "
-                         "2026-12-18, passed alone); the local backend's test above covers the "
-                         "checkpoint-on-cancel path")
 def test_cancelling_a_ray_sweep_lets_the_running_run_save_a_checkpoint(tmp_path, ray):
-    job, status = _interrupt_a_training_run(tmp_path, RayBackend())
-    assert status["state"] == "interrupted" and status["stage"] == "train"
-    assert list((Path(job.directory) / "checkpoints").glob("model_*_steps.zip"))
+    # 2 CPUs per run on the fixture's 2-CPU Ray: one run at a time, the other queued
+    _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, RayBackend(cpus_per_run=2)))
+
+
+def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_path, monkeypatch):
+    job = RunJob("PPO-s0", "tiny's 'PPO'", RunConfig("gridworld", "ppo"), str(tmp_path), 2)
+    request_cancel(job)
+    monkeypatch.setattr(sys, "executable", "/nonexistent/python")    # starting a worker would fail
+    assert run_in_process(job) == CANCELLED
+    clear_cancel(job)                                 # a later sweep submits it again
+    assert not (tmp_path / CANCEL).exists()
+    assert run_in_process(job)["error"].startswith("cannot start a worker process")
+
