@@ -46,10 +46,16 @@ def subset_construction(aut: Automaton, limit: int | None = None,
     states = Exploration([first], limit=limit, too_many=lambda n: TooLarge(f"more than {n} subsets"))
     delta: list[list[tuple[Guard, int]]] = []
     for _, subset in states:
-        edges = [e for q in sorted(subset) for e in aut.edges[q]]
+        # only the targets matter: split the letters by the guards into each target
+        # (one guard per target instead of per edge; a deterministic row is one split)
+        into: dict[int, Guard] = {}
+        for q in sorted(subset):
+            for e in aut.edges[q]:
+                into[e.dst] = into.get(e.dst, FALSE) | e.guard
+        targets = list(into)
         successors: dict[frozenset[int], Guard] = {}
-        for part, members in split_letters([e.guard for e in edges], full):
-            target = frozenset(edges[m].dst for m in members)
+        for part, members in split_letters(list(into.values()), full):
+            target = frozenset(targets[m] for m in members)
             successors[target] = successors.get(target, FALSE) | part
         delta.append([(guard, states.number(target)) for target, guard in successors.items()])
     return MooreMachine(aut.alphabet, delta, states.keys)

@@ -400,7 +400,11 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) ->
     edges = []
     for out in aut.edges:
         row = []
+        others = _others_guards(out)
         for i, e in enumerate(out):
+            if not e.guard & others[i]:     # no other edge reads its letters: nothing to prune
+                row.append(e)
+                continue
             better = FALSE  # the letters of strictly better edges (set tests before BDD ones)
             above = sim[e.dst]
             for j, f in enumerate(out):
@@ -417,6 +421,19 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) ->
         edges.append(row)
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def _others_guards(out: list[Edge]) -> list[Guard]:
+    """For each edge of a row, the union of the other edges' guards (prefix and suffix unions)."""
+    before, union = [], FALSE
+    for e in out:
+        before.append(union)
+        union = union | e.guard
+    others, after = [FALSE] * len(out), FALSE
+    for i in range(len(out) - 1, -1, -1):
+        others[i] = before[i] | after
+        after = after | out[i].guard
+    return others
 
 
 def _topological_depth(aut: Automaton, scc_of: list[int]) -> dict[int, int]:

@@ -21,6 +21,8 @@ eventualities (any run through the first can use the second instead).
 
 from __future__ import annotations
 
+from bisect import bisect_left
+
 from ..automata.automaton import Automaton, Edge
 from ..automata.explore import Exploration
 from ..automata.guards import FALSE, TRUE, Alphabet, Guard
@@ -137,6 +139,7 @@ class Tableau:
         raise ValueError(f"formula not in negation normal form: {f}")  # pragma: no cover
 
     def _product(self, left: list[Term], right: list[Term]) -> list[Term]:
+        """The terms of the conjunction of two normalised term lists, normalised."""
         out: list[Term] = []
         for g1, n1, p1 in left:
             for g2, n2, p2 in right:
@@ -147,11 +150,19 @@ class Tableau:
                 if _contradictory(nxt):
                     continue
                 out.append((g, nxt, p1 | p2))
+        if _universe(left).isdisjoint(_universe(right)):
+            # Then (n1 ∪ n2, p1 ∪ p2) determines both factors, so no two keys are equal,
+            # and one key is below another only if each factor is below the other's:
+            # where a factor is strictly below, the normalised factor lists already
+            # made the guards disjoint.  Normalising would change nothing (and costs
+            # quadratic time: 2^n terms for GF p1 & ... & GF pn).
+            return out
         return self._normalise(out)
 
     @staticmethod
     def _normalise(terms: list[Term]) -> list[Term]:
-        """Merge terms with equal obligations, then remove dominated letters."""
+        """Merge terms with equal obligations, then remove from each term the letters
+        of the terms whose obligations are a subset of its own (they dominate it)."""
         grouped: dict[tuple[Obligations, Obligations], Guard] = {}
         for g, n, p in terms:
             key = (n, p)
@@ -159,18 +170,34 @@ class Tableau:
         if len(grouped) < 2:
             return [(g, n, p) for (n, p), g in grouped.items()]
         keys = list(grouped)
+        # a dominating key is strictly smaller (equal keys were merged): look among those only
+        by_size = sorted(keys, key=_key_size)
+        sizes = [_key_size(k) for k in by_size]
         out: list[Term] = []
         for key in keys:
             n1, p1 = key
             g = grouped[key]
-            for other in keys:
-                if other is not key and other[0] <= n1 and other[1] <= p1:
+            for other in by_size[:bisect_left(sizes, _key_size(key))]:
+                if other[0] <= n1 and other[1] <= p1:
                     g &= ~grouped[other]
                     if not g:
                         break
             if g:
                 out.append((g, n1, p1))
         return out
+
+
+def _key_size(key: tuple[Obligations, Obligations]) -> int:
+    return len(key[0]) + len(key[1])
+
+
+def _universe(terms: list[Term]) -> set[Formula]:
+    """Every obligation that occurs in ``terms``."""
+    seen: set[Formula] = set()
+    for _, n, p in terms:
+        seen |= n
+        seen |= p
+    return seen
 
 
 def _without_reasserted(obligations: Obligations) -> Obligations:
