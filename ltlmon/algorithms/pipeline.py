@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
-from ..errors import TooLarge, TranslationError
+from ..errors import TranslationError
 from ..logic.formula import Formula
 from ..logic.nnf import negate
 from ..logic.parser import as_formula
@@ -18,8 +18,8 @@ from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
 from .ldba import semi_determinize
 from .product import product
-from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
-from .tableau import tableau_tgba
+from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
 TYPES = ("buchi", "tba", "tgba", "ldba")
@@ -103,15 +103,7 @@ def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     # 10), and the merged one is built only up to VARIANT_RATIO times its size.
     # On the literature set the raw sizes never differ by more than 2x, and
     # the raw-larger variant never wins.
-    separate = tableau_tgba(g, alphabet, merge_successors=False)
-    try:
-        merged = tableau_tgba(g, alphabet, merge_successors=True,
-                              limit=VARIANT_RATIO * max(separate.num_states(), 4))
-    except TooLarge:
-        return [reduce_tgba(separate)]
-    if same_automaton(merged, separate):  # no term ever shared a letter (u-left)
-        return [reduce_tgba(separate)]
-    return [reduce_tgba(merged), reduce_tgba(separate)]
+    return [reduce_tgba(a) for a in tableau_variants(g, alphabet, VARIANT_RATIO)]
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that

@@ -26,6 +26,8 @@ from bisect import bisect_left
 from ..automata.automaton import Automaton, Edge
 from ..automata.explore import Exploration
 from ..automata.guards import FALSE, TRUE, Alphabet, Guard
+from ..errors import TooLarge
+from .reduce import same_automaton
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.printer import to_spot
@@ -56,6 +58,10 @@ class Tableau:
         self.names: dict[Formula, str] = {}
         self.implication = _Simplifier()
         self.reduced: dict[Obligations, Obligations] = {}
+        # per safety obligation x: the obligations y already tested for "y implies x",
+        # and those that do (so that a new set costs set intersections, not all pairs)
+        self.tested: dict[Formula, set[Formula]] = {}
+        self.implied_by: dict[Formula, set[Formula]] = {}
 
     def without_implied(self, obligations: Obligations) -> Obligations:
         """Drop obligations without eventualities that another such obligation
@@ -75,9 +81,18 @@ class Tableau:
         dropped = set()
         if len(safe) > 1:
             implies = self.implication.implies
+            members = set(safe)
+            position = {f: i for i, f in enumerate(safe)}
             for i, x in enumerate(safe):
-                for j, y in enumerate(safe):
-                    if i != j and y not in dropped and implies(y, x) and (j < i or not implies(x, y)):
+                tested = self.tested.setdefault(x, {x})
+                implied_by = self.implied_by.setdefault(x, set())
+                for y in members - tested:
+                    tested.add(y)
+                    if implies(y, x):
+                        implied_by.add(y)
+                # x goes if a stronger one stays, or an equivalent one that comes first
+                for y in implied_by & members:
+                    if y not in dropped and (position[y] < i or not implies(x, y)):
                         dropped.add(x)
                         break
         result = obligations - dropped if dropped else obligations
@@ -176,12 +191,11 @@ class Tableau:
         out: list[Term] = []
         for key in keys:
             n1, p1 = key
-            g = grouped[key]
+            dominated = FALSE        # one union, then one difference: fewer BDD operations
             for other in by_size[:bisect_left(sizes, _key_size(key))]:
                 if other[0] <= n1 and other[1] <= p1:
-                    g &= ~grouped[other]
-                    if not g:
-                        break
+                    dominated = dominated | grouped[other]
+            g = grouped[key] & ~dominated if dominated else grouped[key]
             if g:
                 out.append((g, n1, p1))
         return out
@@ -273,20 +287,48 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
     With ``merge_successors`` the terms that read the same letter and postpone
     the same eventualities lead to one state, the disjunction of their
     obligations; without it every term has its own edge.  Neither is always
-    smaller, so :func:`ltlmon.translate` builds both and keeps the smaller.
-    More than ``limit`` states raise :class:`~ltlmon.errors.TooLarge`.
+    smaller, so :func:`ltlmon.translate` builds both and keeps the smaller
+    (:func:`tableau_variants`).  More than ``limit`` states raise
+    :class:`~ltlmon.errors.TooLarge`.
     """
+    return _tableau(f, alphabet, merge_successors, limit)[0]
+
+
+def tableau_variants(f: Formula, alphabet: Alphabet | None = None, ratio: int = 3) -> list[Automaton]:
+    """The TGBAs of both variants of :func:`tableau_tgba` where they differ, the
+    merged one first; only the one with separate successors where they cannot
+    differ or where the merged one grows beyond ``ratio`` times its states."""
+    separate, shared = _tableau(f, alphabet, False, None)
+    if not shared:    # no two terms of a state with the same postponed set read a common letter
+        return [separate]
+    try:
+        merged, _ = _tableau(f, alphabet, True, ratio * max(separate.num_states(), 4))
+    except TooLarge:
+        return [separate]
+    if same_automaton(merged, separate):
+        return [separate]
+    return [merged, separate]
+
+
+def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
+             limit: int | None) -> tuple[Automaton, bool]:
+    """:func:`tableau_tgba`, and whether two terms of some state with the same
+    postponed set share a letter (where they do not, merging changes nothing)."""
     alphabet = alphabet or Alphabet(f.atoms())
     tab = Tableau(alphabet)
     if f is fm.FALSE:
-        return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"])
+        return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"]), False
     states = Exploration([f], limit=limit)
     raw_edges: list[list[tuple[int, Guard, Obligations]]] = []
     eventualities: set[Formula] = set()
+    shared = False
     for _, state in states:
         out = []
+        terms = tab.terms(state)
+        if not shared:
+            shared = _share_letters(terms)
         successors = _combine if merge_successors else _separate
-        for guard, nxt, postponed in successors(tab.terms(state), tab):
+        for guard, nxt, postponed in successors(terms, tab):
             out.append((states.number(nxt), guard, postponed))
             eventualities |= postponed
         raw_edges.append(out)
@@ -302,4 +344,15 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
             row.append(Edge(dst, guard, full & ~pending))
         edges.append(row)
     names = [tab.sort_key(s) for s in states.keys]
-    return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names)
+    return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names), shared
+
+
+def _share_letters(terms: list[Term]) -> bool:
+    """Do two of the terms with the same postponed set read a common letter?"""
+    seen: dict[Obligations, Guard] = {}
+    for g, _, p in terms:
+        before = seen.get(p)
+        if before is not None and before & g:
+            return True
+        seen[p] = g if before is None else before | g
+    return False
