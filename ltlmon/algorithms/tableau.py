@@ -62,6 +62,7 @@ class Tableau:
         # and those that do (so that a new set costs set intersections, not all pairs)
         self.tested: dict[Formula, set[Formula]] = {}
         self.implied_by: dict[Formula, set[Formula]] = {}
+        self.successors: dict[frozenset[Obligations], Formula] = {}
 
     def without_implied(self, obligations: Obligations) -> Obligations:
         """Drop obligations without eventualities that another such obligation
@@ -242,10 +243,15 @@ def _contradictory(obligations: Obligations) -> bool:
 
 
 def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
-    """The state formula ``∨_i ∧ N_i`` in a canonical form."""
-    key = tab.sort_key
-    conj = sorted({fm.And(*sorted(tab.without_implied(n), key=key)) for n in obligation_sets}, key=key)
-    return fm.Or(*conj)
+    """The state formula ``∨_i ∧ N_i`` in a canonical form (memoised: the merged
+    variant asks for the same disjunctions over and over)."""
+    memo_key = frozenset(obligation_sets)
+    state = tab.successors.get(memo_key)
+    if state is None:
+        key = tab.sort_key
+        conj = sorted({fm.And(*sorted(tab.without_implied(n), key=key)) for n in memo_key}, key=key)
+        state = tab.successors[memo_key] = fm.Or(*conj)
+    return state
 
 
 def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
