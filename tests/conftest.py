@@ -15,3 +15,5 @@ settings.register_profile("thorough", deadline=None, max_examples=2000,
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 DATA = Path(__file__).resolve().parent / "data"  # the literature set, shared with benchmarks/
+#: the 164 literature formulas (also the benchmarks' set), one per line
+LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]

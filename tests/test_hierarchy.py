@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from ltlmon.algorithms.hierarchy import classify, is_obligation, is_safety, safety_closure
 from ltlmon.logic.semantics import holds
 from strategies import formula_with_atoms, lassos
-from conftest import DATA
+from conftest import LITERATURE
 
 
 @pytest.mark.parametrize("text, name, letter", [
@@ -29,7 +29,6 @@ def test_safety_closure_contains_the_language(f, word):
 
 
 spot = pytest.importorskip("spot", reason="Spot (pip install spottl) is the external oracle for these tests")
-LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 
 
 @pytest.mark.parametrize("text", LITERATURE[::2])

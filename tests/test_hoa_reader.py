@@ -7,13 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import DATA
+from conftest import LITERATURE
 from ltlmon import LTLError, parse, translate
 from ltlmon.automata.guards import MAX_ATOMS, Alphabet
 from ltlmon.io.hoa_reader import HOASyntaxError, read_hoa, read_hoa_all
 from ltlmon.logic.semantics import holds
 
-LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 
 
 def random_lassos(text: str, count: int = 20) -> list[tuple[list[frozenset], list[frozenset]]]:

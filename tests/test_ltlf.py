@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import DATA
+from conftest import LITERATURE
 from machines import distinguishable
 from ltlmon.logic import formula as fm
 from ltlmon import parse
@@ -174,7 +174,6 @@ def spot_ltlf(f):
     return "(" + _SPOT[f.op].join(f"({spot_ltlf(c)})" for c in f.children) + ")"
 
 
-LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 ORACLE = [str(f) for f in spot.randltl(3, 120, seed=2027, tree_size=(1, 15), simplify=0)]
 ORACLE += LITERATURE[::6]
 ORACLE += ["F[1..3] a", "G[0..2] a", "X[2] a", "!F[0..2] !a", "G(a -> X G[0..2] !a)",

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import DATA
+from conftest import LITERATURE
 from machines import distinguishable
 from ltlmon import parse
 from ltlmon.algorithms.monitor import Verdict, monitor_automaton
@@ -95,7 +95,6 @@ def test_final_verdicts_are_absorbing():
 
 spot = pytest.importorskip("spot", reason="Spot (pip install spottl) is the external oracle for these tests")
 
-LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 RANDOM = [str(f) for f in spot.randltl(3, 150, seed=11, tree_size=(2, 14), simplify=0)]
 
 
