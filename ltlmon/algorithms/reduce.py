@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections import Counter
 
-import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import FALSE, Guard
@@ -122,14 +121,29 @@ def _weak_accepting_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool
                 internal.setdefault(scc_of[q], []).append((q, e.dst, e.marks))
     weak = set()
     for s, edges in internal.items():
-        for k in range(aut.num_sets):
-            g = nx.DiGraph()
-            g.add_edges_from((u, v) for u, v, m in edges if not m >> k & 1)
-            if g.number_of_edges() and not nx.is_directed_acyclic_graph(g):
-                break
-        else:
+        if not any(_has_cycle([(u, v) for u, v, m in edges if not m >> k & 1]) for k in range(aut.num_sets)):
             weak.add(s)
     return weak
+
+
+def _has_cycle(edges: list[tuple[int, int]]) -> bool:
+    """Does the graph of these edges have a cycle?  (Kahn: peel off nodes without
+    incoming edges; a cycle is what is left.)"""
+    into: Counter = Counter(v for _, v in edges)
+    out: dict[int, list[int]] = {}
+    for u, v in edges:
+        out.setdefault(u, []).append(v)
+    nodes = set(out) | set(into)
+    free = [q for q in nodes if not into[q]]
+    removed = 0
+    while free:
+        u = free.pop()
+        removed += 1
+        for v in out.get(u, ()):
+            into[v] -= 1
+            if not into[v]:
+                free.append(v)
+    return removed < len(nodes)
 
 
 def merge_edges(aut: Automaton) -> Automaton:
@@ -360,9 +374,13 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     """
     sim = direct_simulation(aut, relaxed=True)
     scc_of, _ = scc_info(aut)
-    graph = aut.graph()
+    succ = [set(targets) for targets in aut.successors()]    # the current graph, edited below
+    pred: list[set[int]] = [set() for _ in succ]
+    for q, targets in enumerate(succ):
+        for t in targets:
+            pred[t].add(q)
     scc_size = Counter(scc_of)
-    cyclic = {q for q in aut.states() if graph.has_edge(q, q) or scc_size[scc_of[q]] > 1}
+    cyclic = {q for q in aut.states() if q in succ[q] or scc_size[scc_of[q]] > 1}
     target: dict[int, int] = {}
     for q in aut.states():
         if q in cyclic:
@@ -370,12 +388,14 @@ def _redirect_transients(aut: Automaton) -> Automaton:
         for r in sorted(sim[q] & cyclic):
             if q not in sim[r]:
                 continue
-            preds = set(graph.predecessors(q))
-            if preds & (nx.descendants(graph, r) | {r}):
+            preds = set(pred[q])
+            if not preds.isdisjoint(_reach(succ, r)):
                 continue
             for u in preds:
-                graph.remove_edge(u, q)
-                graph.add_edge(u, r)
+                succ[u].discard(q)
+                succ[u].add(r)
+                pred[r].add(u)
+            pred[q] = set()
             target[q] = r
             break
     if not target:
@@ -388,6 +408,17 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     initial = target.get(aut.initial, aut.initial)
     keep.remove(initial)
     return _rebuild(aut, [initial] + keep, edges_of, initial)
+
+
+def _reach(succ: list[set[int]], start: int) -> set[int]:
+    """The states reachable from ``start`` (``start`` included)."""
+    seen, todo = {start}, [start]
+    while todo:
+        for t in succ[todo.pop()]:
+            if t not in seen:
+                seen.add(t)
+                todo.append(t)
+    return seen
 
 
 def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) -> Automaton:
@@ -437,14 +468,11 @@ def _others_guards(out: list[Edge]) -> list[Guard]:
 
 
 def _topological_depth(aut: Automaton, scc_of: list[int]) -> dict[int, int]:
-    """Position of every SCC in a topological order of the SCC graph."""
-    dag = nx.DiGraph()
-    dag.add_nodes_from(set(scc_of))
-    for q, out in enumerate(aut.edges):
-        for e in out:
-            if scc_of[e.dst] != scc_of[q]:
-                dag.add_edge(scc_of[q], scc_of[e.dst])
-    return {s: i for i, s in enumerate(nx.topological_sort(dag))}
+    """Position of every SCC in a topological order of the SCC graph: the
+    reverse of :meth:`~ltlmon.automata.automaton.Automaton.scc_numbers`' order
+    (an edge never leads to a larger number)."""
+    top = max(scc_of, default=0)
+    return {s: top - s for s in set(scc_of)}
 
 
 def cleanup_acceptance(aut: Automaton) -> Automaton:

@@ -205,8 +205,26 @@ class Automaton(Writable):
         return _has_accepting_cycle(graph, self.all_marks)
 
     def is_empty(self) -> bool:
-        """Whether the automaton accepts no word at all."""
-        return not _has_accepting_cycle(self.graph(reachable_only=True), self.all_marks)
+        """Whether the automaton accepts no word at all: no reachable strongly
+        connected component has a cycle whose edges cover every acceptance set."""
+        succ = self.successors()
+        reachable, todo = {self.initial}, [self.initial]
+        while todo:
+            for t in succ[todo.pop()]:
+                if t not in reachable:
+                    reachable.add(t)
+                    todo.append(t)
+        scc = self.scc_numbers()
+        marks: dict[int, int] = {}        # per SCC with an internal edge, the union of their marks
+        for q in reachable:
+            for e in self.edges[q]:
+                if scc[e.dst] == scc[q]:
+                    marks[scc[q]] = marks.get(scc[q], 0) | e.marks
+            for t in self.epsilon[q] if self.epsilon is not None else ():
+                if scc[t] == scc[q]:
+                    marks.setdefault(scc[q], 0)
+        everything = self.all_marks
+        return not any(m & everything == everything for m in marks.values())
 
     # -- graph views ---------------------------------------------------------
     def successors(self) -> list[list[int]]:
