@@ -97,3 +97,64 @@ def test_spot_reads_epsilon_hoa_and_jumps_are_the_only_nondeterminism(text):
     # by the subset construction is deterministic apart from the jumps.
     if aut.epsilon is not None:
         assert spot.is_semi_deterministic(theirs)
+
+
+def without_jumps(aut):
+    """The same language without ε: each jump q -> t becomes copies of t's edges
+    leaving q (a jump target has no jumps of its own)."""
+    from ltlmon.automata.automaton import Automaton, Edge
+    if aut.epsilon is None:
+        return aut
+    edges = []
+    for q, out in enumerate(aut.edges):
+        row = list(out)
+        for t in aut.epsilon[q]:
+            assert not aut.epsilon[t]
+            row += [Edge(e.dst, e.guard, e.marks) for e in aut.edges[t]]
+        edges.append(row)
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets)
+
+
+def is_valid_epsilon_ldba(aut):
+    """Jump targets and accepting SCCs lie in the deterministic part, which is
+    closed, deterministic and jump-free; the initial part is deterministic on
+    letters and carries no acceptance."""
+    det = aut.deterministic_part
+    if aut.epsilon is None:
+        return False
+    targets = {t for eps in aut.epsilon for t in eps}
+    if not targets <= det or not frozenset(deterministic_states(aut)) <= det:
+        return False
+    for q in aut.states():
+        seen = aut.alphabet.empty
+        for e in aut.edges[q]:
+            if seen & e.guard or (q in det and e.dst not in det) or (q not in det and e.marks):
+                return False
+            seen |= e.guard
+        if q in det and aut.epsilon[q]:
+            return False
+    return True
+
+
+def _rows(path):
+    import csv
+    with open(path) as fh:
+        return [r["formula"] for r in csv.DictReader(fh)]
+
+
+BENCHMARK = _rows(DATA.parent.parent / "benchmarks" / "data" / "ldba-non-sd.csv")
+
+
+@pytest.mark.parametrize("jumps", ["letter", "epsilon"])
+@pytest.mark.parametrize("text", BENCHMARK + LITERATURE[1::3])
+def test_spot_confirms_ldba_of_non_semi_deterministic_formulas(text, jumps):
+    aut = translate(text, "ldba", jumps=jumps)
+    assert is_semi_deterministic(aut), text
+    if aut.epsilon is not None:
+        assert is_valid_epsilon_ldba(aut), text
+    theirs = spot.automaton(without_jumps(aut).to_hoa())
+    if aut.epsilon is None:
+        assert spot.is_semi_deterministic(theirs), text
+    if not spot.are_equivalent(theirs, spot.formula(text)):
+        word = theirs.exclusive_word(spot.translate(text))
+        pytest.fail(f"{jumps} LDBA for {text!r} is wrong: Spot's counterexample word is {word}")

@@ -13,6 +13,12 @@ breakpoint construction, restricted to SCCs as in Seminator):
   jumps without reading a letter to ``(C, {q}, ∅)`` for each q in S;
 * where A is deterministic inside C, the jump goes to a copy of C instead
   (a single run needs no breakpoint);
+* states of A from which every reachable state is deterministic ("good"
+  states, Seminator 2's reuse of good SCCs) are kept as they are, with their
+  marks, and belong to the deterministic part: an edge of the initial part
+  into one goes there directly (letter jumps), or the subset holds it only to
+  jump to it and does not follow it further (ε-jumps); an accepting run that
+  enters them is followed exactly;
 * a deterministic state ``(C, L, R)`` follows all runs of A from L that stay
   in C; R holds the states reached by runs that took an accepting edge since
   the last breakpoint.  When R catches up with L, the edge is accepting and R
@@ -88,12 +94,16 @@ def semi_determinize(aut: Automaton, jumps: str = "letter") -> Automaton:
 
 
 class _Builder:
-    def __init__(self, aut: Automaton, jumps: str):
+    def __init__(self, aut: Automaton, jumps: str, reuse: bool = True):
         self.aut = aut
         self.jumps = jumps
         self.full = aut.alphabet.full
         self.scc_of, accepting = scc_info(aut)
         self.targets = {q for q in aut.states() if accepting[self.scc_of[q]]}
+        # States from which A is deterministic all the way: they serve as they
+        # are, in both parts, and need neither a copy in the initial part nor
+        # a breakpoint ("reuse good SCCs").
+        self.good = _deterministic_downstream(aut) if reuse else set()
         # Inside an SCC where A is deterministic a single run needs no breakpoint.
         self.deterministic_scc = {c for c in set(self.scc_of) if self._deterministic_inside(c)}
         self.states: Exploration[tuple] = Exploration(limit=MAX_STATES, too_many=_too_many)
@@ -114,6 +124,8 @@ class _Builder:
         return self.states.number(key)
 
     def jump_target(self, q: int) -> int:
+        if q in self.good:
+            return self.state(("G", q))
         if self.scc_of[q] in self.deterministic_scc:
             return self.state(("C", q))
         return self.state(("D", self.scc_of[q], frozenset((q,)), frozenset()))
@@ -133,6 +145,8 @@ class _Builder:
                 row, eps = self.expand_original(key[1]), []
             elif key[0] == "C":
                 row, eps = self.expand_copy(key[1]), []
+            elif key[0] == "G":
+                row, eps = self.expand_good(key[1]), []
             else:
                 row, eps = self.expand_deterministic(*key[1:]), []
             edges.append(row)
@@ -140,11 +154,13 @@ class _Builder:
         names = [self.describe(k) for k in self.states.keys]
         result = Automaton(aut.alphabet, edges, num_sets=1, state_names=names, name=aut.name,
                            epsilon=epsilon if self.jumps == "epsilon" else None)
-        det = {i for i, k in enumerate(self.states.keys) if k[0] in ("C", "D")}
+        det = {i for i, k in enumerate(self.states.keys) if k[0] in ("C", "D", "G")}
         return _prune(result, det, self.jumps)
 
     def expand_initial(self, subset: frozenset[int]) -> tuple[list[Edge], list[int]]:
-        out = [e for q in sorted(subset) for e in self.aut.edges[q]]
+        # A good state is in the subset only to be jumped to: from there on
+        # the jump follows A itself, so its successors need no tracking.
+        out = [e for q in sorted(subset - self.good) for e in self.aut.edges[q]]
         row: list[Edge] = []
         successors: dict[frozenset[int], int] = {}
         for part, members in split_letters([e.guard for e in out], self.full):
@@ -156,7 +172,8 @@ class _Builder:
         for target, guard in successors.items():
             if target:
                 row.append(Edge(self.state(("N", target)), guard, 0))
-        eps = [self.jump_target(q) for q in sorted(subset & self.targets)] if self.jumps == "epsilon" else []
+        eps = ([self.jump_target(q) for q in sorted(subset & (self.targets | self.good))]
+               if self.jumps == "epsilon" else [])
         return _join(row), eps
 
     def expand_original(self, q: int) -> list[Edge]:
@@ -164,6 +181,9 @@ class _Builder:
         acceptance, plus a letter jump along every edge into an accepting SCC."""
         row = []
         for e in self.aut.edges[q]:
+            if e.dst in self.good:  # A itself from there on
+                row.append(Edge(self.state(("G", e.dst)), e.guard, 0))
+                continue
             row.append(Edge(self.state(("A", e.dst)), e.guard, 0))
             if e.dst in self.targets:
                 row.append(Edge(self.jump_target(e.dst), e.guard, 0))
@@ -174,6 +194,10 @@ class _Builder:
         c = self.scc_of[q]
         return _join([Edge(self.state(("C", e.dst)), e.guard, e.marks)
                       for e in self.aut.edges[q] if self.scc_of[e.dst] == c])
+
+    def expand_good(self, q: int) -> list[Edge]:
+        """A state from which A is deterministic: A's edges, with their marks."""
+        return _join([Edge(self.state(("G", e.dst)), e.guard, e.marks) for e in self.aut.edges[q]])
 
     def expand_deterministic(self, scc: int, tracked: frozenset[int], seen: frozenset[int]) -> list[Edge]:
         out = [(e, q in seen) for q in sorted(tracked) for e in self.aut.edges[q] if self.scc_of[e.dst] == scc]
@@ -191,13 +215,33 @@ class _Builder:
 
     def describe(self, key: tuple) -> str:
         names = self.aut.state_names
-        if key[0] in ("A", "C"):
+        if key[0] in ("A", "C", "G"):
             label = names[key[1]] if names is not None else str(key[1])
             return label if key[0] == "A" else f"[{label}]"
         if key[0] == "N":
             return "{" + ",".join(map(str, sorted(key[1]))) + "}"
         _, _, tracked, seen = key
         return "({" + ",".join(map(str, sorted(tracked))) + "}, {" + ",".join(map(str, sorted(seen))) + "})"
+
+
+def _deterministic_downstream(aut: Automaton) -> set[int]:
+    """The states from which every reachable state (itself included) is deterministic."""
+    graph = aut.graph()
+    bad = set()
+    for q in aut.states():
+        seen = FALSE
+        for e in aut.edges[q]:
+            if seen & e.guard:
+                bad.add(q)
+                break
+            seen |= e.guard
+    todo = list(bad)
+    while todo:  # one backward search from all of them
+        for p in graph.predecessors(todo.pop()):
+            if p not in bad:
+                bad.add(p)
+                todo.append(p)
+    return set(aut.states()) - bad
 
 
 def _too_many(limit: int) -> TranslationError:
