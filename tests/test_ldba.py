@@ -158,3 +158,12 @@ def test_spot_confirms_ldba_of_non_semi_deterministic_formulas(text, jumps):
     if not spot.are_equivalent(theirs, spot.formula(text)):
         word = theirs.exclusive_word(spot.translate(text))
         pytest.fail(f"{jumps} LDBA for {text!r} is wrong: Spot's counterexample word is {word}")
+
+
+def test_epsilon_ldba_is_reduced_by_simulation():
+    # Built: 16 states (subsets {0}, {1,2}, {2}, {0,1,2}, {0,2}, {2,3} and ten
+    # breakpoint states); simulation with the jumps on a letter of their own
+    # merges some of them, and the initial part stays deterministic.
+    aut = translate(NOT_SEMI, "ldba", jumps="epsilon")
+    assert aut.num_states() < 16
+    assert is_valid_epsilon_ldba(aut)

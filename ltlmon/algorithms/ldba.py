@@ -24,6 +24,10 @@ breakpoint construction, restricted to SCCs as in Seminator):
   the last breakpoint.  When R catches up with L, the edge is accepting and R
   restarts empty.
 
+The result is reduced by simulation (:func:`simulation_reduce`; with
+ε-jumps, on the automaton where a jump reads a letter of its own) and the
+reduced automaton kept where it is smaller and still a valid LDBA.
+
 An accepting run eventually stays in one accepting SCC; jumping there late
 enough makes the breakpoint run accept, and breakpoints infinitely often
 imply an accepting run of A inside C (König's lemma).
@@ -34,7 +38,7 @@ from __future__ import annotations
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
-from ..automata.guards import FALSE, Guard
+from ..automata.guards import FALSE, Alphabet, Guard
 from ..automata.explore import Exploration
 from ..errors import TranslationError
 from .powerset import split_letters
@@ -85,12 +89,93 @@ def semi_determinize(aut: Automaton, jumps: str = "letter") -> Automaton:
     if jumps == "letter":
         # Simulation-based reductions may merge states; keep their result
         # only if it is still semi-deterministic (and smaller).
-        reduced = simulation_reduce(built)
+        reduced = _reduce(built)
         if reduced.num_states() < built.num_states() and is_semi_deterministic(reduced):
             reduced.jumps = "letter"
             reduced.deterministic_part = frozenset(deterministic_states(reduced))
             return reduced
+    else:
+        reduced = _reduce_with_jumps(built)
+        if reduced is not None and reduced.num_states() < built.num_states():
+            return reduced
     return built
+
+
+def _reduce(aut: Automaton) -> Automaton:
+    """:func:`simulation_reduce` until nothing changes."""
+    while True:
+        before = aut.num_states(), aut.num_edges()
+        aut = simulation_reduce(aut)
+        if (aut.num_states(), aut.num_edges()) == before:
+            return aut
+
+
+def _reduce_with_jumps(aut: Automaton) -> Automaton | None:
+    """:func:`simulation_reduce` of an LDBA with ε-jumps, or None where the
+    result is not a valid one (see :func:`_epsilon_part`).
+
+    The jumps become edges on a letter of their own (an extra atom, true on
+    jumps and false on every other edge), so that the reductions, which
+    preserve the language over that larger alphabet, preserve the LDBA's:
+    its words are those of the larger automaton with the jump letters erased.
+    The quotient and the redirections only redirect edges and the little
+    brothers only remove some, so a deterministic initial part stays
+    deterministic; whatever else comes out is checked.
+    """
+    n = len(aut.alphabet.atoms)
+    name = "__jump__"
+    while name in aut.alphabet.atoms:
+        name += "_"
+    wide = Alphabet(tuple(aut.alphabet.atoms) + (name,))
+    jump = wide.var(n)
+    edges = [[Edge(e.dst, e.guard & ~jump, e.marks) for e in out] + [Edge(t, jump, 0) for t in aut.epsilon[q]]
+             for q, out in enumerate(aut.edges)]
+    reduced = _reduce(Automaton(wide, edges, num_sets=1, state_names=aut.state_names, name=aut.name))
+    letters, epsilon = [], []
+    for out in reduced.edges:
+        row, eps = [], []
+        for e in out:
+            on_letters, on_jump = e.guard.cofactor(n, False), e.guard.cofactor(n, True)
+            if on_letters:
+                row.append(Edge(e.dst, on_letters, e.marks))
+            if on_jump:
+                if not on_jump.is_true() or e.marks:
+                    return None  # not a jump any more
+                eps.append(e.dst)
+        letters.append(row)
+        epsilon.append(eps)
+    result = Automaton(aut.alphabet, letters, initial=reduced.initial, num_sets=1,
+                       state_names=reduced.state_names, name=aut.name, epsilon=epsilon)
+    det = _epsilon_part(result)
+    if det is None:
+        return None
+    result.jumps = "epsilon"
+    result.deterministic_part = det
+    return result
+
+
+def _epsilon_part(aut: Automaton) -> frozenset[int] | None:
+    """The deterministic part of an LDBA with ε-jumps: the states reachable
+    from a jump target or an accepting SCC; None unless it is closed under
+    letters and deterministic, has no jumps, every state is deterministic on
+    letters and acceptance marks are only on its edges."""
+    graph = aut.graph()
+    scc_of, accepting = scc_info(aut)
+    seeds = {t for eps in aut.epsilon for t in eps} | {q for q in aut.states() if accepting[scc_of[q]]}
+    det = set(seeds)
+    for q in seeds:
+        det |= nx.descendants(graph, q)
+    for q in aut.states():
+        if q in det and aut.epsilon[q]:
+            return None
+        if q not in det and any(e.marks for e in aut.edges[q]):
+            return None
+        seen = FALSE
+        for e in aut.edges[q]:
+            if seen & e.guard:
+                return None
+            seen |= e.guard
+    return frozenset(det)
 
 
 class _Builder:
