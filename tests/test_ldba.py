@@ -167,3 +167,32 @@ def test_epsilon_ldba_is_reduced_by_simulation():
     aut = translate(NOT_SEMI, "ldba", jumps="epsilon")
     assert aut.num_states() < 16
     assert is_valid_epsilon_ldba(aut)
+
+
+@pytest.mark.parametrize("jumps", ["letter", "epsilon"])
+def test_jumps_along_accepting_edges_only(jumps):
+    from ltlmon.algorithms.ldba import _Builder
+    tba = translate(NOT_SEMI, "tba")
+    every = _Builder(tba, jumps, marked_jumps=False).build()
+    accepting = _Builder(tba, jumps, marked_jumps=True).build()
+    assert accepting.num_edges() + sum(map(len, accepting.epsilon or [])) < \
+        every.num_edges() + sum(map(len, every.epsilon or []))
+    for prefix, loop in [([], [{"p0"}, {"p1"}, {"p2"}]), ([{"p0"}], [{"p1"}, set()]), ([], [{"p0", "p1"}, {"p2"}]),
+                         ([{"p0"}, {"p1"}], [{"p2"}, {"p0"}]), ([], [set()]), ([{"p0"}], [{"p2"}])]:
+        assert accepting.accepts(prefix, loop) == every.accepts(prefix, loop) == tba.accepts(prefix, loop)
+
+
+@pytest.mark.parametrize("marked", [False, True])
+@pytest.mark.parametrize("jumps", ["letter", "epsilon"])
+@pytest.mark.parametrize("text", BENCHMARK)
+def test_spot_confirms_each_jump_variant(text, jumps, marked):
+    # translate keeps the smaller of the two variants: check each one.
+    from ltlmon.algorithms.ldba import _Builder, _reduced
+    tba = translate(text, "tba")
+    built = _Builder(tba, jumps, marked_jumps=marked).build()
+    for aut in (built, _reduced(built, jumps)):
+        assert is_semi_deterministic(aut), text
+        if aut.epsilon is not None:
+            assert is_valid_epsilon_ldba(aut), text
+        theirs = spot.automaton(without_jumps(aut).to_hoa())
+        assert spot.are_equivalent(theirs, spot.formula(text)), (text, jumps, marked)

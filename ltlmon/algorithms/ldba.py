@@ -31,6 +31,18 @@ reduced automaton kept where it is smaller and still a valid LDBA.
 An accepting run eventually stays in one accepting SCC; jumping there late
 enough makes the breakpoint run accept, and breakpoints infinitely often
 imply an accepting run of A inside C (König's lemma).
+
+Jumps into a breakpoint component may be restricted to A's accepting edges
+inside C (with ε-jumps: to the targets of such edges), as Seminator's cut
+edges.  Let ρ be an accepting run, inside C from some point.  A jump along
+an accepting edge of ρ into ``({ρ_j}, ∅)`` that sees finitely many
+breakpoints leaves, after the last one, an infinite path π whose states are
+never in R (König's lemma again); the next accepting edge of ρ puts ρ's
+successor, and everything reachable from it in C, into R, so a jump along
+that edge tracks, from then on, a set that lacks π's state at every step.
+Each failed jump so removes a state from the sets of the next, so one of
+the first |C| jumps along ρ's accepting edges succeeds.  semi_determinize
+builds both variants (all edges, accepting edges only) and keeps the smaller.
 """
 
 from __future__ import annotations
@@ -85,7 +97,17 @@ def semi_determinize(aut: Automaton, jumps: str = "letter") -> Automaton:
         result.jumps = "letter"
         result.deterministic_part = frozenset(deterministic_states(result))
         return result
-    built = _Builder(aut, jumps).build()
+    # Jumps along every edge into an accepting SCC or only along accepting
+    # ones: neither always gives the smaller automaton.
+    results = [_reduced(_Builder(aut, jumps, marked_jumps=m).build(), jumps) for m in JUMP_EDGES]
+    return min(results, key=lambda a: (a.num_states(), a.num_edges()))
+
+
+# Which jump sets semi_determinize tries (True: accepting edges only).
+JUMP_EDGES = (False, True)
+
+
+def _reduced(built: Automaton, jumps: str) -> Automaton:
     if jumps == "letter":
         # Simulation-based reductions may merge states; keep their result
         # only if it is still semi-deterministic (and smaller).
@@ -179,12 +201,17 @@ def _epsilon_part(aut: Automaton) -> frozenset[int] | None:
 
 
 class _Builder:
-    def __init__(self, aut: Automaton, jumps: str, reuse: bool = True):
+    def __init__(self, aut: Automaton, jumps: str, reuse: bool = True, marked_jumps: bool = True):
         self.aut = aut
         self.jumps = jumps
+        self.marked_jumps = marked_jumps
         self.full = aut.alphabet.full
         self.scc_of, accepting = scc_info(aut)
         self.targets = {q for q in aut.states() if accepting[self.scc_of[q]]}
+        # Into a breakpoint component, jumps along accepting edges inside C
+        # suffice (see the module): with ε-jumps, to their targets.
+        self.landing = {e.dst for q in aut.states() for e in aut.edges[q]
+                        if e.marks and self.scc_of[e.dst] == self.scc_of[q]}
         # States from which A is deterministic all the way: they serve as they
         # are, in both parts, and need neither a copy in the initial part nor
         # a breakpoint ("reuse good SCCs").
@@ -207,6 +234,14 @@ class _Builder:
 
     def state(self, key: tuple) -> int:
         return self.states.number(key)
+
+    def may_jump(self, q: int, source: int | None = None, edge: Edge | None = None) -> bool:
+        """Whether to jump to q (along ``edge`` from ``source``, with letter jumps)."""
+        if not self.marked_jumps or q in self.good or self.scc_of[q] in self.deterministic_scc:
+            return True
+        if edge is None:
+            return q in self.landing
+        return bool(edge.marks) and self.scc_of[source] == self.scc_of[q]
 
     def jump_target(self, q: int) -> int:
         if q in self.good:
@@ -257,7 +292,7 @@ class _Builder:
         for target, guard in successors.items():
             if target:
                 row.append(Edge(self.state(("N", target)), guard, 0))
-        eps = ([self.jump_target(q) for q in sorted(subset & (self.targets | self.good))]
+        eps = ([self.jump_target(q) for q in sorted(subset & (self.targets | self.good)) if self.may_jump(q)]
                if self.jumps == "epsilon" else [])
         return _join(row), eps
 
@@ -270,7 +305,7 @@ class _Builder:
                 row.append(Edge(self.state(("G", e.dst)), e.guard, 0))
                 continue
             row.append(Edge(self.state(("A", e.dst)), e.guard, 0))
-            if e.dst in self.targets:
+            if e.dst in self.targets and self.may_jump(e.dst, q, e):
                 row.append(Edge(self.jump_target(e.dst), e.guard, 0))
         return _join(row)
 
