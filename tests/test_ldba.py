@@ -68,8 +68,21 @@ def test_epsilon_jumps_in_hoa_use_a_reserved_atom():
 def test_bad_jump_style_and_input():
     with pytest.raises(ValueError, match="unknown jump style"):
         translate("GF a", "ldba", jumps="teleport")
-    with pytest.raises(ValueError, match="transition-based Büchi"):
-        semi_determinize(translate("GF a & GF b", "tgba"))
+    with pytest.raises(ValueError, match="transition-based"):
+        semi_determinize(translate("GF a & GF b", "buchi"))
+
+
+@pytest.mark.parametrize("jumps", ["letter", "epsilon"])
+def test_generalised_input_is_degeneralised_by_the_breakpoints(jumps):
+    tgba = translate("G(p0 -> F(p1 & XFp2)) & GF p3", "tgba")
+    assert tgba.num_sets >= 2
+    ldba = semi_determinize(tgba, jumps=jumps)
+    assert ldba.num_sets == 1 and is_semi_deterministic(ldba)
+    accepted = ([], [{"p0", "p3"}, {"p1"}, {"p2"}])
+    rejected = [([], [{"p0"}, {"p1"}, {"p2"}]), ([], [{"p0", "p3"}, {"p1"}]), ([{"p3"}], [{"p0"}, {"p2"}])]
+    assert ldba.accepts(*accepted) and tgba.accepts(*accepted)
+    for word in rejected:
+        assert not ldba.accepts(*word) and not tgba.accepts(*word)
 
 
 spot = pytest.importorskip("spot", reason="Spot (pip install spottl) is the external oracle for these tests")
@@ -188,11 +201,20 @@ def test_jumps_along_accepting_edges_only(jumps):
 def test_spot_confirms_each_jump_variant(text, jumps, marked):
     # translate keeps the smaller of the two variants: check each one.
     from ltlmon.algorithms.ldba import _Builder, _reduced
-    tba = translate(text, "tba")
-    built = _Builder(tba, jumps, marked_jumps=marked).build()
-    for aut in (built, _reduced(built, jumps)):
-        assert is_semi_deterministic(aut), text
-        if aut.epsilon is not None:
-            assert is_valid_epsilon_ldba(aut), text
-        theirs = spot.automaton(without_jumps(aut).to_hoa())
-        assert spot.are_equivalent(theirs, spot.formula(text)), (text, jumps, marked)
+    # The generalised TGBAs are semi-determinised too (breakpoints with levels).
+    from ltlmon.algorithms.pipeline import _candidates
+    from ltlmon.logic.parser import as_formula
+    inputs = [translate(text, "tba")] + [a for a in _candidates(as_formula(text), "tgba") if a.num_sets > 1]
+    for tgba in inputs:
+        built = _Builder(tgba, jumps, marked_jumps=marked).build()
+        for aut in (built, _reduced(built, jumps)):
+            assert aut.num_sets == 1 and is_semi_deterministic(aut), text
+            if aut.epsilon is not None:
+                assert is_valid_epsilon_ldba(aut), text
+            theirs = spot.automaton(without_jumps(aut).to_hoa())
+            # L(LDBA) ⊆ L(f) is cheap; the converse complements the LDBA,
+            # which takes Spot seconds beyond some 60 states (the raw
+            # construction on 3-set TGBAs): there it is left to the reduced one.
+            assert not theirs.intersects(spot.translate(spot.formula_Not(spot.formula(text)))), (text, jumps)
+            if aut.num_states() <= 60:
+                assert not spot.complement(theirs).intersects(spot.translate(text)), (text, jumps, marked)

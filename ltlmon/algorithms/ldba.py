@@ -86,25 +86,49 @@ def is_semi_deterministic(aut: Automaton) -> bool:
 
 
 def semi_determinize(aut: Automaton, jumps: str = "letter") -> Automaton:
-    """An equivalent LDBA of the transition-based Büchi automaton ``aut``."""
+    """An equivalent LDBA (one acceptance set) of the transition-based
+    (generalised) Büchi automaton ``aut``."""
+    return semi_determinize_best([aut], jumps)
+
+
+def semi_determinize_best(inputs: list[Automaton], jumps: str = "letter",
+                          reduce_best: int | None = None) -> Automaton:
+    """The smallest LDBA that :func:`semi_determinize` can make from any of
+    ``inputs`` (equivalent automata): an input that is already
+    semi-deterministic is kept as it is; the others are built with both jump
+    sets (every edge into an accepting SCC, accepting edges only: neither
+    always gives the smaller automaton), and the ``reduce_best`` smallest
+    built automata (default :data:`REDUCE_BEST`) are reduced by simulation."""
     if jumps not in JUMP_STYLES:
         raise ValueError(f"unknown jump style {jumps!r}; expected one of {', '.join(JUMP_STYLES)}")
-    if aut.num_sets != 1 or aut.state_based:
-        raise ValueError("semi_determinize expects a transition-based Büchi automaton (one acceptance set)")
-    if is_semi_deterministic(aut):
-        result = Automaton(aut.alphabet, aut.edges, initial=aut.initial, num_sets=1,
-                           state_names=aut.state_names, name=aut.name)
-        result.jumps = "letter"
-        result.deterministic_part = frozenset(deterministic_states(result))
-        return result
-    # Jumps along every edge into an accepting SCC or only along accepting
-    # ones: neither always gives the smaller automaton.
-    results = [_reduced(_Builder(aut, jumps, marked_jumps=m).build(), jumps) for m in JUMP_EDGES]
-    return min(results, key=lambda a: (a.num_states(), a.num_edges()))
+    results, built = [], []
+    for aut in inputs:
+        if aut.num_sets < 1 or aut.state_based:
+            raise ValueError("semi_determinize expects a transition-based (generalised) Büchi automaton "
+                             "(at least one acceptance set)")
+        if aut.num_sets == 1 and is_semi_deterministic(aut):
+            result = Automaton(aut.alphabet, aut.edges, initial=aut.initial, num_sets=1,
+                               state_names=aut.state_names, name=aut.name)
+            result.jumps = "letter"
+            result.deterministic_part = frozenset(deterministic_states(result))
+            results.append(result)
+        else:
+            built += [_Builder(aut, jumps, marked_jumps=m).build() for m in JUMP_EDGES]
+    built.sort(key=_size)
+    if built:
+        ratio = REDUCE_RATIO if reduce_best is None else reduce_best
+        results += [_reduced(b, jumps) for b in built if b.num_states() <= ratio * built[0].num_states()]
+    return min(results, key=_size)
+
+
+def _size(aut: Automaton) -> tuple[int, int]:
+    return aut.num_states(), aut.num_edges() + sum(map(len, aut.epsilon or ()))
 
 
 # Which jump sets semi_determinize tries (True: accepting edges only).
 JUMP_EDGES = (False, True)
+# How many of the automata built by semi_determinize_best are reduced.
+REDUCE_RATIO = 1.5
 
 
 def _reduced(built: Automaton, jumps: str) -> Automaton:
@@ -124,12 +148,17 @@ def _reduced(built: Automaton, jumps: str) -> Automaton:
 
 
 def _reduce(aut: Automaton) -> Automaton:
-    """:func:`simulation_reduce` until nothing changes."""
-    while True:
+    """:func:`simulation_reduce` until nothing changes, at most :data:`REDUCE_ROUNDS` times
+    (on the benchmark set a third round never removed a state)."""
+    for _ in range(REDUCE_ROUNDS):
         before = aut.num_states(), aut.num_edges()
         aut = simulation_reduce(aut)
         if (aut.num_states(), aut.num_edges()) == before:
             return aut
+    return aut
+
+
+REDUCE_ROUNDS = 2
 
 
 def _reduce_with_jumps(aut: Automaton) -> Automaton | None:
@@ -215,9 +244,13 @@ class _Builder:
         # States from which A is deterministic all the way: they serve as they
         # are, in both parts, and need neither a copy in the initial part nor
         # a breakpoint ("reuse good SCCs").
-        self.good = _deterministic_downstream(aut) if reuse else set()
+        # With several acceptance sets neither is kept as it is (the breakpoint
+        # construction degeneralises them).
+        generalised = aut.num_sets > 1
+        self.good = _deterministic_downstream(aut) if reuse and not generalised else set()
         # Inside an SCC where A is deterministic a single run needs no breakpoint.
-        self.deterministic_scc = {c for c in set(self.scc_of) if self._deterministic_inside(c)}
+        self.deterministic_scc = ({c for c in set(self.scc_of) if self._deterministic_inside(c)}
+                                  if not generalised else set())
         self.states: Exploration[tuple] = Exploration(limit=MAX_STATES, too_many=_too_many)
 
     def _deterministic_inside(self, scc: int) -> bool:
@@ -248,7 +281,7 @@ class _Builder:
             return self.state(("G", q))
         if self.scc_of[q] in self.deterministic_scc:
             return self.state(("C", q))
-        return self.state(("D", self.scc_of[q], frozenset((q,)), frozenset()))
+        return self.state(("D", self.scc_of[q], frozenset((q,)), frozenset(), 0))
 
     def build(self) -> Automaton:
         aut = self.aut
@@ -319,18 +352,25 @@ class _Builder:
         """A state from which A is deterministic: A's edges, with their marks."""
         return _join([Edge(self.state(("G", e.dst)), e.guard, e.marks) for e in self.aut.edges[q]])
 
-    def expand_deterministic(self, scc: int, tracked: frozenset[int], seen: frozenset[int]) -> list[Edge]:
+    def expand_deterministic(self, scc: int, tracked: frozenset[int], seen: frozenset[int],
+                             level: int) -> list[Edge]:
+        """R (``seen``) holds the states reached since the last breakpoint by
+        runs that took an edge of acceptance set ``level``; when it catches up
+        with L the level moves on, and back to 0 with an accepting edge
+        after the last set (one level, always 0, with a Büchi input)."""
         out = [(e, q in seen) for q in sorted(tracked) for e in self.aut.edges[q] if self.scc_of[e.dst] == scc]
+        bit = 1 << level
         row = []
         for part, members in split_letters([e.guard for e, _ in out], self.full):
             if not members:
                 continue
             nxt = frozenset(out[m][0].dst for m in members)
-            caught = frozenset(out[m][0].dst for m in members if out[m][0].marks or out[m][1])
+            caught = frozenset(out[m][0].dst for m in members if out[m][0].marks & bit or out[m][1])
             if caught == nxt:
-                row.append(Edge(self.state(("D", scc, nxt, frozenset())), part, 1))
+                following = (level + 1) % self.aut.num_sets
+                row.append(Edge(self.state(("D", scc, nxt, frozenset(), following)), part, int(following == 0)))
             else:
-                row.append(Edge(self.state(("D", scc, nxt, caught)), part, 0))
+                row.append(Edge(self.state(("D", scc, nxt, caught, level)), part, 0))
         return _join(row)
 
     def describe(self, key: tuple) -> str:
@@ -340,8 +380,9 @@ class _Builder:
             return label if key[0] == "A" else f"[{label}]"
         if key[0] == "N":
             return "{" + ",".join(map(str, sorted(key[1]))) + "}"
-        _, _, tracked, seen = key
-        return "({" + ",".join(map(str, sorted(tracked))) + "}, {" + ",".join(map(str, sorted(seen))) + "})"
+        _, _, tracked, seen, level = key
+        text = "({" + ",".join(map(str, sorted(tracked))) + "}, {" + ",".join(map(str, sorted(seen))) + "}"
+        return text + (f", {level})" if self.aut.num_sets > 1 else ")")
 
 
 def _deterministic_downstream(aut: Automaton) -> set[int]:

@@ -16,7 +16,7 @@ from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
-from .ldba import semi_determinize
+from .ldba import semi_determinize_best
 from .product import product
 from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba
@@ -42,12 +42,28 @@ def _translate(f: Formula, type: str, jumps: str) -> Automaton:
     if type == "ldba":
         # Any candidate that is already semi-deterministic is kept as it is;
         # the others are semi-determinised; the smallest result wins.
-        candidates = [semi_determinize(a, jumps=jumps) for a in _candidates(f, "tba")]
+        # The TGBAs with several acceptance sets are semi-determinised too
+        # (the breakpoint construction degeneralises them itself).
+        # (only those smaller than every TBA: on the benchmark set the others
+        # never gave the smallest LDBA).
+        tbas = _candidates(f, "tba")
+        fewest = min(a.num_states() for a in tbas)
+        inputs = tbas + [a for a in _candidates(f, "tgba") if a.num_sets > 1 and a.num_states() < fewest]
+        candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
         candidates = _candidates(f, type)
     result = min(candidates, key=_size)
     result.name = str(f)
     return result
+
+
+def _distinct(automata: list[Automaton]) -> list[Automaton]:
+    """The automata without repetitions (variants often build the same one)."""
+    kept: list[Automaton] = []
+    for a in automata:
+        if not any(same_automaton(a, b) for b in kept):
+            kept.append(a)
+    return kept
 
 
 def _candidates(f: Formula, type: str) -> list[Automaton]:
