@@ -218,3 +218,22 @@ def test_spot_confirms_each_jump_variant(text, jumps, marked):
             assert not theirs.intersects(spot.translate(spot.formula_Not(spot.formula(text)))), (text, jumps)
             if aut.num_states() <= 60:
                 assert not spot.complement(theirs).intersects(spot.translate(text)), (text, jumps, marked)
+
+
+def test_breakpoint_states_drop_simulated_states():
+    # Breakpoint states keep only the states that nothing else in them
+    # simulates (with at least their R status): fewer are reachable.  The
+    # language is the same (Spot checks every benchmark formula above; here
+    # lasso words).
+    from ltlmon.algorithms.ldba import _Builder
+    from ltlmon.logic.parser import as_formula
+    text = "G((p0 & Fp1) -> (((p2 & X(!p1 U p3)) -> X(!p1 U (p3 & Fp4))) U p1))"
+    tba = translate(text, "tba")
+    full = _Builder(tba, "letter", prune_simulated=False).build()
+    pruned = _Builder(tba, "letter", prune_simulated=True).build()
+    assert pruned.num_states() < full.num_states()
+    assert is_semi_deterministic(pruned)
+    words = [([], [{"p0", "p1"}]), ([{"p0"}], [{"p2"}, {"p3"}, {"p1"}]), ([{"p0", "p2"}], [{"p1", "p3", "p4"}]),
+             ([{"p0", "p2"}, {"p1"}], [{"p3"}, set()]), ([{"p0", "p2", "p1"}], [{"p3"}]), ([], [{"p0"}, {"p1"}])]
+    for prefix, loop in words:
+        assert pruned.accepts(prefix, loop) == full.accepts(prefix, loop) == holds(as_formula(text), prefix, loop)

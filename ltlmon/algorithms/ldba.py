@@ -24,6 +24,19 @@ breakpoint construction, restricted to SCCs as in Seminator):
   the last breakpoint.  When R catches up with L, the edge is accepting and R
   restarts empty.
 
+A breakpoint state drops every state q of L for which it holds another r
+that directly simulates q inside C (A restricted to C, marks included) and
+is in R if q is (of equivalent ones the least is kept).  This keeps
+soundness (kept states are still reached along A's edges, R ones along an
+accepting edge since the last breakpoint) and completeness: by induction
+every state of the unpruned sets is dominated, with its R status, by a kept
+one, so a kept state that never gets into R (π below) is never reachable
+from an accepting edge of ρ (else a caught state would dominate it and it
+would have been dropped), which is all the argument below needs.  With
+generalised Büchi input (several acceptance sets) R follows one set at a
+time: when it catches up with L the next set is followed, and an accepting
+edge marks the return to the first.
+
 The result is reduced by simulation (:func:`simulation_reduce`; with
 ε-jumps, on the automaton where a jump reads a letter of its own) and the
 reduced automaton kept where it is smaller and still a valid LDBA.
@@ -54,7 +67,7 @@ from ..automata.guards import FALSE, Alphabet, Guard
 from ..automata.explore import Exploration
 from ..errors import TranslationError
 from .powerset import split_letters
-from .reduce import scc_info, simulation_reduce
+from .reduce import direct_simulation, scc_info, simulation_reduce
 
 JUMP_STYLES = ("letter", "epsilon")
 MAX_STATES = 20_000
@@ -230,7 +243,8 @@ def _epsilon_part(aut: Automaton) -> frozenset[int] | None:
 
 
 class _Builder:
-    def __init__(self, aut: Automaton, jumps: str, reuse: bool = True, marked_jumps: bool = True):
+    def __init__(self, aut: Automaton, jumps: str, reuse: bool = True, marked_jumps: bool = True,
+                 prune_simulated: bool = True):
         self.aut = aut
         self.jumps = jumps
         self.marked_jumps = marked_jumps
@@ -252,6 +266,8 @@ class _Builder:
         self.deterministic_scc = ({c for c in set(self.scc_of) if self._deterministic_inside(c)}
                                   if not generalised else set())
         self.states: Exploration[tuple] = Exploration(limit=MAX_STATES, too_many=_too_many)
+        self.prune_simulated = prune_simulated
+        self.simulated_by: dict[int, dict[int, set[int]]] = {}
 
     def _deterministic_inside(self, scc: int) -> bool:
         for q in self.aut.states():
@@ -366,12 +382,49 @@ class _Builder:
                 continue
             nxt = frozenset(out[m][0].dst for m in members)
             caught = frozenset(out[m][0].dst for m in members if out[m][0].marks & bit or out[m][1])
+            if self.prune_simulated:
+                nxt, caught = self.prune(scc, nxt, caught)
             if caught == nxt:
                 following = (level + 1) % self.aut.num_sets
                 row.append(Edge(self.state(("D", scc, nxt, frozenset(), following)), part, int(following == 0)))
             else:
                 row.append(Edge(self.state(("D", scc, nxt, caught, level)), part, 0))
         return _join(row)
+
+    def prune(self, scc: int, tracked: frozenset[int], seen: frozenset[int]) -> tuple[frozenset[int], frozenset[int]]:
+        """Drop from a breakpoint state the states q for which it also holds
+        an r that simulates q inside C (direct simulation, marks included)
+        and is in R if q is; of equivalent ones the least is kept.  Every
+        run of the full sets is then matched, step by step and with at least
+        its R status, by a run of the kept ones, so a run π of tracked
+        states that never gets into R cannot meet the descendants of an
+        accepting edge of ρ, and the argument of the module goes through."""
+        sim = self.simulation(scc)
+        drop = set()
+        for q in tracked:
+            for r in sim[q]:
+                if r == q or r not in tracked or (q in seen and r not in seen):
+                    continue
+                equivalent = q in sim[r] and (r in seen) == (q in seen)
+                if not equivalent or r < q:
+                    drop.add(q)
+                    break
+        if not drop:
+            return tracked, seen
+        return tracked - drop, seen - drop
+
+    def simulation(self, scc: int) -> dict[int, set[int]]:
+        """For each state q of C the states of C that directly simulate q in A restricted to C."""
+        sim = self.simulated_by.get(scc)
+        if sim is None:
+            members = [q for q in self.aut.states() if self.scc_of[q] == scc]
+            index = {q: i for i, q in enumerate(members)}
+            edges = [[Edge(index[e.dst], e.guard, e.marks) for e in self.aut.edges[q] if e.dst in index]
+                     for q in members]
+            inside = Automaton(self.aut.alphabet, edges, num_sets=self.aut.num_sets)
+            relation = direct_simulation(inside, relaxed=False)
+            sim = self.simulated_by[scc] = {q: {members[i] for i in relation[index[q]]} for q in members}
+        return sim
 
     def describe(self, key: tuple) -> str:
         names = self.aut.state_names
