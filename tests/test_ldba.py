@@ -204,7 +204,7 @@ def test_spot_confirms_each_jump_variant(text, jumps, marked):
     # The generalised TGBAs are semi-determinised too (breakpoints with levels).
     from ltlmon.algorithms.pipeline import _candidates
     from ltlmon.logic.parser import as_formula
-    inputs = [translate(text, "tba")] + [a for a in _candidates(as_formula(text), "tgba") if a.num_sets > 1]
+    inputs = [translate(text, "tba")] + [a for a in _candidates(as_formula(text), "tgba")[0] if a.num_sets > 1]
     for tgba in inputs:
         built = _Builder(tgba, jumps, marked_jumps=marked).build()
         for aut in (built, _reduced(built, jumps)):

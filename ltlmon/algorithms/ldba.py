@@ -63,8 +63,8 @@ from __future__ import annotations
 import networkx as nx
 
 from ..automata.automaton import Automaton, Edge
-from ..automata.guards import FALSE, Alphabet, Guard
 from ..automata.explore import Exploration
+from ..automata.guards import FALSE, Alphabet, Guard
 from ..errors import TranslationError
 from .powerset import split_letters
 from .reduce import direct_simulation, scc_info, simulation_reduce

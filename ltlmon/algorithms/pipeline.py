@@ -18,7 +18,7 @@ from ..logic.syntactic import is_syntactic_obligation
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .product import product
-from .reduce import cleanup_acceptance, merge_edges, prune, simulation_reduce
+from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -46,12 +46,12 @@ def _translate(f: Formula, type: str, jumps: str) -> Automaton:
         # (the breakpoint construction degeneralises them itself).
         # (only those smaller than every TBA: on the benchmark set the others
         # never gave the smallest LDBA).
-        tbas = _candidates(f, "tba")
+        tbas, tgbas = _candidates(f, "tba")
         fewest = min(a.num_states() for a in tbas)
-        inputs = tbas + [a for a in _candidates(f, "tgba") if a.num_sets > 1 and a.num_states() < fewest]
+        inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
-        candidates = _candidates(f, type)
+        candidates, _ = _candidates(f, type)
     result = min(candidates, key=_size)
     result.name = str(f)
     return result
@@ -66,9 +66,10 @@ def _distinct(automata: list[Automaton]) -> list[Automaton]:
     return kept
 
 
-def _candidates(f: Formula, type: str) -> list[Automaton]:
-    """Correct automata of the requested type from the construction variants;
-    the minimal WDBA, when there is one, comes first (preferred on ties)."""
+def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]]:
+    """Correct automata of the requested type from the construction variants
+    (the minimal WDBA, when there is one, first: preferred on ties), and the
+    reduced TGBAs they came from."""
     alphabet = Alphabet(f.atoms())
     g = simplify(f)
     tgbas = _tgbas(g, alphabet)
@@ -92,7 +93,7 @@ def _candidates(f: Formula, type: str) -> list[Automaton]:
     wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64))
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
-    return candidates
+    return candidates, tgbas
 
 
 def _is_reduced_tba(aut: Automaton, type: str) -> bool:
