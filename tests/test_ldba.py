@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import DATA
+from conftest import DATA, LITERATURE
 from ltlmon import translate
 from ltlmon.algorithms.ldba import deterministic_states, is_semi_deterministic, semi_determinize
 from ltlmon.logic.semantics import holds
@@ -87,7 +87,6 @@ def test_generalised_input_is_degeneralised_by_the_breakpoints(jumps):
 
 spot = pytest.importorskip("spot", reason="Spot (pip install spottl) is the external oracle for these tests")
 
-LITERATURE = [line.strip() for line in (DATA / "literature.ltl").read_text().splitlines() if line.strip()]
 RANDOM = [str(f) for f in spot.randltl(3, 150, seed=5, tree_size=(3, 15), simplify=0)]
 
 
