@@ -389,7 +389,7 @@ def _redirect_transients(aut: Automaton) -> Automaton:
             if q not in sim[r]:
                 continue
             preds = set(pred[q])
-            if not preds.isdisjoint(_reach(succ, r)):
+            if not preds.isdisjoint(_closure(succ, {r})):
                 continue
             for u in preds:
                 succ[u].discard(q)
@@ -408,17 +408,6 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     initial = target.get(aut.initial, aut.initial)
     keep.remove(initial)
     return _rebuild(aut, [initial] + keep, edges_of, initial)
-
-
-def _reach(succ: list[set[int]], start: int) -> set[int]:
-    """The states reachable from ``start`` (``start`` included)."""
-    seen, todo = {start}, [start]
-    while todo:
-        for t in succ[todo.pop()]:
-            if t not in seen:
-                seen.add(t)
-                todo.append(t)
-    return seen
 
 
 def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) -> Automaton:
