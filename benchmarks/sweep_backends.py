@@ -7,13 +7,14 @@ Targets (issue 17): on 2 cores, the 10-run sweep on ``--backend ray`` takes at
 most 1.1x the local backend with ``--jobs 2``, and finishes with the same
 ``table.md`` (less the training-time column, which is a measurement).
 
-Both backends run from this one process, one after the other, each into an
-empty results folder with the run cache off, so that each trains every run; with
-``--repeats N`` the order alternates (local, ray, then ray, local, ...) and the
-median ratio is reported.  The Ray backend is what ``--backend ray`` without
-``--address`` gives: a Ray started in the process with ``jobs`` CPUs, so its
-start-up and shutdown are inside its time.  That start-up is also timed on its
-own: importing ray, ``ray.init``, the first (empty) task, ``ray.shutdown``.
+Each sweep is the user's command, ``python -m ltlmon_rl experiment CONFIG --backend
+B --jobs N --no-cache --out DIR`` in a process of its own, timed from start to exit:
+imports, Ray's start-up and shutdown (``--backend ray`` without ``--address``
+starts a private Ray with ``jobs`` CPUs), the runs, the table and the plots.  Each
+writes into an empty folder with the run cache off, so that each trains every run;
+with ``--repeats N`` the order alternates (local, ray, then ray, local, ...) and the
+median ratio is reported.  Ray's start-up is also timed on its own, in this
+process: importing ray, ``ray.init``, the first (empty) task, ``ray.shutdown``.
 
 Timings are meaningful only on an otherwise idle machine: the load average is
 printed before and after.
@@ -22,8 +23,6 @@ printed before and after.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import os
 import platform
 import statistics
@@ -33,8 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from ltlmon_rl.experiments import Experiment, aggregate, run_experiment, untimed
-from ltlmon_rl.sweep.backends import LocalBackend, RayBackend, local_ray_options
+from ltlmon_rl.experiments import Experiment, untimed
+from ltlmon_rl.sweep.backends import local_ray_options
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,15 +58,13 @@ def ray_startup(cpus: int) -> dict[str, float]:
             "shutdown": stopped - first}
 
 
-def sweep(exp: Experiment, out: Path, backend) -> float:
-    """Wall seconds of one sweep from an empty folder, the run cache off (its messages swallowed)."""
+def sweep(config: str, out: Path, backend: str, jobs: int) -> float:
+    """Wall seconds of ``ltlmon-rl experiment`` on ``backend``, from process start to exit."""
+    command = [sys.executable, "-m", "ltlmon_rl", "experiment", config, "--backend", backend,
+               "--jobs", str(jobs), "--no-cache", "--out", str(out)]
     start = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()):
-        run_experiment(exp, out, backend=backend, cache=False)
-    seconds = time.perf_counter() - start
-    with contextlib.redirect_stdout(io.StringIO()):
-        aggregate(exp, out)
-    return seconds
+    subprocess.run(command, check=True, capture_output=True)
+    return time.perf_counter() - start
 
 
 def main() -> int:
@@ -92,8 +89,7 @@ def main() -> int:
             seconds = {}
             for name in order:
                 out = Path(tmp) / f"r{repeat}" / name / exp.name
-                backend = LocalBackend(args.jobs) if name == "local" else RayBackend(jobs=args.jobs)
-                seconds[name] = sweep(exp, out, backend)
+                seconds[name] = sweep(args.config, out, name, args.jobs)
             tables = [(Path(tmp) / f"r{repeat}" / name / exp.name / "table.md").read_text() for name in order]
             same.append(untimed(tables[0]) == untimed(tables[1]))
             ratios.append(seconds["ray"] / seconds["local"])

@@ -65,10 +65,13 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
     from .sweep.backends import make_backend
 
     backend = make_backend(args.backend, jobs=args.jobs, address=args.address, cpus_per_run=args.cpus_per_run)
+    if not args.aggregate_only:
+        backend.warm_up()      # Ray starts while the experiment is loaded and its runs looked up
+    from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
+
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
     out.mkdir(parents=True, exist_ok=True)

@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from .job import RunJob, read_status
+from .ray_session import RaySession, settle
 
 INSTALL_HINT = "--backend ray needs Ray, an optional extra: pip install 'ltlmon[cluster]'"
 
@@ -55,6 +56,10 @@ class Backend(Protocol):
     description: str
     #: CPUs (and torch threads) per run
     cpus_per_run: int
+
+    def warm_up(self) -> None:
+        """Begin what :meth:`start` needs in the background (may do nothing)."""
+        ...
 
     def start(self) -> None: ...
 
@@ -165,6 +170,9 @@ class LocalBackend:
         self._pool: ThreadPoolExecutor | None = None
         self._futures: dict[Future, RunJob] = {}
 
+    def warm_up(self) -> None:
+        pass
+
     def start(self) -> None:
         self._pool = ThreadPoolExecutor(max_workers=self.jobs)
 
@@ -205,9 +213,11 @@ def import_ray():
 def local_ray_options(cpus: int) -> dict[str, Any]:
     """``ray.init`` options of the private single-machine Ray that :class:`RayBackend` starts
     without an address: ``cpus`` CPUs, no dashboard, a small object store (results are a
-    few hundred bytes), the workers' output left in their logs (each run has its train.log)."""
+    few hundred bytes), the workers' output left in their logs (each run has its train.log),
+    Ray's own messages from errors up (its warning that a driver started off the main
+    thread has no SIGTERM handler is expected: see :mod:`.ray_session`)."""
     return {"num_cpus": cpus, "include_dashboard": False, "object_store_memory": 100 * 1024 * 1024,
-            "log_to_driver": False, "logging_level": "WARNING"}
+            "log_to_driver": False, "logging_level": "ERROR"}
 
 
 class RayBackend:
@@ -219,25 +229,33 @@ class RayBackend:
         self.address, self.jobs, self.cpus_per_run = address, jobs, cpus_per_run
         where = f"at {address}" if address else f"in-process, {jobs * cpus_per_run} CPUs"
         self.description = f"ray ({where})"
-        self._started_ray = False
+        self._session: RaySession | None = None
         self._refs: dict[Any, RunJob] = {}
         self._remote = None
 
-    def start(self) -> None:
-        ray = self.ray
-        if not ray.is_initialized():
+    def warm_up(self) -> None:
+        """Start Ray (or connect to ``address``) in the background, unless it is already up:
+        its start-up then overlaps the driver's own preparation (:mod:`.ray_session`)."""
+        if self._session is None:
+            settle()         # a shutdown still under way would otherwise look like a running Ray
+        if self._session is None and not self.ray.is_initialized():
             if self.address:
-                options: dict[str, Any] = {"address": self.address, "log_to_driver": False, "logging_level": "WARNING"}
+                options: dict[str, Any] = {"address": self.address, "log_to_driver": False, "logging_level": "ERROR"}
             else:
                 options = local_ray_options(self.jobs * self.cpus_per_run)
+            self._session = RaySession(self.ray, options)
+
+    def start(self) -> None:
+        self.warm_up()
+        if self._session is not None:
             try:
-                ray.init(**options)
+                self._session.wait_ready()
             except (ConnectionError, RuntimeError, ValueError) as error:
+                self._session = None
                 raise ValueError(f"cannot start or reach Ray{f' at {self.address}' if self.address else ''}: "
                                  f"{str(error).splitlines()[0] if str(error) else type(error).__name__}") from None
-            self._started_ray = True
         # max_retries=0: a failed run is reported, and rerunning the sweep resumes it
-        self._remote = ray.remote(num_cpus=self.cpus_per_run, max_retries=0)(run_in_process)
+        self._remote = self.ray.remote(num_cpus=self.cpus_per_run, max_retries=0)(run_in_process)
 
     def submit(self, job: RunJob) -> None:
         assert self._remote is not None, "start() first"
@@ -273,9 +291,11 @@ class RayBackend:
             request_cancel(job)
 
     def close(self) -> None:
-        if self._started_ray:
-            self.ray.shutdown()
-            self._started_ray = False
+        """Stop the Ray this backend started, in the background (it overlaps the driver's
+        tables and plots; the process waits for it at exit, a new session before it starts)."""
+        if self._session is not None:
+            self._session.stop()
+            self._session = None
 
 
 BACKENDS = ("local", "ray")
