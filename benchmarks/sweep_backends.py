@@ -23,6 +23,7 @@ printed before and after.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import statistics
@@ -34,6 +35,7 @@ from pathlib import Path
 
 from ltlmon_rl.experiments import Experiment, untimed
 from ltlmon_rl.sweep.backends import local_ray_options
+from ltlmon_rl.sweep.job import STATUS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,13 +60,21 @@ def ray_startup(cpus: int) -> dict[str, float]:
             "shutdown": stopped - first}
 
 
-def sweep(config: str, out: Path, backend: str, jobs: int) -> float:
-    """Wall seconds of ``ltlmon-rl experiment`` on ``backend``, from process start to exit."""
+def sweep(config: str, out: Path, backend: str, jobs: int) -> dict[str, float]:
+    """``ltlmon-rl experiment`` on ``backend``: its wall seconds from process start to exit
+    (``total``), split into the lead-in before the first run began, the span while runs ran,
+    and the tail after the last one ended; ``runs``: the runs' own seconds, summed."""
     command = [sys.executable, "-m", "ltlmon_rl", "experiment", config, "--backend", backend,
                "--jobs", str(jobs), "--no-cache", "--out", str(out)]
-    start = time.perf_counter()
+    start = time.time()
     subprocess.run(command, check=True, capture_output=True)
-    return time.perf_counter() - start
+    end = time.time()
+    begun, ended = [], []
+    for run in (out / "runs").iterdir():
+        begun.append((run / "config.json").stat().st_mtime)      # written as the run starts
+        ended.append(json.loads((run / STATUS).read_text())["time"])   # its final status
+    return {"total": end - start, "lead-in": min(begun) - start, "span": max(ended) - min(begun),
+            "tail": end - max(ended), "runs": sum(e - b for b, e in zip(begun, ended))}
 
 
 def main() -> int:
@@ -82,22 +92,30 @@ def main() -> int:
     startup = ray_startup(args.jobs)
     print("Ray start-up on its own: " + ", ".join(f"{k} {v:.2f} s" for k, v in startup.items())
           + f" (total {sum(startup.values()):.2f} s)")
-    ratios, same = [], []
+    ratios, same, parts = [], [], {"local": [], "ray": []}
     with tempfile.TemporaryDirectory() as tmp:
         for repeat in range(args.repeats):
             order = ["local", "ray"] if repeat % 2 == 0 else ["ray", "local"]
-            seconds = {}
             for name in order:
-                out = Path(tmp) / f"r{repeat}" / name / exp.name
-                seconds[name] = sweep(args.config, out, name, args.jobs)
+                parts[name].append(sweep(args.config, Path(tmp) / f"r{repeat}" / name / exp.name, name, args.jobs))
             tables = [(Path(tmp) / f"r{repeat}" / name / exp.name / "table.md").read_text() for name in order]
             same.append(untimed(tables[0]) == untimed(tables[1]))
-            ratios.append(seconds["ray"] / seconds["local"])
-            print(f"repeat {repeat + 1} ({' then '.join(order)}): local {seconds['local']:.1f} s, "
-                  f"ray {seconds['ray']:.1f} s, ray/local x{ratios[-1]:.3f}; "
-                  f"table.md {'the same' if same[-1] else 'DIFFERENT'} less the training-time column")
+            local, ray = parts["local"][-1], parts["ray"][-1]
+            ratios.append(ray["total"] / local["total"])
+            print(f"repeat {repeat + 1} ({' then '.join(order)}): " + "; ".join(
+                f"{name} {p['total']:.1f} s (lead-in {p['lead-in']:.1f}, runs span {p['span']:.1f}, "
+                f"tail {p['tail']:.1f}, run seconds summed {p['runs']:.1f})" for name, p in (("local", local), ("ray", ray)))
+                + f"; ray/local x{ratios[-1]:.3f}; table.md {'the same' if same[-1] else 'DIFFERENT'} less the "
+                "training-time column")
     ratio = statistics.median(ratios)
-    print(f"ray/local: x{ratio:.3f} (median of {len(ratios)}); target <= x1.10: {'met' if ratio <= 1.1 else 'MISSED'}")
+    print(f"ray/local: x{ratio:.3f} (median of {len(ratios)}, range x{min(ratios):.3f}-x{max(ratios):.3f}); "
+          f"target <= x1.10: {'met' if ratio <= 1.1 else 'MISSED'}")
+    median = {name: {k: statistics.median(p[k] for p in parts[name]) for k in parts[name][0]} for name in parts}
+    print("medians: " + "; ".join(f"{name}: " + ", ".join(f"{k} {v:.1f} s" for k, v in median[name].items())
+                                  for name in median))
+    edges = {name: median[name]["lead-in"] + median[name]["tail"] for name in median}
+    print(f"Ray's cost outside the runs (lead-in + tail, medians): {edges['ray'] - edges['local']:+.1f} s; "
+          f"inside them (run seconds summed): {median['ray']['runs'] / median['local']['runs']:.3f}x local's")
     print(f"tables: {'identical' if all(same) else 'DIFFERENT'} in {sum(same)} of {len(same)} repeats")
     print(f"load after: {_load()}")
     print("command: python benchmarks/sweep_backends.py " + " ".join(sys.argv[1:]))

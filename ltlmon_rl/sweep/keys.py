@@ -26,7 +26,7 @@ _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 #: evaluation: editing them does not invalidate the cache
 NOT_IN_KEY = {"ltlmon/cli.py", "ltlmon_rl/cli.py", "ltlmon_rl/experiments.py", "ltlmon_rl/statistics.py",
               *(f"ltlmon_rl/sweep/{name}.py" for name in ("__init__", "__main__", "backends", "cache", "keys",
-                                                          "progress", "runner"))}
+                                                          "progress", "ray_session", "runner"))}
 #: the libraries whose versions change what training computes
 LIBRARIES = ("torch", "stable-baselines3", "gymnasium", "numpy", "mujoco", "highway-env", "lark", "networkx")
 

@@ -219,9 +219,6 @@ def test_cancelling_a_local_sweep_lets_the_running_run_save_a_checkpoint(tmp_pat
     _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, LocalBackend(1)))
 
 
-@pytest.mark.skip(reason="suspected (not proved) cause of a SIGABRT of the pytest process minutes later, in "
-                         "tests/test_hoa_reader.py, seen twice in .ci/run on 2026-12-18 (not in a subset run); "
-                         "the cancel itself passed 5 of 5 runs alone (issue 17)")
 def test_cancelling_a_ray_sweep_lets_the_running_run_save_a_checkpoint(tmp_path, ray):
     # 2 CPUs per run on the fixture's 2-CPU Ray: one run at a time, the other queued
     _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, RayBackend(cpus_per_run=2)))
