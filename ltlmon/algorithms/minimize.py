@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
-from ..automata.guards import FALSE, Guard
+from ..automata.guards import Guard
 
 
 def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequence[Hashable]) -> list[int]:
@@ -39,7 +39,8 @@ def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequenc
         by_class: dict[int, Guard] = {}
         for guard, t in delta[q]:
             c = classes[t]
-            by_class[c] = by_class.get(c, FALSE) | guard
+            g = by_class.get(c)
+            by_class[c] = guard if g is None else g | guard
         return frozenset(by_class.items())
 
     # Invariant: in every class, the states not marked dirty share one signature.

@@ -19,19 +19,31 @@ def split_letters(guards: list[Guard], full: Guard) -> list[tuple[Guard, tuple[i
     Returns ``(class, indices of the guards that contain it)`` for every
     non-empty class.
     """
-    parts: list[tuple[Guard, tuple[int, ...]]] = [(full, ())]
+    # The letters no guard read so far (``uncovered``) are kept apart, last: a
+    # guard disjoint from all earlier ones (every row of a deterministic
+    # automaton) only splits them, so such rows cost linear, not quadratic, time.
+    parts: list[tuple[Guard, tuple[int, ...]]] = []
+    uncovered, covered = full, FALSE
     for i, g in enumerate(guards):
-        refined = []
-        for part, members in parts:
-            inside = part & g
-            if inside:
-                refined.append((inside, members + (i,)))
-                outside = part & ~g
-                if outside:
-                    refined.append((outside, members))
-            else:
-                refined.append((part, members))
-        parts = refined
+        if g & covered:
+            refined = []
+            for part, members in parts:
+                inside = part & g
+                if inside:
+                    refined.append((inside, members + (i,)))
+                    outside = part & ~g
+                    if outside:
+                        refined.append((outside, members))
+                else:
+                    refined.append((part, members))
+            parts = refined
+        inside = uncovered & g
+        if inside:
+            parts.append((inside, (i,)))
+            uncovered = uncovered & ~g
+        covered = covered | g
+    if uncovered:
+        parts.append((uncovered, ()))
     return parts
 
 
@@ -51,11 +63,13 @@ def subset_construction(aut: Automaton, limit: int | None = None,
         into: dict[int, Guard] = {}
         for q in sorted(subset):
             for e in aut.edges[q]:
-                into[e.dst] = into.get(e.dst, FALSE) | e.guard
+                g = into.get(e.dst)
+                into[e.dst] = e.guard if g is None else g | e.guard
         targets = list(into)
         successors: dict[frozenset[int], Guard] = {}
         for part, members in split_letters(list(into.values()), full):
             target = frozenset(targets[m] for m in members)
-            successors[target] = successors.get(target, FALSE) | part
+            g = successors.get(target)
+            successors[target] = part if g is None else g | part
         delta.append([(guard, states.number(target)) for target, guard in successors.items()])
     return MooreMachine(aut.alphabet, delta, states.keys)

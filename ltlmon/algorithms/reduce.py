@@ -153,7 +153,8 @@ def merge_edges(aut: Automaton) -> Automaton:
         joined: dict[tuple[int, int], Guard] = {}
         for e in out:
             key = (e.dst, e.marks)
-            joined[key] = joined.get(key, FALSE) | e.guard
+            g = joined.get(key)
+            joined[key] = e.guard if g is None else g | e.guard    # (no BDD operation for a lone edge)
         edges.append([Edge(d, g, m) for (d, m), g in joined.items() if g])
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
@@ -240,10 +241,8 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     empty = FALSE.node
     asks = []
     for q, out in enumerate(edges):
-        term = empty
-        for e, need in zip(out, low[q]):
-            term = term | (e.guard.node & point[e.dst] & down(need))
-        asks.append(term)
+        asks.append(_disjunction([e.guard.node & point[e.dst] & down(need) for e, need in zip(out, low[q])],
+                                 empty))
     # r's edges as (target, guard & down(marks)); the offer adds below(target)
     offered = [[(e.dst, e.guard.node & down(marks)) for e, marks in zip(out, high[q])]
                for q, out in enumerate(edges)]
@@ -256,10 +255,7 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     offers: list = [empty] * n
 
     def refresh(r: int) -> None:
-        term = empty
-        for dst, part in offered[r]:
-            term = term | (part & below[dst])
-        offers[r] = term
+        offers[r] = _disjunction([part & below[dst] for dst, part in offered[r]], empty)
 
     # Greatest fixpoint in rounds: when r stops simulating q, below(r)
     # shrinks, so the offers of r's predecessors s do, and only the pairs
@@ -294,6 +290,16 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
                 columns.update(into[r])
         todo = list(pairs) + [(p, s) for s in columns for p in simulated[s] if p != s]
     return sim
+
+
+def _disjunction(nodes: list, empty):
+    """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree): a long
+    chain of ``|`` rebuilds an ever larger BDD at each step."""
+    if not nodes:
+        return empty
+    while len(nodes) > 1:
+        nodes = [nodes[i] | nodes[i + 1] if i + 1 < len(nodes) else nodes[i] for i in range(0, len(nodes), 2)]
+    return nodes[0]
 
 
 # direct_simulation lists the pairs to recheck after a removal (q, r) when q
@@ -372,15 +378,17 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     any predecessor of q.  Redirections are made one at a time, each checked
     on the current graph.
     """
-    sim = direct_simulation(aut, relaxed=True)
     scc_of, _ = scc_info(aut)
     succ = [set(targets) for targets in aut.successors()]    # the current graph, edited below
+    scc_size = Counter(scc_of)
+    cyclic = {q for q in aut.states() if q in succ[q] or scc_size[scc_of[q]] > 1}
+    if not cyclic or len(cyclic) == aut.num_states():       # no transient state, or nowhere to send one
+        return aut
+    sim = direct_simulation(aut, relaxed=True)
     pred: list[set[int]] = [set() for _ in succ]
     for q, targets in enumerate(succ):
         for t in targets:
             pred[t].add(q)
-    scc_size = Counter(scc_of)
-    cyclic = {q for q in aut.states() if q in succ[q] or scc_size[scc_of[q]] > 1}
     target: dict[int, int] = {}
     for q in aut.states():
         if q in cyclic:

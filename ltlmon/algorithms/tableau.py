@@ -189,11 +189,20 @@ class Tableau:
         # a dominating key is strictly smaller (equal keys were merged): look among those only
         by_size = sorted(keys, key=_key_size)
         sizes = [_key_size(k) for k in by_size]
+        # smaller[i]: the letters of the first i keys by size; a key whose letters miss
+        # those of every smaller key has nothing dominated (no subset tests, no unions)
+        smaller = [FALSE]
+        for k in by_size:
+            smaller.append(smaller[-1] | grouped[k])
         out: list[Term] = []
         for key in keys:
             n1, p1 = key
+            below = bisect_left(sizes, _key_size(key))
+            if not grouped[key] & smaller[below]:
+                out.append((grouped[key], n1, p1))
+                continue
             dominated = FALSE        # one union, then one difference: fewer BDD operations
-            for other in by_size[:bisect_left(sizes, _key_size(key))]:
+            for other in by_size[:below]:
                 if other[0] <= n1 and other[1] <= p1:
                     dominated = dominated | grouped[other]
             g = grouped[key] & ~dominated if dominated else grouped[key]
