@@ -84,7 +84,9 @@ def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]
             if _is_reduced_tba(a, type):
                 candidates.append(a)
             else:
-                candidates += [simulation_reduce(prune(degeneralize(a, **v))) for v in variants]
+                # the variants often build the same automaton: reduce it once
+                candidates += [simulation_reduce(d) for d in _distinct([prune(degeneralize(a, **v))
+                                                                         for v in variants])]
     smallest = min(tgbas, key=_size)
     # For the translation the subset construction also stops at a multiple of
     # the TGBA's size: on the literature set no WDBA that was kept needed more

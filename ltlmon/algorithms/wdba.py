@@ -18,9 +18,7 @@ from __future__ import annotations
 
 from collections import deque
 
-import networkx as nx
-
-from ..automata.automaton import Automaton, Edge
+from ..automata.automaton import Automaton, Edge, scc_numbers
 from ..automata.guards import FALSE, Guard
 from ..automata.moore import MooreMachine
 from ..errors import TooLarge
@@ -37,11 +35,9 @@ class WeakDBA(MooreMachine):
 
     def is_weak(self) -> bool:
         """Every SCC is entirely accepting or entirely rejecting."""
-        graph = nx.DiGraph()
-        graph.add_nodes_from(range(len(self.delta)))
-        graph.add_edges_from((q, t) for q, row in enumerate(self.delta) for _, t in row)
-        return all(len({self.accepting[q] for q in scc}) == 1
-                   for scc in nx.strongly_connected_components(graph))
+        scc_of = scc_numbers([[t for _, t in row] for row in self.delta])
+        seen: dict[int, bool] = {}
+        return all(seen.setdefault(c, self.accepting[q]) == self.accepting[q] for q, c in enumerate(scc_of))
 
     def to_automaton(self, complement: bool = False) -> Automaton:
         """As a state-based Büchi automaton (of the complement language if asked)."""
@@ -90,11 +86,7 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
     except TooLarge:
         return None
     n = sub.num_states()
-    graph = nx.DiGraph()
-    graph.add_nodes_from(range(n))
-    for q, row in enumerate(sub.delta):
-        for _, t in row:
-            graph.add_edge(q, t)
+    succ = [list({t for _, t in row}) for row in sub.delta]
     # shortest letter paths from the start, for the lasso prefixes
     parent: dict[int, tuple[int, Guard]] = {0: (-1, FALSE)}
     queue = deque([0])
@@ -114,25 +106,27 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
         letters.reverse()
         return letters
 
-    cond = nx.condensation(graph)
-    members = cond.graph["mapping"]
-    colour_of_scc: dict[int, int] = {}
-    for c in reversed(list(nx.topological_sort(cond))):
-        scc = cond.nodes[c]["members"]
-        succ = [colour_of_scc[d] for d in cond.successors(c)]
-        m = max(succ, default=-1)
+    # SCCs numbered sinks first, so every SCC is coloured after those it reaches
+    scc_of = scc_numbers(succ)
+    sccs: list[set[int]] = [set() for _ in range(max(scc_of, default=-1) + 1)]
+    for q, c in enumerate(scc_of):
+        sccs[c].add(q)
+    colour_of_scc: list[int] = []
+    for c, scc in enumerate(sccs):
+        below = [colour_of_scc[scc_of[t]] for q in scc for t in succ[q] if scc_of[t] != c]
+        m = max(below, default=-1)
         some = next(iter(scc))
-        cyclic = len(scc) > 1 or graph.has_edge(some, some)
+        cyclic = len(scc) > 1 or some in succ[some]
         if not cyclic:
-            colour_of_scc[c] = max(m, 0)
+            colour_of_scc.append(max(m, 0))
             continue
         accepting = aut.accepts_letters(*_cycle_word(sub, scc, path_to))
         want = 0 if accepting else 1
         colour = max(m, 0)
         if colour % 2 != want:
             colour += 1
-        colour_of_scc[c] = colour
-    colours = [colour_of_scc[members[q]] for q in range(n)]
+        colour_of_scc.append(colour)
+    colours = [colour_of_scc[scc_of[q]] for q in range(n)]
     classes = minimize_moore(sub.delta, [c % 2 == 0 for c in colours])
     count = max(classes) + 1
     delta: list[list[tuple[int, int]] | None] = [None] * count
@@ -144,7 +138,8 @@ def weak_dba(aut: Automaton, limit: int | None = None) -> WeakDBA | None:
             merged: dict[int, int] = {}
             for guard, t in sub.delta[q]:
                 d = order[classes[t]]
-                merged[d] = merged.get(d, FALSE) | guard
+                g = merged.get(d)
+                merged[d] = guard if g is None else g | guard
             delta[c] = [(g, d) for d, g in merged.items()]
             accepting[c] = colours[q] % 2 == 0
     return WeakDBA(aut.alphabet, delta, accepting)

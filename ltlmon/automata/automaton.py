@@ -60,6 +60,58 @@ class Edge:
     marks: int = 0
 
 
+def scc_numbers(succ: list[list[int]]) -> list[int]:
+    """The strongly connected component of each vertex of the graph ``succ``
+    (successor lists), numbered so that an edge never leads to a component with
+    a larger number: sinks first, a reverse topological order (iterative Tarjan,
+    without building a graph object: the reductions ask this thousands of times
+    per translation)."""
+    n = len(succ)
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    component = [-1] * n
+    stack: list[int] = []
+    counter = found = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        work = [(root, 0)]
+        while work:
+            v, i = work[-1]
+            children = succ[v]
+            if i < len(children):
+                work[-1] = (v, i + 1)
+                w = children[i]
+                if index[w] < 0:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, 0))
+                elif on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                if low[v] < low[parent]:
+                    low[parent] = low[v]
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    component[w] = found
+                    if w == v:
+                        break
+                found += 1
+    return component
+
+
 class Automaton(Writable):
     """A generalised Büchi automaton over the letters of ``alphabet``."""
 
@@ -235,54 +287,8 @@ class Automaton(Writable):
 
     def scc_numbers(self) -> list[int]:
         """The strongly connected component of each state, numbered so that an
-        edge never leads to a component with a larger number (iterative Tarjan,
-        without building a graph object: the reductions ask this thousands of
-        times per translation)."""
-        succ = self.successors()
-        n = len(succ)
-        index = [-1] * n
-        low = [0] * n
-        on_stack = [False] * n
-        component = [-1] * n
-        stack: list[int] = []
-        counter = found = 0
-        for root in range(n):
-            if index[root] >= 0:
-                continue
-            index[root] = low[root] = counter
-            counter += 1
-            stack.append(root)
-            on_stack[root] = True
-            work = [(root, 0)]
-            while work:
-                v, i = work[-1]
-                children = succ[v]
-                if i < len(children):
-                    work[-1] = (v, i + 1)
-                    w = children[i]
-                    if index[w] < 0:
-                        index[w] = low[w] = counter
-                        counter += 1
-                        stack.append(w)
-                        on_stack[w] = True
-                        work.append((w, 0))
-                    elif on_stack[w] and index[w] < low[v]:
-                        low[v] = index[w]
-                    continue
-                work.pop()
-                if work:
-                    parent = work[-1][0]
-                    if low[v] < low[parent]:
-                        low[parent] = low[v]
-                if low[v] == index[v]:
-                    while True:
-                        w = stack.pop()
-                        on_stack[w] = False
-                        component[w] = found
-                        if w == v:
-                            break
-                    found += 1
-        return component
+        edge never leads to a component with a larger number (:func:`scc_numbers`)."""
+        return scc_numbers(self.successors())
 
     def graph(self, reachable_only: bool = False) -> nx.DiGraph:
         """The state graph as a networkx DiGraph; edge attribute ``marks`` is the
