@@ -1,14 +1,23 @@
 """Translate every formula of the literature set; print sizes beside Spot's.
 
-Usage: python benchmarks/literature.py [--formulas FILE] [--reference CSV]
+Usage: python benchmarks/literature.py [--formulas FILE] [--reference CSV] [--repeats 3]
 Prints per automaton type the total states, total edges and total seconds,
 then the formulas where ltlmon's Büchi automaton is larger than Spot's.
+
+Times: each (tool, type) pass over the whole set runs in a fresh process of its
+own, after one warm-up translation there, ``--repeats`` times; the least time
+counts (a pass takes about a second, and single passes here varied by 2x with
+the machine's noise).  A fresh process per pass keeps one pass's caches (parsed
+and simplified formulas, interned subformulas) from speeding up the next.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -24,8 +33,14 @@ def main() -> None:
     ap.add_argument("--formulas", type=Path, default=FORMULAS)
     ap.add_argument("--reference", type=Path, default=DATA / "spot-reference-literature.csv")
     ap.add_argument("--worst", type=int, default=15, help="how many of the largest gaps to list")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="fresh-process passes per tool and type (the least time counts)")
+    ap.add_argument("--one-pass", nargs=2, metavar=("TOOL", "TYPE"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     formulas = [line.strip() for line in args.formulas.read_text().splitlines() if line.strip()]
+    if args.one_pass:
+        print(json.dumps(one_pass(*args.one_pass, formulas)))
+        return
     spot = {}
     if args.reference.exists():
         with args.reference.open() as fh:
@@ -37,15 +52,14 @@ def main() -> None:
     print(f"{'type':8} {'states':>8} {'edges':>8} {'seconds':>8}")
     for kind in ("tgba", "tba", "buchi"):
         states = edges = 0
-        t0 = time.perf_counter()
         for text in formulas:
             aut = translate(text, kind)
             states += aut.num_states()
             edges += aut.num_edges()
             sizes.setdefault(text, {})[kind] = aut.num_states()
-        seconds[kind] = elapsed = time.perf_counter() - t0
+        seconds[kind] = elapsed = least_time("ltlmon", kind, args)
         print(f"{kind:8} {states:8d} {edges:8d} {elapsed:8.2f}")
-    live_spot_times(formulas, seconds)
+    live_spot_times(formulas, seconds, args)
     if spot:
         # Spot's "BA" column is translate(f, "BA"): transition-based Büchi.
         ref = {"tgba": "tgba_states", "tba": "ba_states"}
@@ -58,7 +72,8 @@ def main() -> None:
 
             sba = sum(spot_lib.translate(t, "BA", "sbacc").num_states() for t in formulas)
             ours = sum(sizes[t]["buchi"] for t in formulas)
-            print(f"spot buchi states {sba:6d}   ltlmon/spot = {ours / sba:.3f}   (state-based, computed live)")
+            print(f"spot buchi states {sba:6d}   ltlmon/spot = {ours / sba:.3f}   "
+                  "(state-based, computed live)")
         except ImportError:
             pass
         gaps = sorted(((sizes[t]["tba"] - int(spot[str(parse(t))]["ba_states"]), t) for t in formulas),
@@ -74,7 +89,31 @@ def main() -> None:
 SPOT_OPTIONS = {"tgba": ("TGBA",), "tba": ("BA",), "buchi": ("BA", "sbacc")}
 
 
-def live_spot_times(formulas: list[str], ours: dict[str, float]) -> None:
+def one_pass(tool: str, kind: str, formulas: list[str]) -> dict[str, float]:
+    """Seconds and total states of one pass of ``tool`` over ``formulas`` in this process."""
+    if tool == "spot":
+        import spot as spot_lib
+
+        def run(text: str) -> int:
+            return spot_lib.translate(text, *SPOT_OPTIONS[kind]).num_states()
+    else:
+        def run(text: str) -> int:
+            return translate(text, kind).num_states()
+    run("a U b")  # warm up: imports, the parser's tables
+    t0 = time.perf_counter()
+    states = sum(run(text) for text in formulas)
+    return {"seconds": time.perf_counter() - t0, "states": states}
+
+
+def least_time(tool: str, kind: str, args: argparse.Namespace) -> float:
+    """The least seconds of ``args.repeats`` passes, each in a fresh process."""
+    command = [sys.executable, __file__, "--formulas", str(args.formulas), "--one-pass", tool, kind]
+    passes = [subprocess.run(command, check=True, capture_output=True, text=True).stdout
+              for _ in range(max(1, args.repeats))]
+    return min(json.loads(out)["seconds"] for out in passes)
+
+
+def live_spot_times(formulas: list[str], ours: dict[str, float], args: argparse.Namespace) -> None:
     """Spot's states and translation time for the same formulas in this run, and ltlmon's
     time as a multiple of Spot's; nothing when Spot is not installed."""
     try:
@@ -82,11 +121,10 @@ def live_spot_times(formulas: list[str], ours: dict[str, float]) -> None:
     except ImportError:
         return
     for kind, options in SPOT_OPTIONS.items():
-        spot_lib.translate("a", *options)  # warm up
-        t0 = time.perf_counter()
         states = sum(spot_lib.translate(t, *options).num_states() for t in formulas)
-        elapsed = time.perf_counter() - t0
-        print(f"spot {kind:5} {states:6d} states {elapsed:8.2f} s   ltlmon time / spot = {ours[kind] / elapsed:.1f}")
+        elapsed = least_time("spot", kind, args)
+        print(f"spot {kind:5} {states:6d} states {elapsed:8.2f} s   "
+              f"ltlmon time / spot = {ours[kind] / elapsed:.1f}")
 
 
 if __name__ == "__main__":
