@@ -14,6 +14,7 @@ import pytest
 from ltlmon.algorithms.tableau import Tableau, _tableau, tableau_variants
 from ltlmon.automata.guards import Alphabet
 from ltlmon.logic.parser import parse
+from ltlmon.logic.semantics import holds
 from ltlmon.logic.simplify import simplify
 
 from conftest import LITERATURE
@@ -63,3 +64,34 @@ def test_both_variants_are_kept_where_they_differ():
     assert _edges_by_name(merged) != _edges_by_name(separate)
     g, alphabet = _nnf("((p1 U p2) U p3) U p4")
     assert len(tableau_variants(g, alphabet)) == 1
+
+
+@pytest.mark.parametrize("text, suspended", [
+    ("(FG a | GF b) & ((FG c & GF d) | FG e | GF f)", True), ("GF a & F(b & X c)", True),
+    ("F a & F b", False), ("FG a | GF b", False), ("F(a & X F b) & GF c", False),
+])
+def test_a_transient_eventual_state_gets_an_unmarked_loop_and_keeps_its_language(text, suspended):
+    """The loop of _suspend_eventual_states on the initial state where the tableau makes it
+    transient (``suspended``; the others loop already), on every letter, without marks; the
+    raw tableau still agrees with the semantics on lassos with a prefix of at most one letter
+    and a loop of one or two."""
+    g, alphabet = _nnf(text)
+    aut, _ = _tableau(g, alphabet, False, None)
+    loops = [e for e in aut.edges[aut.initial] if e.dst == aut.initial]
+    assert any(e.guard == alphabet.full and e.marks == 0 for e in loops) == suspended
+    atoms = alphabet.atoms
+    letters = range(1 << len(atoms))
+    words = [(p, l) for p in [(), *((x,) for x in letters)]
+             for l in [*((x,) for x in letters), *((x, y) for x in letters for y in letters)]]
+    for prefix, loop in words[:: max(1, len(words) // 400)]:
+        expected = holds(text, [{atoms[i] for i in range(len(atoms)) if x >> i & 1} for x in prefix],
+                         [{atoms[i] for i in range(len(atoms)) if x >> i & 1} for x in loop])
+        assert aut.accepts_letters(prefix, loop) == expected, (prefix, loop)
+
+
+def test_the_loop_lets_simulation_merge_the_waiting_states():
+    """ms-phi-s with n = 3 (Spot's genltl): 7 states and 31 edges, as Spot's TGBA (9 states before)."""
+    from ltlmon import translate
+
+    aut = translate("(FGa3 | GFb3) & ((FGa2 & GFb2) | ((FGa1 | GFb1) & FGa0 & GFb0))", "tgba")
+    assert (aut.num_states(), aut.num_edges()) == (7, 31)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from bisect import bisect_left
 
-from ..automata.automaton import Automaton, Edge
+from ..automata.automaton import Automaton, Edge, scc_numbers
 from ..automata.explore import Exploration
 from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..errors import TooLarge
@@ -32,7 +32,7 @@ from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.printer import to_spot
 from ..logic.simplify import _Simplifier
-from ..logic.syntactic import is_syntactic_safety
+from ..logic.syntactic import is_eventual, is_syntactic_safety
 
 Obligations = frozenset[Formula]
 Term = tuple[Guard, Obligations, Obligations]
@@ -358,8 +358,27 @@ def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
                 pending |= 1 << sets[e]
             row.append(Edge(dst, guard, full & ~pending))
         edges.append(row)
+    if sets:
+        _suspend_eventual_states(states.keys, edges, alphabet)
     names = [tab.sort_key(s) for s in states.keys]
     return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names), shared
+
+
+def _suspend_eventual_states(formulas: list[Formula], edges: list[list[Edge]], alphabet: Alphabet) -> None:
+    """Give each transient state whose formula is eventual (``f ≡ F f``) a self-loop
+    on every letter, with no acceptance mark (Spot's tableau does the same for such
+    formulas).  The language stays: a run that takes the loop at all takes it finitely
+    often (the state is on no other cycle, and an accepting run cannot stay on an
+    unmarked loop), so it reads some prefix and then a word of ``f``: ``Σ* L(f) = L(f)``.
+    The loop lets simulation merge the copies that wait for ``f``'s eventualities:
+    ``(FG a | GF b) & ((FG c & GF d) | ...)`` has one waiting state, not one per disjunct."""
+    scc_of = scc_numbers([[e.dst for e in out] for out in edges])
+    size = [0] * len(edges)
+    for c in scc_of:
+        size[c] += 1
+    for q, f in enumerate(formulas):
+        if size[scc_of[q]] == 1 and all(e.dst != q for e in edges[q]) and f is not fm.TRUE and is_eventual(f):
+            edges[q].append(Edge(q, alphabet.full, 0))
 
 
 def _share_letters(terms: list[Term]) -> bool:
