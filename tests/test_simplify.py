@@ -41,6 +41,8 @@ from strategies import formula_with_atoms, lassos
     ("G a & a", "G a"), ("G a | a", "a"),
     ("G a | (a U b)", "a W b"), ("(a M b) | G b", "a R b"), ("(a W b) & F b", "a U b"),
     ("(a R b) & F a", "a M b"),
+    ("a U (b | G a)", "a W b"), ("a U G a", "G a"), ("a W (G a | b | c)", "a W (b | c)"),
+    ("a R (b & F a)", "a M b"), ("a M (F a & b)", "a M b"), ("a R F a", "F a"),
     ("F(a | F b)", "F(a | b)"), ("F(a | G b)", "F(a | G b)"), ("F X G a", "F G a"),
     ("F G(a | G b)", "F(G a | G b)"), ("F G X a", "F G a"),
     ("G(a & F b)", "G a & G F b"), ("G(a & G b)", "G(a & b)"), ("G X F a", "G F a"),
@@ -75,3 +77,19 @@ def test_simplify_is_idempotent_and_never_grows_nnf(f):
     g = simplify(f)
     assert simplify(g) is g
     assert g.size <= nnf(f).size
+
+
+@pytest.mark.parametrize("text", ["a U (b | G a)", "a W (b | c | G a)", "a R (b & F a)", "a M (b & c & F a)",
+                                  "(a | c) U (b | G(a | c))"])
+def test_the_until_with_its_own_globally_rules_agree_with_the_semantics_on_every_short_lasso(text):
+    """``a U (b | G a) = a W b`` and its duals, on every lasso over the formula's atoms with a
+    prefix of at most two letters and a loop of one or two."""
+    f = parse(text)
+    atoms = sorted(f.atoms())
+    letters = [{atom for i, atom in enumerate(atoms) if x >> i & 1} for x in range(1 << len(atoms))]
+    prefixes = [[]] + [[x] for x in letters] + [[x, y] for x in letters for y in letters]
+    loops = [[x] for x in letters] + [[x, y] for x in letters for y in letters]
+    g = simplify(f)
+    for prefix in prefixes:
+        for loop in loops:
+            assert holds(g, prefix, loop) == holds(f, prefix, loop), (text, str(g), prefix, loop)

@@ -204,9 +204,27 @@ class _Simplifier:
                 return self._f(a)
             if a is b or self.implies(b, a):
                 return b
+        # a U (c | G a) = a W (c | G a) = a W c, and dually a R (c & F a) = a M (c & F a) = a M c
+        if op in (fm.U_OP, fm.W_OP):
+            rest = self._without(fm.OR, b, self._g(a))
+            if rest is not None:
+                return self._binary(fm.W_OP, a, rest)
+        else:
+            rest = self._without(fm.AND, b, self._f(a))
+            if rest is not None:
+                return self._binary(fm.M_OP, a, rest)
         if a.op == fm.X_OP and b.op == fm.X_OP:
             return self._x(self._binary(op, a.children[0], b.children[0]))
         return fm.CONSTRUCTORS[op](a, b)
+
+    def _without(self, op: str, f: Formula, part: Formula) -> Formula | None:
+        """``f`` (an ``op`` junction or a single formula) without the operand ``part``,
+        or None when ``part`` is not one of its operands."""
+        if f is part:
+            return fm.FALSE if op == fm.OR else fm.TRUE
+        if f.op == op and part in f.children:
+            return self._junction(op, [k for k in f.children if k is not part])
+        return None
 
     def _and(self, kids: list[Formula]) -> Formula:
         return self._junction(fm.AND, kids)
