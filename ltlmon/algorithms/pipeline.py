@@ -15,6 +15,7 @@ from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_obligation
+from .containment import drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .product import product
@@ -57,6 +58,14 @@ def _translate(f: Formula, type: str, jumps: str) -> Automaton:
     return result
 
 
+def simplified(f: Formula, alphabet: Alphabet) -> Formula:
+    """``f`` simplified (:func:`~ltlmon.logic.simplify.simplify`), less the top-level
+    operands that another one makes redundant (:mod:`.containment`)."""
+    g = simplify(f)
+    h = drop_redundant_operands(g, alphabet)
+    return g if h is g else simplify(h)
+
+
 def _distinct(automata: list[Automaton]) -> list[Automaton]:
     """The automata without repetitions (variants often build the same one)."""
     kept: list[Automaton] = []
@@ -71,7 +80,7 @@ def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]
     (the minimal WDBA, when there is one, first: preferred on ties), and the
     reduced TGBAs they came from."""
     alphabet = Alphabet(f.atoms())
-    g = simplify(f)
+    g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet)
     if type == "tgba":
         candidates = list(tgbas)
@@ -135,8 +144,9 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
     """The minimal weak DBA of ``formula``, or None when the formula is not
     an obligation property (or its subset construction is too large)."""
     f = as_formula(formula)
-    g = simplify(f)
-    return _checked_wdba(g, min(_tgbas(g, Alphabet(f.atoms())), key=_size))
+    alphabet = Alphabet(f.atoms())
+    g = simplified(f, alphabet)
+    return _checked_wdba(g, min(_tgbas(g, alphabet), key=_size))
 
 
 def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakDBA | None:

@@ -1,0 +1,59 @@
+"""Containment-based simplification: operands of a top-level ``&`` or ``|`` that another
+operand makes redundant, found with automata (as Spot's simplifier does with its
+containment checks).
+
+``A & B`` is ``B`` when ``L(B) ⊆ L(A)``, and ``A | B`` is ``B`` when ``L(A) ⊆ L(B)``.
+Inclusion is decided exactly, ``L(f) ⊆ L(g)`` iff ``L(f) ∩ L(!g)`` is empty, on the
+raw tableaux of ``f`` and ``!g`` (no reductions: the emptiness check needs any
+automaton, not a small one).  The syntactic rules of
+:mod:`ltlmon.logic.simplify` miss such pairs where the implication is semantic, e.g.
+``G(a -> F b) & ((X a U b) | X(!a R (!a | !b))) = G(a -> F b)``.
+
+Only formulas up to :data:`MAX_SIZE` nodes with at most :data:`MAX_OPERANDS`
+operands are tried, and a tableau above :data:`MAX_STATES` states gives up on that
+pair (the operand is kept): each pair costs two tableaux and a product.
+"""
+
+from __future__ import annotations
+
+from ..automata.guards import Alphabet
+from ..errors import TooLarge
+from ..logic import formula as fm
+from ..logic.formula import Formula
+from ..logic.nnf import negate
+from .product import product
+from .tableau import tableau_tgba
+
+MAX_SIZE = 80
+MAX_OPERANDS = 6
+MAX_STATES = 64
+
+
+def included(f: Formula, g: Formula, alphabet: Alphabet) -> bool | None:
+    """``L(f) ⊆ L(g)`` for NNF formulas over ``alphabet``; None when a tableau is too large."""
+    try:
+        left = tableau_tgba(f, alphabet, merge_successors=False, limit=MAX_STATES)
+        right = tableau_tgba(negate(g), alphabet, merge_successors=False, limit=MAX_STATES)
+    except TooLarge:
+        return None
+    return product(left, right).is_empty()
+
+
+def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
+    """``f`` without the operands of its top-level ``&`` (``|``) that another operand
+    implies (is implied by); ``f`` itself when nothing goes or it is too large to try."""
+    if f.op not in (fm.AND, fm.OR) or f.size > MAX_SIZE or len(f.children) > MAX_OPERANDS:
+        return f
+    kept = list(f.children)
+    for candidate in list(kept):
+        for other in kept:
+            if other is candidate:
+                continue
+            # A & B: drop A when B ⊆ A;  A | B: drop A when A ⊆ B
+            small, large = (other, candidate) if f.op == fm.AND else (candidate, other)
+            if included(small, large, alphabet):
+                kept.remove(candidate)
+                break
+    if len(kept) == len(f.children):
+        return f
+    return fm.And(*kept) if f.op == fm.AND else fm.Or(*kept)
