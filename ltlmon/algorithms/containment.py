@@ -45,9 +45,12 @@ def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
     if f.op not in (fm.AND, fm.OR) or f.size > MAX_SIZE or len(f.children) > MAX_OPERANDS:
         return f
     kept = list(f.children)
+    atoms = {k: set(k.atoms()) for k in kept}
     for candidate in list(kept):
         for other in kept:
-            if other is candidate:
+            # operands over disjoint atoms imply each other only when one is valid or
+            # unsatisfiable on its own, which the syntactic rules have seen to already
+            if other is candidate or atoms[other].isdisjoint(atoms[candidate]):
                 continue
             # A & B: drop A when B ⊆ A;  A | B: drop A when A ⊆ B
             small, large = (other, candidate) if f.op == fm.AND else (candidate, other)
