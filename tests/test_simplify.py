@@ -43,6 +43,7 @@ from strategies import formula_with_atoms, lassos
     ("(a R b) & F a", "a M b"),
     ("a U (b | G a)", "a W b"), ("a U G a", "G a"), ("a W (G a | b | c)", "a W (b | c)"),
     ("a R (b & F a)", "a M b"), ("a M (F a & b)", "a M b"), ("a R F a", "F a"),
+    ("G !a | F(a & F b)", "!a W (a & F b)"), ("G a | F(!a & b)", "G a | F(!a & b)"),
     ("F(a | F b)", "F(a | b)"), ("F(a | G b)", "F(a | G b)"), ("F X G a", "F G a"),
     ("F G(a | G b)", "F(G a | G b)"), ("F G X a", "F G a"),
     ("G(a & F b)", "G a & G F b"), ("G(a & G b)", "G(a & b)"), ("G X F a", "G F a"),
@@ -80,10 +81,11 @@ def test_simplify_is_idempotent_and_never_grows_nnf(f):
 
 
 @pytest.mark.parametrize("text", ["a U (b | G a)", "a W (b | c | G a)", "a R (b & F a)", "a M (b & c & F a)",
-                                  "(a | c) U (b | G(a | c))"])
+                                  "(a | c) U (b | G(a | c))", "G !a | F(a & F b)",
+                                  "G(a | c) | F(!a & !c & F b & GF d)"])
 def test_the_until_with_its_own_globally_rules_agree_with_the_semantics_on_every_short_lasso(text):
-    """``a U (b | G a) = a W b`` and its duals, on every lasso over the formula's atoms with a
-    prefix of at most two letters and a loop of one or two."""
+    """``a U (b | G a) = a W b``, its duals and ``G x | F(!x & e) = x W (!x & e)``, on every
+    lasso over the formula's atoms with a prefix of at most two letters and a loop of one or two."""
     f = parse(text)
     atoms = sorted(f.atoms())
     letters = [{atom for i, atom in enumerate(atoms) if x >> i & 1} for x in range(1 << len(atoms))]
