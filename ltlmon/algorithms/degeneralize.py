@@ -22,12 +22,14 @@ from ..automata.explore import Exploration
 from .reduce import scc_info
 
 
-def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False) -> Automaton:
+def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
+                 reverse: bool = False) -> Automaton:
     """An equivalent Büchi automaton (one acceptance set).
 
     ``carry`` (transition-based only): let the sets on the edge that completes
-    a round count towards the next round too.  Sound either way; which gives
-    the smaller automaton depends on the automaton.
+    a round count towards the next round too.  ``reverse``: wait for the
+    acceptance sets in descending order instead of ascending.  Sound either
+    way; which gives the smaller automaton depends on the automaton.
     """
     if aut.num_sets == 1 and aut.state_based == state_based:
         return aut
@@ -42,6 +44,8 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False) 
     for s, ok in enumerate(accepting):
         if ok:
             levels[s] = [k for k in range(aut.num_sets) if not common.get(s, 0) >> k & 1]
+            if reverse:
+                levels[s].reverse()
 
     states: Exploration[tuple[int, int]] = Exploration()
     first_level: dict[int, int] = {}  # the level q was first reached with

@@ -86,8 +86,10 @@ def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]
         candidates = list(tgbas)
     else:
         # Degeneralisation variants: neither is always smaller either.
-        variants = [dict(state_based=True)] if type == "buchi" else [dict(state_based=False, carry=c)
-                                                                      for c in (False, True)]
+        # (either order of the acceptance sets for state-based output: 626 -> 619 states
+        # on the literature set; for TBAs it saved 1 state of 587, not worth two more reductions)
+        variants = ([dict(state_based=True, reverse=r) for r in (False, True)] if type == "buchi"
+                    else [dict(state_based=False, carry=c) for c in (False, True)])
         candidates = []
         for a in tgbas:
             if _is_reduced_tba(a, type):
