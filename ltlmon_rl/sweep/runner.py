@@ -123,18 +123,22 @@ def _prepare(job: RunJob, cache: RunCache | None, force: bool) -> str | None:
     return None
 
 
-def _outcome(job: RunJob, status: dict) -> tuple[str, bool]:
-    """The line reporting a finished job, and whether it failed."""
+def _outcome(job: RunJob, status: dict) -> tuple[str, str | None]:
+    """The line reporting a finished job, and ``"failed"`` or ``"interrupted"`` when it
+    did not finish (None when it did, or was skipped)."""
     state = status.get("state")
     if state == "done":
-        return f"{job.name}: trained and evaluated", False
+        return f"{job.name}: trained and evaluated", None
     if state == "skipped":
-        return f"{job.name}: skipped, {status.get('error', 'locked by another trainer')}", False
+        return f"{job.name}: skipped, {status.get('error', 'locked by another trainer')}", None
     stage = status.get("stage", "setup")
+    if state == "interrupted":     # cancelled: resumable, not a failure
+        where = f"({stage}), see {job.log}" if stage != "setup" and job.log.exists() else \
+            f"({stage}): {status.get('error', 'cancelled')}"
+        return f"{job.name}: INTERRUPTED {where}", "interrupted"
     if stage == "setup" or not job.log.exists():
-        return f"{job.name}: FAILED ({stage}): {status.get('error', 'unknown error')}", True
-    word = "INTERRUPTED" if state == "interrupted" else "FAILED"
-    return f"{job.name}: {word} ({stage}), see {job.log}", True
+        return f"{job.name}: FAILED ({stage}): {status.get('error', 'unknown error')}", "failed"
+    return f"{job.name}: FAILED ({stage}), see {job.log}", "failed"
 
 
 def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | None = None, force: bool = False,
@@ -145,7 +149,7 @@ def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | Non
     for job in jobs:
         check_same_run(job)
     cache = RunCache(cache_root) if cache_root is not None else None
-    failures = []
+    unfinished: dict[str, list[str]] = {"failed": [], "interrupted": []}
     progress = SweepProgress(backend.description)
 
     def report(message: str) -> None:
@@ -169,10 +173,10 @@ def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | Non
                 progress.submitted(job)
             while backend.pending():
                 for job, status in backend.wait(poll):
-                    message, failed = _outcome(job, status)
+                    message, kind = _outcome(job, status)
                     progress.done(job, status.get("state", "failed"))
-                    if failed:
-                        failures.append(message)
+                    if kind is not None:
+                        unfinished[kind].append(message)
                     report(message)
                 progress.update()
         except KeyboardInterrupt:     # let the running runs save a checkpoint, then stop
@@ -188,5 +192,10 @@ def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | Non
         progress.clear()
         say(f"{backend.description}: {len(todo)} run{'s' if len(todo) != 1 else ''} in "
             f"{time.monotonic() - started:.0f} s")
-    if failures:
-        raise RunFailed(f"{len(failures)} of {len(jobs)} runs failed:\n" + "\n".join(failures))
+    failed, interrupted = unfinished["failed"], unfinished["interrupted"]
+    if failed or interrupted:
+        counts = [f"{len(failed)} of {len(jobs)} runs failed"] if failed else []
+        if interrupted:
+            counts.append(f"{len(interrupted)} of {len(jobs)} runs interrupted (run the same command "
+                          "again to resume them)")
+        raise RunFailed("; ".join(counts) + ":\n" + "\n".join(failed + interrupted))

@@ -233,3 +233,17 @@ def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_
     assert not (tmp_path / CANCEL).exists()
     assert run_in_process(job)["error"].startswith("cannot start a worker process")
 
+
+
+def test_a_sweep_cancelled_by_its_markers_reports_interrupted_runs_not_failures(tmp_path, capsys, monkeypatch):
+    """The markers are how a sweep running in the background (which ignores SIGINT) is
+    stopped: its runs end interrupted, and the sweep says they resume, not that they failed."""
+    exp = _experiment(tmp_path)
+    for job in jobs_of(exp, tmp_path / "out"):
+        Path(job.directory).mkdir(parents=True)
+        request_cancel(job)                         # cancelled before the sweep starts them
+    monkeypatch.setattr("ltlmon_rl.sweep.backends.clear_cancel", lambda job: None)   # submit would clear them
+    with pytest.raises(RunFailed, match=r"^2 of 2 runs interrupted \(run the same command again"):
+        run_experiment(exp, tmp_path / "out", backend=LocalBackend(1), cache=False)
+    out = capsys.readouterr().out
+    assert "PPO-s0: INTERRUPTED (setup): cancelled before it started" in out and "FAILED" not in out
