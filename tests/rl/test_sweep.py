@@ -235,7 +235,8 @@ def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_
 
 
 
-def test_a_sweep_cancelled_by_its_markers_reports_interrupted_runs_not_failures(tmp_path, capsys, monkeypatch):
+def test_a_sweep_cancelled_by_its_markers_reports_interrupted_runs_not_failures(tmp_path, capsys,
+                                                                              monkeypatch):
     """The markers are how a sweep running in the background (which ignores SIGINT) is
     stopped: its runs end interrupted, and the sweep says they resume, not that they failed."""
     exp = _experiment(tmp_path)
