@@ -16,6 +16,7 @@ pair (the operand is kept): each pair costs two tableaux and a product.
 
 from __future__ import annotations
 
+from ..automata.automaton import Automaton
 from ..automata.guards import Alphabet
 from ..errors import TooLarge
 from ..logic import formula as fm
@@ -31,12 +32,30 @@ MAX_STATES = 64
 
 def included(f: Formula, g: Formula, alphabet: Alphabet) -> bool | None:
     """``L(f) ⊆ L(g)`` for NNF formulas over ``alphabet``; None when a tableau is too large."""
-    try:
-        left = tableau_tgba(f, alphabet, merge_successors=False, limit=MAX_STATES)
-        right = tableau_tgba(negate(g), alphabet, merge_successors=False, limit=MAX_STATES)
-    except TooLarge:
-        return None
-    return product(left, right).is_empty()
+    return _Inclusion(alphabet).included(f, g)
+
+
+class _Inclusion:
+    """Inclusion checks over one alphabet, each operand's tableau and its negation's
+    built once (a junction of k operands asks up to k(k-1) pairs)."""
+
+    def __init__(self, alphabet: Alphabet):
+        self.alphabet = alphabet
+        self.tableaux: dict[Formula, Automaton | None] = {}
+
+    def tableau(self, f: Formula) -> Automaton | None:
+        if f not in self.tableaux:
+            try:
+                self.tableaux[f] = tableau_tgba(f, self.alphabet, merge_successors=False, limit=MAX_STATES)
+            except TooLarge:
+                self.tableaux[f] = None
+        return self.tableaux[f]
+
+    def included(self, f: Formula, g: Formula) -> bool | None:
+        left, right = self.tableau(f), self.tableau(negate(g))
+        if left is None or right is None:
+            return None
+        return product(left, right).is_empty()
 
 
 def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
@@ -44,6 +63,7 @@ def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
     implies (is implied by); ``f`` itself when nothing goes or it is too large to try."""
     if f.op not in (fm.AND, fm.OR) or f.size > MAX_SIZE or len(f.children) > MAX_OPERANDS:
         return f
+    inclusion = _Inclusion(alphabet)
     kept = list(f.children)
     atoms = {k: set(k.atoms()) for k in kept}
     for candidate in list(kept):
@@ -54,7 +74,7 @@ def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
                 continue
             # A & B: drop A when B ⊆ A;  A | B: drop A when A ⊆ B
             small, large = (other, candidate) if f.op == fm.AND else (candidate, other)
-            if included(small, large, alphabet):
+            if inclusion.included(small, large):
                 kept.remove(candidate)
                 break
     if len(kept) == len(f.children):

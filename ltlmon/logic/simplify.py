@@ -268,6 +268,8 @@ class _Simplifier:
         elif merged:
             items[fm.CONSTRUCTORS[merge_op](merged[0])] = None
         parts = self._weaken_pairs(self._in_context(list(items), is_and), is_and)
+        if not is_and:
+            parts = self._first_exits(parts)
         # Contradictions / tautologies and implied operands.
         keep: list[Formula] = []
         for i, x in enumerate(parts):
@@ -353,26 +355,25 @@ class _Simplifier:
                     out.append(self._binary(ctor(*p.children).op, *p.children))
                     continue
             out.append(p)
-        out = [p for p in out if p not in used]
-        return out if is_and else self._first_exits(out)
+        return [p for p in out if p not in used]
 
     def _first_exits(self, parts: list[Formula]) -> list[Formula]:
         """``G x | F(!x & e) = x W (!x & e)`` for eventual ``e`` (one or more conjuncts):
         a position where ``!x & e`` holds comes no earlier than the first ``!x``, and ``e``
         holds there too (an eventual formula holds before any position where it holds).
         The W form commits at the first ``!x`` instead of guessing where ``e`` starts."""
-        globally = {p.children[0]: p for p in parts if p.op == fm.G_OP}
+        # each G x with !x: the exit an F operand's body must contain
+        globally = {p: (p.children[0], self.negate(p.children[0])) for p in parts if p.op == fm.G_OP}
         if not globally:
             return parts
         out, used = [], set()
         for p in parts:
-            if p.op == fm.F_OP and p not in used:
+            if p.op == fm.F_OP:
                 body = p.children[0]
                 conj = body.children if body.op == fm.AND else (body,)
-                for x, g in globally.items():
+                for g, (x, exit_) in globally.items():
                     if g in used:
                         continue
-                    exit_ = Converter().convert(x, True)      # !x in negation normal form
                     rest = [k for k in conj if k is not exit_]
                     if len(rest) < len(conj) and rest and all(is_eventual(k) for k in rest):
                         used.add(g)

@@ -236,14 +236,17 @@ class RayBackend:
     def warm_up(self) -> None:
         """Start Ray (or connect to ``address``) in the background, unless it is already up:
         its start-up then overlaps the driver's own preparation (:mod:`.ray_session`)."""
-        if self._session is None:
-            settle()         # a shutdown still under way would otherwise look like a running Ray
-        if self._session is None and not self.ray.is_initialized():
-            if self.address:
-                options: dict[str, Any] = {"address": self.address, "log_to_driver": False, "logging_level": "ERROR"}
-            else:
-                options = local_ray_options(self.jobs * self.cpus_per_run)
-            self._session = RaySession(self.ray, options)
+        if self._session is not None:
+            return
+        settle()             # a shutdown still under way would otherwise look like a running Ray
+        if self.ray.is_initialized():
+            return
+        if self.address:
+            options: dict[str, Any] = {"address": self.address, "log_to_driver": False,
+                                       "logging_level": "ERROR"}
+        else:
+            options = local_ray_options(self.jobs * self.cpus_per_run)
+        self._session = RaySession(self.ray, options)
 
     def start(self) -> None:
         self.warm_up()
