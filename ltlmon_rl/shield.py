@@ -23,7 +23,11 @@ brought to the real environment's state layer by layer: layers with
 snapshot, and gymnasium's bookkeeping wrappers (time limit, order and
 passive checks) copy their counters.  A chain with any other layer is
 deep-copied for every prediction, which is exact too but costs a few
-milliseconds for a MuJoCo environment.
+milliseconds for a MuJoCo environment.  Such a fresh copy, stepped once
+(horizon 1) with the action finally chosen, *is* that step of the
+environment: the shield adopts it as its environment instead of stepping the
+real one again, which halves the simulation on highway-env (where the copy
+takes 4 ms and a step 19).
 
 Shortcut: an environment whose ``labels_fixed_for(steps, propositions,
 action)`` says that its labels cannot change, nor the episode end, within
@@ -39,7 +43,7 @@ are the cost wrapper of a self-labelling env and gymnasium bookkeeping take it.
 from __future__ import annotations
 
 import copy
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -108,10 +112,16 @@ class _LookaheadWrapper(gym.Wrapper):
     def predicted_cost(self, action: Any) -> float:
         """The cost the wrapped environment would report for ``action`` followed by
         ``horizon - 1`` steps of the fallback action (summed; nothing real is stepped)."""
+        return self._lookahead(action)[0]
+
+    def _lookahead(self, action: Any) -> tuple[float, _Stepped | None]:
+        """``predicted_cost(action)``, and the stepped copy when it is a fresh deep copy
+        stepped exactly once (horizon 1, or the episode ended): that step of the
+        environment, for :meth:`step` to adopt."""
         if self._shortcut is not None:
             cost = _cost_if_labels_fixed(*self._shortcut, self.horizon, None)
             if cost is not None:
-                return cost
+                return cost, None
         states = _snapshots(self.env)
         if states is None:
             twin = copy.deepcopy(self.env)
@@ -124,7 +134,8 @@ class _LookaheadWrapper(gym.Wrapper):
             _restore(twin, states)
         total = 0.0
         for step in range(self.horizon):
-            _, _, terminated, truncated, info = twin.step(action if step == 0 else self.fallback)
+            result = twin.step(action if step == 0 else self.fallback)
+            _, _, terminated, truncated, info = result
             total += float(info["cost"])
             if terminated or truncated:
                 break
@@ -132,8 +143,9 @@ class _LookaheadWrapper(gym.Wrapper):
             if rest and shortcut is not None:
                 held = _cost_if_labels_fixed(*shortcut, rest, self.fallback)
                 if held is not None:
-                    return total + held
-        return total
+                    return total + held, None
+        once = step == 0 and states is None
+        return total, (_Stepped(action, twin, result) if once else None)
 
     def reset(self, **kwargs):
         self.interventions = 0
@@ -141,22 +153,39 @@ class _LookaheadWrapper(gym.Wrapper):
         info["shield_interventions"] = 0
         return obs, info
 
-    def replacement(self, action: Any, cost: float) -> Any:  # pragma: no cover - overridden
-        """The action to take instead of ``action``, whose predicted cost is ``cost``."""
+    def replacement(self, action: Any, cost: float,
+                    stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:  # pragma: no cover
+        """The action to take instead of ``action`` (whose predicted cost is ``cost`` and
+        lookahead ``stepped``), and the chosen action's stepped copy where there is one."""
         raise NotImplementedError
 
     def step(self, action):
         chosen = action
         intervened = False
-        cost = self.predicted_cost(action)
+        cost, stepped = self._lookahead(action)
         if cost > 0:
-            chosen = self.replacement(action, cost)
+            chosen, stepped = self.replacement(action, cost, stepped)
             intervened = not np.array_equal(np.asarray(chosen), np.asarray(action))
         self.interventions += intervened
-        obs, reward, terminated, truncated, info = self.env.step(chosen)
+        if stepped is not None and stepped.action is chosen:
+            # the copy took this very step: it becomes the environment (see the module docstring)
+            self.env = stepped.env
+            if self._shortcut is not None:
+                self._shortcut = _shortcut_layers(self.env)
+            obs, reward, terminated, truncated, info = stepped.result
+        else:
+            obs, reward, terminated, truncated, info = self.env.step(chosen)
         info["shield_intervened"] = intervened
         info["shield_interventions"] = self.interventions
         return obs, reward, terminated, truncated, info
+
+
+class _Stepped(NamedTuple):
+    """A deep copy of the environment chain after one step with ``action``, and that step's result."""
+
+    action: Any
+    env: gym.Env
+    result: tuple
 
 
 def _shortcut_layers(env: gym.Env) -> tuple[Any, LTLCostWrapper, list[gym.wrappers.TimeLimit]] | None:
@@ -212,15 +241,16 @@ class ShieldWrapper(_LookaheadWrapper):
             return [zero] + randoms
         raise TypeError(f"ShieldWrapper supports Discrete and Box actions, not {space}")
 
-    def replacement(self, action: Any, cost: float) -> Any:
+    def replacement(self, action: Any, cost: float,
+                    stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:
         best, best_cost = action, cost     # a candidate must be strictly safer to replace it
         for candidate in self.candidates(action):
-            predicted = self.predicted_cost(candidate)
+            predicted, candidate_stepped = self._lookahead(candidate)
             if predicted < best_cost:
-                best, best_cost = candidate, predicted
+                best, best_cost, stepped = candidate, predicted, candidate_stepped
                 if predicted == 0:
                     break
-        return best
+        return best, stepped
 
 
 class MaskWrapper(_LookaheadWrapper):
@@ -230,5 +260,5 @@ class MaskWrapper(_LookaheadWrapper):
     def __init__(self, env: gym.Env, fallback: Any = None, *, horizon: int = 1):
         super().__init__(env, fallback, horizon)
 
-    def replacement(self, action: Any, cost: float) -> Any:
-        return self.fallback
+    def replacement(self, action: Any, cost: float, stepped: _Stepped | None = None) -> tuple[Any, None]:
+        return self.fallback, None
