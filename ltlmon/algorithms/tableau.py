@@ -63,6 +63,7 @@ class Tableau:
         self.tested: dict[Formula, set[Formula]] = {}
         self.implied_by: dict[Formula, set[Formula]] = {}
         self.successors: dict[frozenset[Obligations], Formula] = {}
+        self.safety: dict[Formula, bool] = {}
 
     def without_implied(self, obligations: Obligations) -> Obligations:
         """Drop obligations without eventualities that another such obligation
@@ -78,7 +79,15 @@ class Tableau:
             return cached
         given = obligations
         obligations = _without_reasserted(obligations)
-        safe = sorted((f for f in obligations if is_syntactic_safety(f)), key=self.sort_key)
+        safety = self.safety
+        safe = []
+        for f in obligations:
+            is_safe = safety.get(f)
+            if is_safe is None:
+                is_safe = safety[f] = is_syntactic_safety(f)
+            if is_safe:
+                safe.append(f)
+        safe.sort(key=self.sort_key)
         dropped = set()
         if len(safe) > 1:
             implies = self.implication.implies
@@ -127,9 +136,31 @@ class Tableau:
         if op == fm.NOT:
             return [(A.literal(kids[0].name, False), _EMPTY, _EMPTY)]
         if op == fm.AND:
-            result = [(A.full, _EMPTY, _EMPTY)]
+            # The operands with one term (literals, X f, ...) are joined into one term
+            # first: a product with one term changes no other term's place, and a
+            # letter that normalising removes from a term because a smaller term reads
+            # it stays removed or the term dies alike in either order (the smaller
+            # term dies only on letters or obligations that kill the larger one).
+            guard, nxt, postponed = A.full, _EMPTY, _EMPTY
+            several = []
             for k in kids:
-                result = self._product(result, self.terms(k))
+                terms = self.terms(k)
+                if len(terms) != 1:
+                    if not terms:
+                        return []
+                    several.append(terms)
+                    continue
+                g, n, p = terms[0]
+                guard = guard & g
+                if n:
+                    nxt = nxt | n if nxt else n
+                if p:
+                    postponed = postponed | p if postponed else p
+            if not guard or _contradictory(nxt):
+                return []
+            result = [(guard, nxt, postponed)]
+            for terms in several:
+                result = self._product(result, terms)
             return result
         if op == fm.OR:
             return self._normalise([t for k in kids for t in self.terms(k)])
