@@ -50,6 +50,9 @@ from strategies import formula_with_atoms, lassos
     ("G F(a & F b)", "G F a & G F b"), ("G F X a", "G F a"),
     ("G(a & X F(b & X F c))", "G a & G F b & G F c"),
     ("a & ((a & b) | c)", "a & (b | c)"), ("a | ((a | b) & c)", "a | (b & c)"),
+    ("G a W b", "G a | b"), ("F G a W b", "b | F G a"), ("F a M b", "F a & b"), ("G F a M b", "b & G F a"),
+    ("G F(a | G F b)", "G F(a | b)"), ("G F(a | F G b)", "G F(a | G b)"), ("F G(a & G F b)", "G F b & F G a"),
+    ("F G(a & F G b)", "F G(a & b)"),
     # negation normal form
     ("!(a U b)", "!a R !b"), ("!(a W b)", "!a M !b"), ("!F a", "G !a"), ("!X a", "X !a"),
     ("a -> b", "!a | b"), ("!(a -> b)", "a & !b"),
@@ -82,7 +85,8 @@ def test_simplify_is_idempotent_and_never_grows_nnf(f):
 
 @pytest.mark.parametrize("text", ["a U (b | G a)", "a W (b | c | G a)", "a R (b & F a)", "a M (b & c & F a)",
                                   "(a | c) U (b | G(a | c))", "G !a | F(a & F b)",
-                                  "G(a | c) | F(!a & !c & F b & GF d)"])
+                                  "G(a | c) | F(!a & !c & F b & GF d)", "FG(a | X b) W c", "GF(a & X b) M c",
+                                  "GF(a | GF(b & c))", "FG(a & X GF b)"])
 def test_the_until_with_its_own_globally_rules_agree_with_the_semantics_on_every_short_lasso(text):
     """``a U (b | G a) = a W b``, its duals and ``G x | F(!x & e) = x W (!x & e)``, on every
     lasso over the formula's atoms with a prefix of at most two letters and a loop of one or two."""

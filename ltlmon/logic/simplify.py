@@ -16,7 +16,8 @@ random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
 * temporal: ``F e = e``, ``G u = u``, ``X s = s``, ``F(a & s) = F a & s``,
   ``G(a | s) = G a | s``, ``F(a | F b) = F(a | b)``, ``F(a U b) = F b``,
   ``G(a R b) = G b``, ``G(a W b) = G(a | b)``, ``F(a M b) = F(a & b)``,
-  ``a U e = e``, ``a R u = u``, ``a U b = b`` when ``a`` implies ``b``,
+  ``a U e = e``, ``a R u = u``, ``u W b = u | b``, ``e M b = e & b``,
+  ``GF(a | s) = GF a | s``, ``FG(a & s) = FG a & s``, ``a U b = b`` when ``a`` implies ``b``,
   ``X a & X b = X(a & b)``, ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``
   (suspendable operands too, and ``F a | e = F(a | e)``: one postponed
   eventuality instead of several, Spot's ``F(G a | GF b)`` for ``FG a | GF b``),
@@ -125,6 +126,12 @@ class _Simplifier:
             body = kids[0]
             if body.op == fm.X_OP:
                 return self._f(self._g(body.children[0]))  # FG X a = FG a
+            if body.op == fm.AND:
+                # FG(a & s) = FG a & s
+                susp = [k for k in body.children if is_suspendable(k)]
+                if susp:
+                    rest = [k for k in body.children if not is_suspendable(k)]
+                    return self._and([self._f(self._g(self._and(rest)))] + susp)
             if body.op == fm.OR:
                 # FG(a | u) = FG a | F u
                 univ = [k for k in body.children if is_universal(k)]
@@ -162,6 +169,12 @@ class _Simplifier:
             body = kids[0]
             if body.op == fm.X_OP:
                 return self._g(self._f(body.children[0]))  # GF X a = GF a
+            if body.op == fm.OR:
+                # GF(a | s) = GF a | s
+                susp = [k for k in body.children if is_suspendable(k)]
+                if susp:
+                    rest = [k for k in body.children if not is_suspendable(k)]
+                    return self._or([self._g(self._f(self._or(rest)))] + susp)
             if body.op == fm.AND:
                 # GF(a & e) = GF a & G e
                 event = [k for k in body.children if is_eventual(k)]
@@ -195,6 +208,8 @@ class _Simplifier:
                 return self._g(a)
             if a is b or self.implies(a, b):
                 return b
+            if is_universal(a):
+                return self._or([a, b])      # u W b = u | b: u at the start holds for ever
         else:  # M
             if b is Fa or a is Fa:
                 return Fa
@@ -204,6 +219,8 @@ class _Simplifier:
                 return self._f(a)
             if a is b or self.implies(b, a):
                 return b
+            if is_eventual(a):
+                return self._and([a, b])     # e M b = e & b, the dual
         # a U (c | G a) = a W (c | G a) = a W c, and dually a R (c & F a) = a M (c & F a) = a M c
         if op in (fm.U_OP, fm.W_OP):
             rest = self._without(fm.OR, b, self._g(a))
