@@ -47,7 +47,7 @@ def _translate(f: Formula, type: str, jumps: str) -> Automaton:
         # (the breakpoint construction degeneralises them itself).
         # (only those smaller than every TBA: on the benchmark set the others
         # never gave the smallest LDBA).
-        tbas, tgbas = _candidates(f, "tba")
+        tbas, tgbas = _candidates(f, "tba", every_variant=True)   # more inputs, smaller LDBAs
         fewest = min(a.num_states() for a in tbas)
         inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
@@ -75,10 +75,12 @@ def _distinct(automata: list[Automaton]) -> list[Automaton]:
     return kept
 
 
-def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]]:
+def _candidates(f: Formula, type: str,
+                every_variant: bool = False) -> tuple[list[Automaton], list[Automaton]]:
     """Correct automata of the requested type from the construction variants
     (the minimal WDBA, when there is one, first: preferred on ties), and the
-    reduced TGBAs they came from."""
+    reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
+    variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`)."""
     alphabet = Alphabet(f.atoms())
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet)
@@ -90,14 +92,24 @@ def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]
         # on the literature set; for TBAs it saved 1 state of 587, not worth two more reductions)
         variants = ([dict(state_based=True, reverse=r) for r in (False, True)] if type == "buchi"
                     else [dict(state_based=False, carry=c) for c in (False, True)])
+        raws = [None if _is_reduced_tba(a, type) else _distinct([prune(degeneralize(a, **v))
+                                                                  for v in variants]) for a in tgbas]
+        fewest = min((d.num_states() for ds in raws if ds for d in ds), default=0)
+        ratio = float("inf") if every_variant else DEGENERALIZED_RATIO
         candidates = []
-        for a in tgbas:
-            if _is_reduced_tba(a, type):
+        reduced: list[tuple[Automaton, Automaton]] = []   # the variants often build the same automaton
+        for a, ds in zip(tgbas, raws):
+            if ds is None:
                 candidates.append(a)
-            else:
-                # the variants often build the same automaton: reduce it once
-                candidates += [simulation_reduce(d) for d in _distinct([prune(degeneralize(a, **v))
-                                                                         for v in variants])]
+                continue
+            for d in ds:
+                if d.num_states() > ratio * fewest:
+                    continue
+                done = next((r for raw, r in reduced if same_automaton(raw, d)), None)
+                if done is None:
+                    done = simulation_reduce(d)
+                    reduced.append((d, done))
+                candidates.append(done)
     smallest = min(tgbas, key=_size)
     # For the translation the subset construction also stops at a multiple of
     # the TGBA's size: on the literature set no WDBA that was kept needed more
@@ -107,6 +119,14 @@ def _candidates(f: Formula, type: str) -> tuple[list[Automaton], list[Automaton]
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
     return candidates, tgbas
+
+
+# Only the degeneralised automata within this factor of the fewest states (before
+# simulation) are reduced: on the literature set and 300 random formulas the others
+# never gave a smaller Büchi automaton (1.0x lost a state on the random TBAs), and they
+# were an eighth of the reductions (401 -> 349 on the random set).  The LDBA's inputs
+# are all reduced: fewer of them cost 10 of 1614 LDBA states on the random set.
+DEGENERALIZED_RATIO = 1.1
 
 
 def _is_reduced_tba(aut: Automaton, type: str) -> bool:
