@@ -9,8 +9,11 @@ A prediction (``ShieldWrapper.predicted_cost``) brings a twin of the environment
 ``copy.deepcopy`` of the whole wrapper chain per prediction.  On Zones the shield
 also skips the steps over which the env guarantees constant labels
 (``ZonesEnv.labels_fixed_for``; "shortcut" below).  highway-env has no snapshot, so
-its shield deep-copies.  All paths are timed in one run on the same states (a
-goal-seeker with random detours, so the robot crosses the arena), and their
+its shield deep-copies, and adopts the copy stepped with the action finally chosen
+as the environment ("adopt" below: the step is not simulated twice); the last line
+times whole shielded highway steps with and without adopting, on the same actions,
+and checks that both drive the same.  All paths are timed in one run on the same
+states (a goal-seeker with random detours, so the robot crosses the arena), and their
 predictions are checked to agree.  Results: ``benchmarks/results/shield_lookahead.txt``.
 """
 
@@ -79,12 +82,38 @@ def measure(env_name: str, spec: str, horizon: int, predictions: int, deepcopy_o
     print(line, flush=True)
 
 
+def shielded_steps(env_name: str, steps: int) -> None:
+    """Seconds per shielded step of ``env_name`` (always asking for one random action
+    sequence), adopting the stepped copies and stepping the env again."""
+    seconds, drives = {}, {}
+    for adopt in (True, False):
+        env = make_env(RunConfig(env_name, "ppo-shield", "specs/driving.toml", seed=3))
+        shield = env.env
+        if not adopt:
+            lookahead = shield._lookahead
+            shield._lookahead = lambda action, lookahead=lookahead: (lookahead(action)[0], None)
+        rng = np.random.default_rng(0)
+        env.reset(seed=3)
+        drive, start = [], time.perf_counter()
+        for _ in range(steps):
+            obs, reward, terminated, truncated, info = env.step(int(rng.integers(env.action_space.n)))
+            drive.append((float(reward), info["shield_intervened"]))
+            if terminated or truncated:
+                env.reset()
+        seconds[adopt], drives[adopt] = (time.perf_counter() - start) / steps, drive
+    interventions = sum(i for _, i in drives[True])
+    print(f"{env_name:18} horizon   1: shielded step {1e3 * seconds[True]:6.1f} ms adopting the stepped copy, "
+          f"{1e3 * seconds[False]:6.1f} ms stepping the env again ({steps} random actions, "
+          f"{interventions} interventions, same drive: {drives[True] == drives[False]})", flush=True)
+
+
 def main() -> None:
     predictions = int(sys.argv[1]) if len(sys.argv) > 1 else 300
     for horizon in (1, 10, 25):
         measure("zones-blocked", "specs/zones-safety.toml", horizon, predictions)
     measure("zones-blocked-10hz", "specs/zones-safety.toml", 10, predictions)
     measure("highway", "specs/driving.toml", 1, max(20, predictions // 10), deepcopy_only=True)
+    shielded_steps("highway-speed", max(30, predictions // 5))
 
 
 if __name__ == "__main__":
