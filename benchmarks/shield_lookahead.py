@@ -102,7 +102,7 @@ def shielded_steps(env_name: str, steps: int) -> None:
                 env.reset()
         seconds[adopt], drives[adopt] = (time.perf_counter() - start) / steps, drive
     interventions = sum(i for _, i in drives[True])
-    print(f"{env_name:18} horizon   1: shielded step {1e3 * seconds[True]:6.1f} ms adopting the stepped copy, "
+    print(f"{env_name:18} horizon   1: shielded step {1e3 * seconds[True]:6.1f} ms adopting the copy, "
           f"{1e3 * seconds[False]:6.1f} ms stepping the env again ({steps} random actions, "
           f"{interventions} interventions, same drive: {drives[True] == drives[False]})", flush=True)
 
