@@ -195,20 +195,6 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
         low = high = [[e.marks for e in out] for out in aut.edges]
     n = aut.num_states()
     edges = aut.edges
-    enabled = [FALSE] * n
-    for q, out in enumerate(edges):
-        for e in out:
-            enabled[q] |= e.guard
-    # Candidates: r enables every letter q does.  States are grouped by their
-    # enabled letters so that this costs (distinct guards)^2, not n^2.
-    groups: dict[Guard, list[int]] = {}
-    for q in range(n):
-        groups.setdefault(enabled[q], []).append(q)
-    sim: list[set[int]] = [set() for _ in range(n)]
-    for g1, members in groups.items():
-        above = [r for g2, rs in groups.items() if g1.implies(g2) for r in rs]
-        for q in members:
-            sim[q] = set(above)
     into: list[set[int]] = [set() for _ in range(n)]  # predecessors of each state
     for q, out in enumerate(edges):
         for e in out:
@@ -239,6 +225,21 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
         return node
 
     empty = FALSE.node
+    # Candidates: r reads every letter q does with at least the same marks (the
+    # successors aside: one step of the refinement).  States are grouped by these
+    # local signatures so that this costs (distinct signatures)^2, not n^2.
+    asked: dict[object, list[int]] = {}
+    offering: dict[object, list[int]] = {}
+    for q, out in enumerate(edges):
+        ask = _disjunction([e.guard.node & down(m) for e, m in zip(out, low[q])], empty)
+        offer = _disjunction([e.guard.node & down(m) for e, m in zip(out, high[q])], empty)
+        asked.setdefault(ask, []).append(q)
+        offering.setdefault(offer, []).append(q)
+    sim: list[set[int]] = [set() for _ in range(n)]
+    for ask, members in asked.items():
+        above = {r for offer, rs in offering.items() if ask & ~offer == empty for r in rs}
+        for q in members:
+            sim[q] = set(above)
     asks = []
     for q, out in enumerate(edges):
         asks.append(_disjunction([e.guard.node & point[e.dst] & down(need) for e, need in zip(out, low[q])],
