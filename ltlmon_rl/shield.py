@@ -23,11 +23,15 @@ brought to the real environment's state layer by layer: layers with
 snapshot, and gymnasium's bookkeeping wrappers (time limit, order and
 passive checks) copy their counters.  A chain with any other layer is
 deep-copied for every prediction, which is exact too but costs a few
-milliseconds for a MuJoCo environment.  Such a fresh copy, stepped once
-(horizon 1) with the action finally chosen, *is* that step of the
-environment: the shield adopts it as its environment instead of stepping the
-real one again, which halves the simulation on highway-env (where the copy
-takes 4 ms and a step 19).
+milliseconds for a MuJoCo environment.  Such a fresh copy, once stepped
+with the action finally chosen, *is* that step of the environment: the
+shield adopts it as its environment instead of stepping the real one again
+(with a longer horizon, a copy of it taken after its first step; not where the
+environment renders), which
+halves the simulation on highway-env (where a copy takes 4 ms and a step
+19).  The copy stepped further only predicts: layers with ``predict_only()``
+(:class:`~ltlmon_rl.envs.driving.DrivingLabels`) then skip their
+observations, the larger part of a highway-env step.
 
 Shortcut: an environment whose ``labels_fixed_for(steps, propositions,
 action)`` says that its labels cannot change, nor the episode end, within
@@ -108,6 +112,8 @@ class _LookaheadWrapper(gym.Wrapper):
         self._twin: gym.Env | None = None
         self._shortcut = _shortcut_layers(env)
         self._twin_shortcut: tuple | None = None
+        # a rendering env is not adopted: highway-env's deep copies leave the viewer behind
+        self._may_adopt = getattr(env.unwrapped, "render_mode", None) is None
 
     def predicted_cost(self, action: Any) -> float:
         """The cost the wrapped environment would report for ``action`` followed by
@@ -115,9 +121,9 @@ class _LookaheadWrapper(gym.Wrapper):
         return self._lookahead(action)[0]
 
     def _lookahead(self, action: Any) -> tuple[float, _Stepped | None]:
-        """``predicted_cost(action)``, and the stepped copy when it is a fresh deep copy
-        stepped exactly once (horizon 1, or the episode ended): that step of the
-        environment, for :meth:`step` to adopt."""
+        """``predicted_cost(action)``, and, where the lookahead ran on a fresh deep copy,
+        that copy right after its first step: that step of the environment, for
+        :meth:`step` to adopt."""
         if self._shortcut is not None:
             cost = _cost_if_labels_fixed(*self._shortcut, self.horizon, None)
             if cost is not None:
@@ -132,7 +138,8 @@ class _LookaheadWrapper(gym.Wrapper):
                 self._twin_shortcut = _shortcut_layers(self._twin)
             twin, shortcut = self._twin, self._twin_shortcut
             _restore(twin, states)
-        total = 0.0
+        adopt = states is None and self._may_adopt
+        total, stepped = 0.0, None
         for step in range(self.horizon):
             result = twin.step(action if step == 0 else self.fallback)
             _, _, terminated, truncated, info = result
@@ -144,8 +151,13 @@ class _LookaheadWrapper(gym.Wrapper):
                 held = _cost_if_labels_fixed(*shortcut, rest, self.fallback)
                 if held is not None:
                     return total + held, None
-        once = step == 0 and states is None
-        return total, (_Stepped(action, twin, result) if once else None)
+            if step == 0 and rest and states is None:
+                if adopt:   # the state after the proposed step, for step() to adopt
+                    stepped = _Stepped(action, copy.deepcopy(twin), result)
+                _predict_only(twin)       # the twin goes on for its costs only
+        if step == 0 and adopt:           # stepped once: the twin itself is that step
+            stepped = _Stepped(action, twin, result)
+        return total, stepped
 
     def reset(self, **kwargs):
         self.interventions = 0
@@ -211,6 +223,13 @@ def _cost_if_labels_fixed(base: Any, costs: LTLCostWrapper, limits: list[gym.wra
     if left < 1 or not base.labels_fixed_for(min(horizon, left), costs.model.atoms, action):
         return None
     return costs.cost_of_holding(min(horizon, left), episode_ends=left <= horizon)
+
+
+def _predict_only(env: gym.Env) -> None:
+    """Tell the layers of a lookahead twin that it is stepped for its costs only."""
+    for layer in _layers(env):
+        if callable(getattr(layer, "predict_only", None)):
+            layer.predict_only()
 
 
 def _has_cost_wrapper(env: Any) -> bool:

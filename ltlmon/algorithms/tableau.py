@@ -137,10 +137,12 @@ class Tableau:
             return [(A.literal(kids[0].name, False), _EMPTY, _EMPTY)]
         if op == fm.AND:
             # The operands with one term (literals, X f, ...) are joined into one term
-            # first: a product with one term changes no other term's place, and a
-            # letter that normalising removes from a term because a smaller term reads
-            # it stays removed or the term dies alike in either order (the smaller
-            # term dies only on letters or obligations that kill the larger one).
+            # first, then multiplied with the others: the same terms as one product per
+            # operand in order (a letter that normalising removes from a term because a
+            # smaller term reads it stays removed or the term dies alike in either
+            # order: the smaller term dies only on letters or obligations that kill
+            # the larger one), though not always in the same order, so the automaton
+            # is the same up to the numbering of its states.
             guard, nxt, postponed = A.full, _EMPTY, _EMPTY
             several = []
             for k in kids:

@@ -355,6 +355,15 @@ class DrivingLabels(gymnasium.Wrapper):
             info["episode_metrics"] = self.episode_metrics()
         return obs, reward, terminated, truncated, info
 
+    def predict_only(self) -> None:
+        """From now on this copy is stepped for its labels and costs only (a shield's
+        lookahead, :mod:`ltlmon_rl.shield`): observations are zeros instead of
+        highway-env's, which are about 40% of a step.  Labels, rewards and episode
+        ends do not read them."""
+        space = self.observation_space
+        dummy = np.zeros(space.shape, dtype=space.dtype)
+        self.env.unwrapped.observation_type.observe = lambda: dummy
+
     def _fixed_target(self) -> float | None:
         """The target distance known at reset, or None for the duration-based one."""
         if self.target_distance is not None:

@@ -216,6 +216,23 @@ def test_deepcopy_twin_is_independent():
     assert not info["labels"]["lane_change"]
 
 
+def test_predict_only_skips_observations_not_labels():
+    """A shield's twin beyond its first lookahead step computes no observations; its
+    labels, rewards and metrics stay those of a full step."""
+    import numpy as np
+
+    env, twin = highway(initial_lane_id=1), None
+    env.reset()
+    twin = copy.deepcopy(env)
+    twin.predict_only()
+    obs, reward, _, _, info = twin.step(LANE_LEFT)
+    full_obs, full_reward, _, _, full_info = env.step(LANE_LEFT)
+    assert not np.asarray(obs).any() and np.asarray(full_obs).any() and obs.shape == full_obs.shape
+    assert reward == full_reward and info["labels"] == full_info["labels"]
+    assert twin.episode_metrics() == env.episode_metrics()
+    assert env.step(IDLE)[0].any()                    # the original still observes
+
+
 def test_cost_wrapper_charges_the_driving_rules():
     from ltlmon_rl import LTLCostWrapper
 

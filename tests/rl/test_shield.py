@@ -221,33 +221,45 @@ def test_the_constant_label_shortcut_predicts_what_full_simulation_predicts(wrap
     assert taken > 0 and costly > 0
 
 
-def _shielded_driving_trajectory(adopt: bool, steps: int = 12) -> list:
+def _shielded_driving_trajectory(fast: bool, horizon: int, steps: int = 12) -> list:
     """Observations, rewards, costs and interventions of a shielded highway drive that
-    always asks for FASTER; ``adopt`` False steps the real env instead of adopting the copy."""
+    always asks for FASTER; ``fast`` False neither adopts the stepped copy nor lets the
+    twin skip its observations."""
     import numpy as np
 
+    from ltlmon_rl import shield as shield_module
     from ltlmon_rl.training import RunConfig, make_env
 
-    config = RunConfig(env="highway-speed", method="ppo-shield", spec="specs/driving.toml", steps=1, seed=5)
+    config = RunConfig(env="highway-speed", method="ppo-shield", spec="specs/driving.toml", steps=1, seed=5,
+                       shield={"horizon": horizon})
     env = make_env(config)
     shield = env.env
-    if not adopt:
+    if not fast:
         lookahead = shield._lookahead
         shield._lookahead = lambda action: (lookahead(action)[0], None)
     env.reset(seed=5)
     first = shield.env
     trajectory = []
-    for _ in range(steps):
-        obs, reward, terminated, truncated, info = env.step(3)           # FASTER
-        trajectory.append((np.asarray(obs).tolist(), reward, info["cost"], info["shield_intervened"]))
-        if terminated or truncated:
-            break
-    assert (shield.env is first) == (not adopt)      # adopted copies replaced the env
+    predict_only = shield_module._predict_only
+    if not fast:
+        shield_module._predict_only = lambda twin: None
+    try:
+        for _ in range(steps):
+            obs, reward, terminated, truncated, info = env.step(3)           # FASTER
+            trajectory.append((np.asarray(obs).tolist(), reward, info["cost"], info["shield_intervened"]))
+            if terminated or truncated:
+                break
+    finally:
+        shield_module._predict_only = predict_only
+    assert (shield.env is first) == (not fast)      # adopted copies replaced the env
     return trajectory
 
 
-def test_adopting_the_stepped_copy_is_the_same_drive_as_stepping_the_env():
+@pytest.mark.parametrize("horizon", [1, 2])
+def test_adopting_the_stepped_copy_is_the_same_drive_as_stepping_the_env(horizon):
+    """Adopting the lookahead's copy after its first step, and letting the twin skip its
+    observations beyond it, drive exactly as stepping the real env after each prediction."""
     pytest.importorskip("highway_env")
-    adopted = _shielded_driving_trajectory(adopt=True)
-    assert adopted == _shielded_driving_trajectory(adopt=False)
+    adopted = _shielded_driving_trajectory(True, horizon)
+    assert adopted == _shielded_driving_trajectory(False, horizon)
     assert any(intervened for *_, intervened in adopted)     # the shield acted on the way
