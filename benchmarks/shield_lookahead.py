@@ -10,9 +10,10 @@ A prediction (``ShieldWrapper.predicted_cost``) brings a twin of the environment
 also skips the steps over which the env guarantees constant labels
 (``ZonesEnv.labels_fixed_for``; "shortcut" below).  highway-env has no snapshot, so
 its shield deep-copies, and adopts the copy stepped with the action finally chosen
-as the environment ("adopt" below: the step is not simulated twice); the last line
-times whole shielded highway steps with and without adopting, on the same actions,
-and checks that both drive the same.  All paths are timed in one run on the same
+as the environment ("adopt" below: the step is not simulated twice; the copy
+looks further ahead without observations); the last lines time whole shielded
+highway steps with and without both, on the same actions, and check that both
+drive the same.  All paths are timed in one run on the same
 states (a goal-seeker with random detours, so the robot crosses the arena), and their
 predictions are checked to agree.  Results: ``benchmarks/results/shield_lookahead.txt``.
 """
@@ -82,13 +83,19 @@ def measure(env_name: str, spec: str, horizon: int, predictions: int, deepcopy_o
     print(line, flush=True)
 
 
-def shielded_steps(env_name: str, steps: int) -> None:
+def shielded_steps(env_name: str, steps: int, horizon: int) -> None:
     """Seconds per shielded step of ``env_name`` (always asking for one random action
-    sequence), adopting the stepped copies and stepping the env again."""
+    sequence), adopting the stepped copies (and, beyond the first lookahead step, without
+    observations) and stepping the env again after full predictions."""
+    import ltlmon_rl.shield as shield_module
+
     seconds, drives = {}, {}
+    predict_only = shield_module._predict_only
     for adopt in (True, False):
-        env = make_env(RunConfig(env_name, "ppo-shield", "specs/driving.toml", seed=3))
+        config = RunConfig(env_name, "ppo-shield", "specs/driving.toml", seed=3, shield={"horizon": horizon})
+        env = make_env(config)
         shield = env.env
+        shield_module._predict_only = predict_only if adopt else (lambda twin: None)
         if not adopt:
             lookahead = shield._lookahead
             shield._lookahead = lambda action, lookahead=lookahead: (lookahead(action)[0], None)
@@ -101,8 +108,9 @@ def shielded_steps(env_name: str, steps: int) -> None:
             if terminated or truncated:
                 env.reset()
         seconds[adopt], drives[adopt] = (time.perf_counter() - start) / steps, drive
+    shield_module._predict_only = predict_only
     interventions = sum(i for _, i in drives[True])
-    print(f"{env_name:18} horizon   1: shielded step {1e3 * seconds[True]:6.1f} ms adopting the copy, "
+    print(f"{env_name:18} horizon {horizon:3}: shielded step {1e3 * seconds[True]:6.1f} ms adopting, "
           f"{1e3 * seconds[False]:6.1f} ms stepping the env again ({steps} random actions, "
           f"{interventions} interventions, same drive: {drives[True] == drives[False]})", flush=True)
 
@@ -113,7 +121,8 @@ def main() -> None:
         measure("zones-blocked", "specs/zones-safety.toml", horizon, predictions)
     measure("zones-blocked-10hz", "specs/zones-safety.toml", 10, predictions)
     measure("highway", "specs/driving.toml", 1, max(20, predictions // 10), deepcopy_only=True)
-    shielded_steps("highway-speed", max(30, predictions // 5))
+    for horizon in (1, 2):
+        shielded_steps("highway-speed", max(30, predictions // 5), horizon)
 
 
 if __name__ == "__main__":
