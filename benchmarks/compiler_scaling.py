@@ -5,7 +5,9 @@ Usage: python benchmarks/compiler_scaling.py [--limit 2] [--max-n 10] [--familie
 For each family of issue 14's table (and u-right, ccj-alpha, where ltlmon
 was ahead) and n = 1, 2, ... up to ``--max-n``, both tools translate the
 formula to a TGBA in the same run; each translation runs in a forked child
-that is killed after ``--limit`` seconds, so a hang cannot stall the script.
+that is killed after ``--limit`` seconds, so a hang cannot stall the script
+(the parent translates one formula with each tool first, so that no child
+times the tools' one-time set-up, such as ltlmon's parser).
 A tool stops at its first n that fails.  Printed per n: seconds and states of
 each tool (``-`` once it has stopped), then per family the largest n each
 reached.  Last, the translation of formulas over 64 atoms, each checked for
@@ -147,6 +149,10 @@ def main() -> None:
     ap.add_argument("--families", default=",".join(FAMILIES))
     args = ap.parse_args()
     print(f"ltlmon ({ltlmon.__file__}) vs Spot {spot.version()}")
+    # one translation per tool here, before the children fork: they inherit the loaded
+    # state (ltlmon builds its Lark parser on first use, 0.06-0.1 s), as they do the imports
+    _ltlmon("a U b")
+    _spot("a U b")
     scaling(args.families.split(","), args.limit, args.max_n)
     many_atoms(args.limit * 5)
 
