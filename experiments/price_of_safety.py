@@ -23,7 +23,7 @@ import numpy as np
 
 from ltlmon_rl.evaluation import run_episodes, summarise
 from ltlmon_rl.registry import default_spec, resolve_spec
-from ltlmon_rl.statistics import bootstrap_ci
+from ltlmon_rl.statistics import bootstrap_cell
 from ltlmon_rl.training import RunConfig, make_env, rules_of
 
 
@@ -33,11 +33,6 @@ def controllers_for(env: str) -> dict:
     else:
         from ltlmon_rl.envs.driving_controllers import CONTROLLERS
     return CONTROLLERS
-
-
-def _cell(values: list[float], digits: int = 2) -> str:
-    low, high = bootstrap_ci(values)
-    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,8 +58,9 @@ def main(argv: list[str] | None = None) -> int:
         summary = summarise(episodes, rules, args.env)
         records[name] = {"description": cls.description, "seconds": seconds, **summary}
         task = [e["goals"] for e in episodes] if progress == "goals" else [e["metrics"].get("distance", np.nan) for e in episodes]
-        cells = [f"{name} ({cls.description})", _cell([e["reward"] for e in episodes]), _cell(task)]
-        cells += [_cell([float(e["violated"][r]) for e in episodes]) for r in rules]
+        cells = [f"{name} ({cls.description})", bootstrap_cell([e["reward"] for e in episodes]),
+                 bootstrap_cell(task)]
+        cells += [bootstrap_cell([float(e["violated"][r]) for e in episodes]) for r in rules]
         lines.append("| " + " | ".join(cells) + " |")
         print(lines[-1], f"({seconds:.0f} s)", flush=True)
     command = "python experiments/price_of_safety.py " + " ".join(sys.argv[1:] if argv is None else argv)

@@ -26,13 +26,8 @@ import numpy as np
 
 from ltlmon_rl.envs.driving_controllers import CONTROLLERS
 from ltlmon_rl.evaluation import run_episodes
-from ltlmon_rl.statistics import bootstrap_ci
+from ltlmon_rl.statistics import bootstrap_cell
 from ltlmon_rl.training import RunConfig, make_env, rules_of
-
-
-def _cell(values: list[float], digits: int = 2) -> str:
-    low, high = bootstrap_ci(values)
-    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,8 +59,8 @@ def main(argv: list[str] | None = None) -> int:
             steps = sum(e["length"] for e in episodes)
             records[f"{driver}/{method}/{horizon or '-'}"] = {"seconds": seconds, "episodes": episodes}
             collisions = [float(e["collision"]) for e in episodes]
-            cells = [driver, method, str(horizon or "-"), _cell(collisions),
-                     _cell([e["metrics"]["distance"] for e in episodes], 0),
+            cells = [driver, method, str(horizon or "-"), bootstrap_cell(collisions),
+                     bootstrap_cell([e["metrics"]["distance"] for e in episodes], 0),
                      f"{np.mean([e['shield_interventions'] for e in episodes]):.1f}",
                      f"{seconds / steps:.3f}"]
             lines.append("| " + " | ".join(cells) + " |")

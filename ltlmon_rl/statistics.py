@@ -30,6 +30,13 @@ def bootstrap_ci(values: Sequence[float], level: float = 0.95, resamples: int = 
     return float(np.quantile(means, tail)), float(np.quantile(means, 1 - tail))
 
 
+def bootstrap_cell(values: Sequence[float], digits: int = 2) -> str:
+    """``mean [low, high]`` of ``values`` with :func:`bootstrap_ci`'s 95% interval, for
+    tables over many episodes."""
+    low, high = bootstrap_ci(values)
+    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
 def _betacf(a: float, b: float, x: float) -> float:
     # continued fraction of the incomplete beta function (modified Lentz)
     tiny, qab, qap, qam = 1e-300, a + b, a + 1.0, a - 1.0

@@ -56,3 +56,12 @@ def test_t_interval_uses_tabulated_quantiles():
     low, high = t_interval([1.0, 2.0, 3.0, 4.0, 5.0])       # mean 3, s = 1.5811, n = 5
     assert (low, high) == pytest.approx((3 - 2.776445 * 1.5811388 / 5 ** 0.5, 3 + 2.776445 * 1.5811388 / 5 ** 0.5))
     assert all(math.isnan(v) for v in t_interval([1.0]))
+
+
+def test_bootstrap_cell_prints_the_mean_and_the_bootstrap_interval():
+    from ltlmon_rl.statistics import bootstrap_cell, bootstrap_ci
+
+    values = [0.0, 1.0, 1.0, 0.0, 1.0]
+    low, high = bootstrap_ci(values)
+    assert bootstrap_cell(values) == f"0.60 [{low:.2f}, {high:.2f}]"
+    assert bootstrap_cell([3.0, 5.0], 0) == "4 [3, 5]"
