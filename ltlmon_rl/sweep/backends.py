@@ -18,7 +18,10 @@ the process that supervises it, and the run's output goes to its ``train.log``.
 Cancelling (Ctrl-C at the driver) works the same way on both: the backend writes
 a marker file (:data:`CANCEL`) into each run directory, and every
 :func:`run_in_process` that sees its marker passes one SIGINT on to its worker
-(which saves a checkpoint) or, not started yet, returns at once.  Ray's own
+(which saves a checkpoint) or, not started yet, returns at once.  The worker also
+looks for its marker itself, before it trains and after every rollout: a SIGINT
+that reaches it before it has installed its handler (while it still imports, and
+SIGINT is ignored where the sweep runs under ``nohup``) would be lost otherwise.  Ray's own
 ``ray.cancel`` is not used for this: it raises KeyboardInterrupt in the task's
 thread, which a task waiting on its process does not always receive (seen here;
 ray-project/ray#32954), and which can land anywhere, even between starting the
@@ -39,7 +42,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Protocol
 
-from .job import RunJob, read_status
+from .job import CANCEL, RunJob, cancel_requested, read_status
 from .ray_session import RaySession, settle
 
 INSTALL_HINT = "--backend ray needs Ray, an optional extra: pip install 'ltlmon[cluster]'"
@@ -80,8 +83,6 @@ class Backend(Protocol):
 
 #: the status of a job dropped from the queue before it started
 CANCELLED = {"state": "interrupted", "stage": "setup", "error": "cancelled before it started"}
-#: the marker file in a run directory that asks the task running it to stop (see the module docstring)
-CANCEL = ".sweep-cancel"
 
 
 def request_cancel(job: RunJob) -> None:
@@ -93,11 +94,6 @@ def request_cancel(job: RunJob) -> None:
 def clear_cancel(job: RunJob) -> None:
     """Remove a marker left by an earlier, cancelled sweep (before ``job`` is submitted again)."""
     (Path(job.directory) / CANCEL).unlink(missing_ok=True)
-
-
-def cancel_requested(job: RunJob) -> bool:
-    """Whether the driver asked ``job`` to stop (:func:`request_cancel`)."""
-    return (Path(job.directory) / CANCEL).exists()
 
 
 def _check_cpus(jobs: int, cpus_per_run: int) -> None:

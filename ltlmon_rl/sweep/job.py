@@ -34,6 +34,9 @@ STATUS = ".sweep-status.json"
 #: where a run continued from another experiment's run records that run (see ``continue_from``)
 CONTINUED_FROM = "continued_from.json"
 LOG = "train.log"
+#: the marker file in a run directory that asks the task running it to stop
+#: (written by :func:`ltlmon_rl.sweep.backends.request_cancel`)
+CANCEL = ".sweep-cancel"
 
 
 @dataclass
@@ -85,9 +88,23 @@ def write_status(directory: str | Path, **status: Any) -> dict[str, Any]:
     return status
 
 
+def cancel_requested(job: RunJob) -> bool:
+    """Whether the driver asked ``job`` to stop (its :data:`CANCEL` marker exists)."""
+    return (Path(job.directory) / CANCEL).exists()
+
+
+def _stop_for_the_marker() -> None:
+    """Stop training as a SIGINT would, and ignore the SIGINT that the supervising
+    :func:`~ltlmon_rl.sweep.backends.run_in_process` sends for the same marker, so that
+    it cannot cut the checkpoint being saved."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise KeyboardInterrupt("cancel requested by the sweep's driver")
+
+
 def _status_callback(directory: Path, total: int, every: float = 1.0):
     """An SB3 callback that records the step count in the status file after each rollout
-    (at most once a ``every`` seconds)."""
+    (at most once a ``every`` seconds) and stops training, as Ctrl-C does, once the run's
+    :data:`CANCEL` marker exists (a stat call per rollout)."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Status(BaseCallback):
@@ -99,6 +116,8 @@ def _status_callback(directory: Path, total: int, every: float = 1.0):
             return True
 
         def _on_rollout_end(self) -> None:
+            if (directory / CANCEL).exists():
+                _stop_for_the_marker()
             if self.start is None:
                 self.start = self.num_timesteps - self.model.n_steps * self.model.n_envs
             if time.monotonic() - self.last >= every:
@@ -155,6 +174,8 @@ def run_job(job: RunJob) -> dict[str, Any]:
                       "the run is recorded under this worker's", flush=True)
                 code = code_version()
                 key = run_key(job.config, job.episodes, code, job.continues)
+            if cancel_requested(job):      # its SIGINT may have come before main() installed the handler
+                _stop_for_the_marker()
             stage = "train"
             resume = resume_source(directory) is not None       # an interrupted or shorter run: continue it
             config = job.config

@@ -6,7 +6,10 @@ The Ray tests share one local Ray (``ray.init(num_cpus=2)``) and skip when Ray i
 import io
 import json
 import shutil
+import signal
+import subprocess
 import sys
+import threading
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -233,6 +236,65 @@ def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_
     assert not (tmp_path / CANCEL).exists()
     assert run_in_process(job)["error"].startswith("cannot start a worker process")
 
+
+
+def _one_long_job(tmp_path: Path, steps: int = 60000) -> RunJob:
+    """The tiny experiment's first run with ``steps`` (tens of seconds: a lost cancel ends
+    "done", and the test fails instead of hanging), its directory made."""
+    exp = _experiment(tmp_path, CONFIG.replace("steps = 512", f"steps = {steps}"))
+    job = jobs_of(exp, tmp_path / "out")[0]
+    Path(job.directory).mkdir(parents=True)
+    write_status(job.directory, state="queued")
+    return job
+
+
+def test_a_cancel_while_the_worker_still_imports_stops_it_even_where_sigint_is_ignored(tmp_path, monkeypatch):
+    """A sweep under nohup ignores SIGINT, and so does its worker until main() installs the
+    handler: the one SIGINT sent while the worker imports is lost.  The worker's own look at
+    the marker must stop it before it trains (before the fix it trained on)."""
+    job = _one_long_job(tmp_path)
+    spawn = subprocess.Popen
+
+    def spawn_then_cancel(*args, **kwargs):      # the marker appears while the worker imports torch & co.
+        process = spawn(*args, **kwargs)
+        request_cancel(job)
+        return process
+
+    monkeypatch.setattr("ltlmon_rl.sweep.backends.subprocess.Popen", spawn_then_cancel)
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)    # inherited by the worker, as under nohup
+    try:
+        status = run_in_process(job)
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert status["state"] == "interrupted" and status["stage"] == "setup", status
+    assert "cancel requested" in status["error"]
+    assert not (Path(job.directory) / "checkpoints").exists() and not (Path(job.directory) / CANCEL).exists()
+
+
+def test_a_worker_that_gets_no_sigint_still_stops_at_its_marker_with_a_checkpoint(tmp_path, monkeypatch):
+    """The worker looks for its marker after every rollout, so a lost SIGINT at any later
+    moment cannot keep it training either."""
+    job = _one_long_job(tmp_path)
+
+    class Deaf(subprocess.Popen):                # the supervisor's SIGINT never arrives
+        def send_signal(self, sig):
+            pass
+
+    monkeypatch.setattr("ltlmon_rl.sweep.backends.subprocess.Popen", Deaf)
+
+    def cancel_once_it_trains():
+        deadline = time.monotonic() + 180
+        while not read_status(job.directory).get("steps") and time.monotonic() < deadline:
+            time.sleep(0.1)
+        request_cancel(job)
+
+    canceller = threading.Thread(target=cancel_once_it_trains)
+    canceller.start()
+    status = run_in_process(job)
+    canceller.join()
+    assert status["state"] == "interrupted" and status["stage"] == "train", status
+    assert list((Path(job.directory) / "checkpoints").glob("model_*_steps.zip"))
+    assert "continue with --resume" in job.log.read_text()
 
 
 def test_a_sweep_cancelled_by_its_markers_reports_interrupted_runs_not_failures(tmp_path, capsys,
