@@ -1,7 +1,7 @@
 """Language-preserving reductions of generalised Büchi automata.
 
 * :func:`prune` removes unreachable states and states from which no
-  accepting cycle can be reached (SCC analysis with networkx), and clears
+  accepting cycle can be reached (SCC analysis), and clears
   acceptance marks that cannot matter (edges between SCCs, edges inside
   SCCs that are not accepting).
 * :func:`merge_edges` joins the guards of parallel edges with equal marks.
@@ -17,8 +17,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-
-from ..automata.automaton import Automaton, Edge
+from ..automata.automaton import Automaton, Edge, scc_numbers
 from ..automata.guards import FALSE, Guard
 
 
@@ -41,9 +40,10 @@ def _empty_like(aut: Automaton) -> Automaton:
                      state_names=["false"] if aut.state_names is not None else None, name=aut.name)
 
 
-def scc_info(aut: Automaton) -> tuple[list[int], list[bool]]:
-    """For each state its SCC number, and for each SCC whether it is accepting."""
-    scc_of = aut.scc_numbers()
+def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[int], list[bool]]:
+    """For each state its SCC number, and for each SCC whether it is accepting
+    (``succ``: the automaton's :meth:`~Automaton.successors`, when already known)."""
+    scc_of = scc_numbers(succ) if succ is not None else aut.scc_numbers()
     count = max(scc_of) + 1
     accepting = [False] * count
     marks = [0] * count
@@ -59,10 +59,12 @@ def scc_info(aut: Automaton) -> tuple[list[int], list[bool]]:
 
 
 def prune(aut: Automaton) -> Automaton:
-    """Drop states that are unreachable or cannot reach an accepting cycle."""
+    """Drop states that are unreachable or cannot reach an accepting cycle, and clear
+    the marks that no accepting run depends on (``aut`` itself when nothing changes:
+    three in four calls of a translation)."""
     succ = aut.successors()
     reachable = _closure(succ, {aut.initial})
-    scc_of, accepting = scc_info(aut)
+    scc_of, accepting = scc_info(aut, succ)
     good = {q for q in aut.states() if accepting[scc_of[q]]}
     if not good & reachable:
         return _empty_like(aut)
@@ -92,9 +94,15 @@ def prune(aut: Automaton) -> Automaton:
                 marks = e.marks
             if aut.state_based:
                 marks = e.marks
-            out.append(Edge(e.dst, e.guard, marks))
+            out.append(e if marks == e.marks else Edge(e.dst, e.guard, marks))
         return out
 
+    if len(keep) == aut.num_states() and aut.initial == 0:
+        rows = [edges_of(q) for q in keep]
+        if all(new is old for row, out in zip(rows, aut.edges) for new, old in zip(row, out)):
+            return aut
+        return Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
+                         state_names=aut.state_names, name=aut.name)
     return _rebuild(aut, keep, edges_of, aut.initial)
 
 
@@ -147,15 +155,23 @@ def _has_cycle(edges: list[tuple[int, int]]) -> bool:
 
 
 def merge_edges(aut: Automaton) -> Automaton:
-    """Join edges with the same source, destination and marks."""
+    """Join edges with the same source, destination and marks, and drop edges that
+    read no letter (``aut`` itself when there is nothing to join or drop)."""
     edges = []
+    changed = False
     for out in aut.edges:
         joined: dict[tuple[int, int], Guard] = {}
         for e in out:
             key = (e.dst, e.marks)
             g = joined.get(key)
             joined[key] = e.guard if g is None else g | e.guard    # (no BDD operation for a lone edge)
+        if len(joined) == len(out) and all(out_edge.guard for out_edge in out):
+            edges.append(out)
+            continue
+        changed = True
         edges.append([Edge(d, g, m) for (d, m), g in joined.items() if g])
+    if not changed:
+        return aut
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
 
