@@ -16,9 +16,10 @@
 from __future__ import annotations
 
 from collections import Counter
+from functools import lru_cache
 
 from ..automata.automaton import Automaton, Edge, scc_numbers
-from ..automata.guards import FALSE, Guard
+from ..automata.guards import FALSE, Guard, cube_node
 
 
 def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int,
@@ -228,17 +229,11 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     # disjunction is rebuilt when one of its targets lost a state.
     atoms = len(aut.alphabet.atoms)
     bits = max(1, (n - 1).bit_length())
-    cube = aut.alphabet.cube
-    point = [cube((atoms + b, bool(q >> b & 1)) for b in range(bits)).node for q in range(n)]
-    marks_at = atoms + bits
-    downs: dict[int, object] = {}
+    point = [_point(atoms, bits, q) for q in range(n)]
+    marks_at, num_sets = atoms + bits, aut.num_sets
 
     def down(marks: int):
-        node = downs.get(marks)
-        if node is None:
-            node = downs[marks] = cube((marks_at + k, False) for k in range(aut.num_sets)
-                                       if not marks >> k & 1).node
-        return node
+        return _down(marks_at, num_sets, marks)
 
     empty = FALSE.node
     # Candidates: r reads every letter q does with at least the same marks (the
@@ -307,6 +302,20 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
                 columns.update(into[r])
         todo = list(pairs) + [(p, s) for s in columns for p in simulated[s] if p != s]
     return sim
+
+
+# The auxiliary cubes of direct_simulation, built once per process (a translation
+# asks for the same few hundred thousands of times).
+@lru_cache(maxsize=1 << 16)
+def _point(first: int, bits: int, q: int):
+    """State ``q`` as a cube of the ``bits`` variables from position ``first``."""
+    return cube_node((first + b, bool(q >> b & 1)) for b in range(bits))
+
+
+@lru_cache(maxsize=1 << 16)
+def _down(first: int, num_sets: int, marks: int):
+    """The valuations of the mark variables from ``first`` within ``marks``."""
+    return cube_node((first + k, False) for k in range(num_sets) if not marks >> k & 1)
 
 
 def _disjunction(nodes: list, empty):
@@ -439,10 +448,12 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) ->
     """Remove letters of an edge that a strictly better edge of the same state
     reads: one into a strictly simulating state with at least the same marks,
     or into the same state with more marks (Clemente & Mayr's pruning with
-    direct simulation, which needs the unrelaxed relation; ``sim`` when it is known)."""
+    direct simulation, which needs the unrelaxed relation; ``sim`` when it is
+    known).  ``aut`` itself when nothing is pruned."""
     if sim is None:
         sim = direct_simulation(aut, relaxed=False)
     edges = []
+    changed = False
     for out in aut.edges:
         row = []
         others = _others_guards(out)
@@ -461,9 +472,14 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) ->
                 elif f.dst in above and e.dst not in sim[f.dst]:
                     better = better | f.guard
             guard = e.guard & ~better if better else e.guard
-            if guard:
+            if guard == e.guard:
+                row.append(e)
+            elif guard:
                 row.append(Edge(e.dst, guard, e.marks))
+        changed = changed or len(row) != len(out) or any(new is not old for new, old in zip(row, out))
         edges.append(row)
+    if not changed:
+        return aut
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
 

@@ -148,6 +148,12 @@ def _cube(cube: Iterable[tuple[int, bool]]):
     return _bdd.cube(literals) if literals else _TRUE_NODE
 
 
+def cube_node(literals: Iterable[tuple[int, bool]]):
+    """The BDD node of the conjunction of ``(position, polarity)`` literals: positions
+    name variables, whatever the alphabet (the reductions' auxiliary variables)."""
+    return _cube(literals)
+
+
 def _to_nodes(root) -> list[tuple[int, int, int]]:
     """The BDD as ``(position, low, high)`` rows, children first; a reference
     is 0 (false), 1 (true) or 2 + a row number; the last row is the root."""
