@@ -228,33 +228,33 @@ class Automaton(Writable):
             raise ValueError("the loop of a lasso word must not be empty")
         letters = list(prefix) + list(loop)
         n, start = len(letters), len(prefix)
-        graph = nx.DiGraph()
-        origin = (self.initial, 0)
-        graph.add_node(origin)
-        todo = [origin]
+        # the product of the automaton with the lasso's positions, as successor
+        # maps {node: marks} (plain lists: the WDBA construction asks this per SCC)
+        number = {(self.initial, 0): 0}
+        nodes = [(self.initial, 0)]
+        out: list[dict[int, int]] = []
         eps = self.epsilon
-        while todo:
-            q, i = node = todo.pop()
-            if eps is not None:
-                for t in eps[q]:  # an ε-jump reads no letter
-                    succ = (t, i)
-                    if succ not in graph:
-                        todo.append(succ)
-                        graph.add_node(succ)
-                    if not graph.has_edge(node, succ):
-                        graph.add_edge(node, succ, marks=0)
+
+        def node(key: tuple[int, int]) -> int:
+            k = number.get(key)
+            if k is None:
+                k = number[key] = len(nodes)
+                nodes.append(key)
+            return k
+
+        while len(out) < len(nodes):
+            q, i = nodes[len(out)]
+            row: dict[int, int] = {}
+            out.append(row)
+            for t in eps[q] if eps is not None else ():   # an ε-jump reads no letter
+                row.setdefault(node((t, i)), 0)
             j = i + 1 if i + 1 < n else start
+            letter = letters[i]
             for e in self.edges[q]:
-                if letters[i] in e.guard:
-                    succ = (e.dst, j)
-                    if succ not in graph:
-                        todo.append(succ)
-                        graph.add_node(succ)
-                    if graph.has_edge(node, succ):
-                        graph[node][succ]["marks"] |= e.marks
-                    else:
-                        graph.add_edge(node, succ, marks=e.marks)
-        return _has_accepting_cycle(graph, self.all_marks)
+                if letter in e.guard:
+                    k = node((e.dst, j))
+                    row[k] = row.get(k, 0) | e.marks
+        return _has_accepting_cycle(out, self.all_marks)
 
     def is_empty(self) -> bool:
         """Whether the automaton accepts no word at all: no reachable strongly
@@ -320,15 +320,13 @@ class Automaton(Writable):
                 f"{self.acceptance_name} ({kind}), atoms={list(self.atoms)}>")
 
 
-def _has_accepting_cycle(graph: nx.DiGraph, all_marks: int) -> bool:
-    """Is there a strongly connected component whose internal edges cover all marks?"""
-    for scc in nx.strongly_connected_components(graph):
-        marks, cyclic = 0, False
-        for u in scc:
-            for v, data in graph[u].items():
-                if v in scc:
-                    cyclic = True
-                    marks |= data["marks"]
-        if cyclic and marks & all_marks == all_marks:
-            return True
-    return False
+def _has_accepting_cycle(out: list[dict[int, int]], all_marks: int) -> bool:
+    """Is there a strongly connected component of the graph ``out`` (per node, its
+    successors with the marks of the edge) whose internal edges cover all marks?"""
+    scc_of = scc_numbers([list(row) for row in out])
+    marks: dict[int, int] = {}     # per SCC with an internal edge, the union of their marks
+    for u, row in enumerate(out):
+        for v, m in row.items():
+            if scc_of[v] == scc_of[u]:
+                marks[scc_of[u]] = marks.get(scc_of[u], 0) | m
+    return any(m & all_marks == all_marks for m in marks.values())
