@@ -30,7 +30,6 @@ from ..errors import TooLarge
 from .reduce import same_automaton
 from ..logic import formula as fm
 from ..logic.formula import Formula
-from ..logic.printer import to_spot
 from ..logic.simplify import _Simplifier
 from ..logic.syntactic import is_eventual, is_syntactic_safety
 
@@ -55,7 +54,6 @@ class Tableau:
     def __init__(self, alphabet: Alphabet):
         self.alphabet = alphabet
         self.memo: dict[Formula, list[Term]] = {}
-        self.names: dict[Formula, str] = {}
         self.implication = _Simplifier()
         self.reduced: dict[Obligations, Obligations] = {}
         # per safety obligation x: the obligations y already tested for "y implies x",
@@ -111,11 +109,8 @@ class Tableau:
 
     def sort_key(self, f: Formula) -> str:
         """A deterministic order on formulas (hashes vary between runs): their
-        text, rendered once per subformula for the whole tableau."""
-        name = self.names.get(f)
-        if name is None:
-            name = to_spot(f, self.names)
-        return name
+        text (each formula keeps its own once rendered)."""
+        return str(f)
 
     def terms(self, f: Formula) -> list[Term]:
         cached = self.memo.get(f)

@@ -38,11 +38,36 @@ from .printer import to_spot
 _interned: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
 
 
+class _TextSlots:
+    """:func:`to_spot`'s memo for ``str()``: each formula's text, rendered once, kept
+    in its own slot (formulas are immutable; the tableau sorts by text, and names
+    each automaton by its formula)."""
+
+    def get(self, f: "Formula", default: str | None = None) -> str | None:
+        text = f._text
+        return default if text is None else text
+
+    def __contains__(self, f: "Formula") -> bool:
+        return f._text is not None
+
+    def __getitem__(self, f: "Formula") -> str:
+        text = f._text
+        if text is None:
+            raise KeyError(f)
+        return text
+
+    def __setitem__(self, f: "Formula", text: str) -> None:
+        object.__setattr__(f, "_text", text)
+
+
+_TEXTS = _TextSlots()
+
+
 class Formula:
     """An LTL formula node.  Build formulas with the constructor functions
     (:func:`Atom`, :func:`And`, :func:`U`, ...) or with :func:`ltlmon.parse`."""
 
-    __slots__ = ("op", "children", "name", "_hash", "_size", "__weakref__")
+    __slots__ = ("op", "children", "name", "_hash", "_size", "_text", "__weakref__")
 
     op: str
     children: tuple["Formula", ...]
@@ -63,6 +88,7 @@ class Formula:
         else:
             size = 1 + sum(c._size for c in children)
         object.__setattr__(node, "_size", size)
+        object.__setattr__(node, "_text", None)    # str(), rendered on first use
         _interned[key] = node
         return node
 
@@ -94,7 +120,8 @@ class Formula:
         return f"Formula({str(self)!r})"
 
     def __str__(self) -> str:
-        return to_spot(self)
+        text = self._text
+        return text if text is not None else to_spot(self, _TEXTS)
 
     # Python operators as a small convenience for building formulas in code.
     def __and__(self, other: "Formula") -> "Formula":
