@@ -348,14 +348,51 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         return aut
     if aut.num_states() > SIMULATION_LIMIT:
         return aut
-    sim = direct_simulation(aut, relaxed=False)
+    # A deterministic automaton needs no preorder: two of its states simulate
+    # each other exactly when they are bisimilar (each letter has one successor),
+    # and no two edges of a state share a letter, so there is no little brother.
+    # ((p1 U p2) U ...) U p9: 256 states, 15760 edges; the preorder took 0.9 s.
+    deterministic = aut.is_deterministic()
+    sim = _bisimulation(aut) if deterministic else direct_simulation(aut, relaxed=False)
     merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim)))))
+    if deterministic and (merged is aut or merged.is_deterministic()):
+        return prune(merged)
     # Where neither step changed anything (automata that come out of the
-    # tableau already reduced, such as ((p1 U p2) U ...) U pn), the relation
-    # is still the one computed above.
-    if not same_automaton(merged, aut):
+    # tableau already reduced), the relation is still the one computed above.
+    if deterministic or not same_automaton(merged, aut):
         sim = None
     return prune(merge_edges(_prune_little_brothers(merged, sim)))
+
+
+def _bisimulation(aut: Automaton) -> list[set[int]]:
+    """For a deterministic automaton, each state's class of the largest bisimulation
+    (same letters, same marks, bisimilar successors), which is its mutual direct
+    simulation: Moore's refinement, the letters of the edges into one class with
+    the same marks joined into one guard.  Shaped as :func:`direct_simulation`'s
+    result, for :func:`_quotient`."""
+    n = aut.num_states()
+    block = [0] * n
+    count = 1
+    while True:
+        signatures: dict[tuple, int] = {}
+        refined = []
+        for q, out in enumerate(aut.edges):
+            joined: dict[tuple[int, int], object] = {}
+            for e in out:
+                if not e.guard:        # reads nothing: no part of the relation
+                    continue
+                key = (block[e.dst], e.marks)
+                g = joined.get(key)
+                joined[key] = e.guard.node if g is None else g | e.guard.node
+            refined.append(signatures.setdefault((block[q], frozenset(joined.items())), len(signatures)))
+        block = refined
+        if len(signatures) == count:
+            break
+        count = len(signatures)
+    members: list[set[int]] = [set() for _ in range(count)]
+    for q, b in enumerate(block):
+        members[b].add(q)
+    return [members[b] for b in block]
 
 
 def same_automaton(a: Automaton, b: Automaton) -> bool:

@@ -193,12 +193,14 @@ class Automaton(Writable):
         the edges of every state."""
         if self.epsilon is not None and any(self.epsilon):
             return False
+        empty = FALSE.node
         for out in self.edges:
-            seen = FALSE
+            seen = empty
             for e in out:
-                if seen & e.guard:
+                g = e.guard.node
+                if seen & g != empty:
                     return False
-                seen |= e.guard
+                seen = seen | g
         return True
 
     def is_complete(self) -> bool:
