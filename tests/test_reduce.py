@@ -1,10 +1,14 @@
 """ltlmon.algorithms.reduce: simulation-based reductions."""
 
+from itertools import cycle
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, translate
-from ltlmon.algorithms.reduce import direct_simulation, simulation_reduce
+from ltlmon.algorithms.reduce import _bisimulation, direct_simulation, simulation_reduce
+from ltlmon.algorithms.wdba import weak_dba
+from ltlmon.automata.automaton import Edge
 from strategies import formulas, lassos
 
 
@@ -90,3 +94,29 @@ def test_scc_numbers_partition_like_networkx_and_follow_edges():
             got.setdefault(c, set()).add(q)
         assert {frozenset(c) for c in got.values()} == expected
         assert all(numbers[e.dst] <= numbers[q] for q, out in enumerate(aut.edges) for e in out)
+
+
+def _unfolded(aut: Automaton, choices: list[bool]) -> Automaton:
+    """``aut`` with every state doubled: each edge goes to the original or to the copy
+    of its target as ``choices`` say, so each state and its copy are bisimilar."""
+    n, edges, pick = aut.num_states(), [], cycle(choices)
+    for _ in range(2):
+        edges += [[Edge(e.dst + n * next(pick), e.guard, e.marks) for e in out] for out in aut.edges]
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
+                     state_based=aut.state_based)
+
+
+@settings(max_examples=100, deadline=None)
+@given(small_formulas, st.lists(st.booleans(), min_size=1, max_size=8), words)
+def test_a_deterministic_automaton_s_bisimulation_is_its_mutual_direct_simulation(f, choices, ws):
+    """simulation_reduce's fast path for deterministic automata (_bisimulation) gives
+    the classes the simulation preorder would, and the reduction keeps the language."""
+    aut = _unfolded(weak_dba(translate(f, "tgba")).to_automaton(), choices)
+    assert aut.is_deterministic()
+    sim = direct_simulation(aut, relaxed=False)
+    mutual = [{r for r in sim[q] if q in sim[r]} for q in aut.states()]
+    assert _bisimulation(aut) == mutual
+    reduced = simulation_reduce(aut)
+    assert reduced.num_states() <= aut.num_states() // 2
+    for prefix, loop in ws:
+        assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop)
