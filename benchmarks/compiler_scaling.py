@@ -37,42 +37,50 @@ def pattern(family: str, n: int) -> str:
     return str(gen.ltl_pattern(code, n))
 
 
-def _ltlmon(text: str) -> tuple[float, int, str]:
+def _ltlmon(text: str):
     t0 = time.perf_counter()
     aut = ltlmon.translate(text, "tgba")
-    return time.perf_counter() - t0, aut.num_states(), aut.to_str("hoa")
+    return time.perf_counter() - t0, aut.num_states(), aut
 
 
-def _spot(text: str) -> tuple[float, int, str]:
+def _spot(text: str):
     t0 = time.perf_counter()
     aut = spot.translate(spot.formula(text), "TGBA")
-    return time.perf_counter() - t0, aut.num_states(), ""
+    return time.perf_counter() - t0, aut.num_states(), aut
 
 
 TOOLS = {"ltlmon": _ltlmon, "spot": _spot}
 
 
-def _child(tool: str, text: str, conn) -> None:
+def _child(tool: str, text: str, conn, hoa: bool) -> None:
     try:
-        conn.send(TOOLS[tool](text))
+        seconds, states, aut = TOOLS[tool](text)
+        conn.send((seconds, states))        # what the time limit is about
+        if hoa:
+            conn.send(aut.to_str("hoa"))
     except BaseException as exc:  # report, never hang the parent
         conn.send(exc.__class__.__name__ + ": " + str(exc)[:200])
     conn.close()
 
 
-def timed(tool: str, text: str, limit: float) -> tuple[float, int, str] | str:
-    """``(seconds, states, hoa)`` of ``tool`` on ``text``, or why not (a string)."""
+def timed(tool: str, text: str, limit: float, hoa: bool = False) -> tuple[float, int, str] | str:
+    """``(seconds, states, hoa)`` of ``tool`` on ``text`` (``hoa`` text only if asked, else
+    ""), or why not (a string).  ``limit`` bounds the translation, not the printing of
+    the HOA, which for the largest automata here (512 states, 50k edges) takes seconds."""
     ctx = mp.get_context("fork")
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child, args=(tool, text, child))
+    proc = ctx.Process(target=_child, args=(tool, text, child, hoa))
     proc.start()
     child.close()
     result: tuple | str = f"timeout > {limit:g} s"
-    if parent.poll(limit):
-        try:
-            result = parent.recv()
-        except EOFError:
-            result = "crashed"
+    try:
+        if parent.poll(limit):
+            first = parent.recv()
+            result = first if isinstance(first, str) or not hoa else (*first, parent.recv())
+            if isinstance(result, tuple) and len(result) == 2:
+                result = (*result, "")
+    except EOFError:
+        result = "crashed"
     if proc.is_alive():
         proc.kill()
     proc.join()
@@ -133,7 +141,7 @@ def many_atoms(limit: float) -> None:
     print(f"\nformulas over 64 atoms, TGBA, {limit:g} s each")
     for text in formulas:
         atoms = len(spot.atomic_prop_collect(spot.formula(text)))
-        ours = timed("ltlmon", text, limit)
+        ours = timed("ltlmon", text, limit, hoa=True)
         theirs = timed("spot", text, limit)
         verdict = ""
         if isinstance(ours, tuple):
