@@ -52,27 +52,32 @@ class Monitor:
         self.atoms: tuple[str, ...] = machine.atoms
         self.encoder = LetterEncoder(self.atoms, allow_unknown, missing_as_false)
         self._width = machine.alphabet.num_letters
+        # One state more than the machine's: a copy of the initial state that only
+        # reset() enters, so that "no letter read yet" costs the hot path no store.
+        self._fresh_state = n = len(machine.verdicts)
         if len(self.atoms) <= TABLE_ATOMS:
-            self._table = [t for row in machine.table() for t in row]
+            rows = machine.table()
+            self._table = [t for row in [*rows, rows[0]] for t in row]
         else:  # no dense table: the same two methods on decision diagrams (instance attributes)
             self._diagrams = [decision_diagram(row) for row in machine.delta]
+            self._diagrams.append(self._diagrams[0])
             self.step = self._step_by_guards
             self.advance = self._advance_by_guards
-        self._verdicts = list(machine.verdicts)
+        self._verdicts = [*machine.verdicts, machine.verdicts[0]]
         self._finite = None if machine.finite is None else [
             Verdict.SATISFIED if ok else Verdict.VIOLATED for ok in machine.finite]
-        self._state = 0
-        self._fresh = True  # no letter read since the last reset
+        self._state = n
 
     @property
     def num_states(self) -> int:
         """Number of monitor states (for one-hot encodings of :attr:`state`)."""
-        return len(self._verdicts)
+        return self._fresh_state
 
     @property
     def state(self) -> int:
         """The current state, in ``range(num_states)``; 0 is the initial state."""
-        return self._state
+        state = self._state
+        return 0 if state == self._fresh_state else state
 
     @property
     def verdict(self) -> Verdict:
@@ -82,7 +87,7 @@ class Monitor:
     @property
     def trace_is_empty(self) -> bool:
         """True when no letter was read since the last :meth:`reset`."""
-        return self._fresh
+        return self._state == self._fresh_state
 
     @property
     def has_finite_output(self) -> bool:
@@ -91,16 +96,15 @@ class Monitor:
 
     def reset(self) -> None:
         """Back to the initial state (the empty prefix)."""
-        self._state = 0
-        self._fresh = True
+        self._state = self._fresh_state
 
-    def snapshot(self) -> tuple[int, bool]:
+    def snapshot(self) -> int:
         """The running state (an opaque value for :meth:`restore`)."""
-        return self._state, self._fresh
+        return self._state
 
-    def restore(self, snapshot: tuple[int, bool]) -> None:
+    def restore(self, snapshot: int) -> None:
         """Return to a :meth:`snapshot` of this monitor or of one with the same machine."""
-        self._state, self._fresh = snapshot
+        self._state = snapshot
 
     def step(self, letter: Letter) -> Verdict:
         """Read one letter; return the verdict of the prefix read so far."""
@@ -109,7 +113,6 @@ class Monitor:
         else:
             state = self._table[self._state * self._width + self.encoder.encode(letter)]
         self._state = state
-        self._fresh = False
         return self._verdicts[state]
 
     def advance(self, code: int) -> int:
@@ -118,7 +121,6 @@ class Monitor:
         hot path of :class:`~ltlmon.runtime.costs.CostModel`."""
         state = self._table[self._state * self._width + code]
         self._state = state
-        self._fresh = False
         return state
 
     def _step_by_guards(self, letter: Letter) -> Verdict:
@@ -132,7 +134,6 @@ class Monitor:
             position, low, high = node
             node = high if code >> position & 1 else low
         self._state = node
-        self._fresh = False
         return node
 
     def finish(self) -> Verdict:
@@ -146,7 +147,7 @@ class Monitor:
         if self._finite is None:
             raise NoFiniteOutputError(f"the machine of {self.machine.formula!r} has no LTLf output; "
                                       "build it with monitor_automaton(f, finite=True)")
-        if self._fresh:
+        if self._state == self._fresh_state:
             raise EmptyTraceError(f"finish() before any letter: LTLf has no verdict on the empty trace "
                                   f"({self.machine.formula!r})")
         return self._finite[self._state]
@@ -157,7 +158,7 @@ class Monitor:
 
     def __repr__(self) -> str:
         return (f"<Monitor {self.machine.formula!r}: {self.num_states} states, "
-                f"state {self._state}, {self.verdict}>")
+                f"state {self.state}, {self.verdict}>")
 
 
 def monitor(formula: Formula | str | MonitorAutomaton, *, allow_unknown: bool = False,
@@ -230,6 +231,7 @@ class MonitorBank:
             self._projection = np.stack([project_letters(letters, p) for p in self._positions], axis=1)
         self._rows = np.empty((num_envs, len(machines)), dtype=np.int64)
         self._fresh = np.ones((num_envs, len(machines)), dtype=bool)  # nothing read since (re)start
+        self._some_fresh = True     # whether _fresh may hold a True (step clears it only then)
         self.reset()
 
     def reset(self, mask=None) -> None:
@@ -240,6 +242,7 @@ class MonitorBank:
         else:
             self._rows[mask] = self._offset
             self._fresh[mask] = True
+        self._some_fresh = True
 
     def restart(self, which) -> None:
         """Put single monitors back to their initial state: ``which`` is a
@@ -248,6 +251,7 @@ class MonitorBank:
 
         self._rows = np.where(which, self._offset, self._rows)
         self._fresh |= which
+        self._some_fresh = True
 
     @property
     def empty_traces(self):
@@ -303,7 +307,9 @@ class MonitorBank:
         else:
             local = np.stack([project_letters(letters, p) for p in self._positions], axis=1)
         self._rows = self._next[self._rows + local]
-        self._fresh[:] = False
+        if self._some_fresh:
+            self._fresh[:] = False
+            self._some_fresh = False
         return self._verdict_at[self._rows]
 
     def finish(self, mask=None):
