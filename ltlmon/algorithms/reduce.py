@@ -9,7 +9,10 @@
   simulation), redirects transient states into language-equivalent states,
   and drops "little brothers": letters of an edge that another edge of the
   same state also reads, into a state that simulates the target, with at
-  least the same marks.
+  least the same marks.  On a deterministic automaton the states that
+  simulate each other are the bisimilar ones and no edge has a little
+  brother, so it computes a bisimulation (Moore's refinement) instead of
+  the simulation preorder.
 * :func:`cleanup_acceptance` removes acceptance sets implied by others.
 """
 
