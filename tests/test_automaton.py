@@ -28,3 +28,14 @@ def test_hand_built_automaton_queries():
     assert only_a.accepts([], [{"a"}]) and not only_a.accepts([{"a"}], [set()])
     with pytest.raises(ValueError):
         Automaton(alpha, [], num_sets=1)
+
+
+def test_a_loop_of_epsilon_jumps_alone_is_no_accepting_run():
+    """An infinite run reads infinitely many letters: a cycle of ε-jumps (found by the
+    reviewer of the networkx-free lasso product; the old code had it too) accepts nothing."""
+    jumps_only = Automaton(Alphabet(("a",)), [[]], num_sets=0, epsilon=[[0]])
+    assert not jumps_only.accepts_letters([], [0]) and jumps_only.is_empty()
+    # with a letter loop beside the jump loop, the word a^ω is accepted
+    alpha = Alphabet(("a",))
+    both = Automaton(alpha, [[Edge(0, alpha.full, 0)]], num_sets=0, epsilon=[[0]])
+    assert both.accepts_letters([], [1]) and not both.is_empty()

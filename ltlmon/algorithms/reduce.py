@@ -65,7 +65,8 @@ def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle, and clear
     the marks that no accepting run depends on (``aut`` itself when nothing changes:
-    three in four calls of a translation)."""
+    three in four calls of a translation).  Automata with ε-jumps are not taken."""
+    _no_jumps(aut, "prune")
     succ = aut.successors()
     reachable = _closure(succ, {aut.initial})
     scc_of, accepting = scc_info(aut, succ)
@@ -108,6 +109,13 @@ def prune(aut: Automaton) -> Automaton:
         return Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
                          state_names=aut.state_names, name=aut.name)
     return _rebuild(aut, keep, edges_of, aut.initial)
+
+
+def _no_jumps(aut: Automaton, what: str) -> None:
+    # the reductions rebuild automata without ε-jumps (LDBAs are reduced with their
+    # jumps as letters: ltlmon.algorithms.ldba._reduce_with_jumps)
+    if aut.epsilon is not None and any(aut.epsilon):
+        raise ValueError(f"{what} takes automata without ε-jumps")
 
 
 def _closure(step: list[list[int]], start: set[int]) -> set[int]:
@@ -160,7 +168,9 @@ def _has_cycle(edges: list[tuple[int, int]]) -> bool:
 
 def merge_edges(aut: Automaton) -> Automaton:
     """Join edges with the same source, destination and marks, and drop edges that
-    read no letter (``aut`` itself when there is nothing to join or drop)."""
+    read no letter (``aut`` itself when there is nothing to join or drop).  Automata
+    with ε-jumps are not taken."""
+    _no_jumps(aut, "merge_edges")
     edges = []
     changed = False
     for out in aut.edges:
@@ -358,7 +368,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     deterministic = aut.is_deterministic()
     sim = _bisimulation(aut) if deterministic else direct_simulation(aut, relaxed=False)
     merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim)))))
-    if deterministic and (merged is aut or merged.is_deterministic()):
+    if deterministic:     # (the quotient and the redirections keep it deterministic)
         return prune(merged)
     # Where neither step changed anything (automata that come out of the
     # tableau already reduced), the relation is still the one computed above.

@@ -29,8 +29,9 @@ from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..errors import TooLarge
 from .reduce import same_automaton
 from ..logic import formula as fm
-from ..logic.formula import Formula
+from ..logic.formula import Formula, TextMemo
 from ..logic.simplify import _Simplifier
+from ..logic.printer import to_spot
 from ..logic.syntactic import is_eventual, is_syntactic_safety
 
 Obligations = frozenset[Formula]
@@ -54,6 +55,7 @@ class Tableau:
     def __init__(self, alphabet: Alphabet):
         self.alphabet = alphabet
         self.memo: dict[Formula, list[Term]] = {}
+        self.texts = TextMemo()
         self.implication = _Simplifier()
         self.reduced: dict[Obligations, Obligations] = {}
         # per safety obligation x: the obligations y already tested for "y implies x",
@@ -109,8 +111,9 @@ class Tableau:
 
     def sort_key(self, f: Formula) -> str:
         """A deterministic order on formulas (hashes vary between runs): their
-        text (each formula keeps its own once rendered)."""
-        return str(f)
+        text, rendered once (short texts are kept by the formulas themselves,
+        long ones by this tableau: :class:`~ltlmon.logic.formula.TextMemo`)."""
+        return to_spot(f, self.texts)
 
     def terms(self, f: Formula) -> list[Term]:
         cached = self.memo.get(f)

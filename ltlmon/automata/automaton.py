@@ -230,11 +230,13 @@ class Automaton(Writable):
             raise ValueError("the loop of a lasso word must not be empty")
         letters = list(prefix) + list(loop)
         n, start = len(letters), len(prefix)
-        # the product of the automaton with the lasso's positions, as successor
-        # maps {node: marks} (plain lists: the WDBA construction asks this per SCC)
+        # the product of the automaton with the lasso's positions: per node its
+        # letter successors with their marks, and its ε-jumps (plain lists: the WDBA
+        # construction asks this per SCC)
         number = {(self.initial, 0): 0}
         nodes = [(self.initial, 0)]
         out: list[dict[int, int]] = []
+        jumps: list[list[int]] = []
         eps = self.epsilon
 
         def node(key: tuple[int, int]) -> int:
@@ -248,15 +250,14 @@ class Automaton(Writable):
             q, i = nodes[len(out)]
             row: dict[int, int] = {}
             out.append(row)
-            for t in eps[q] if eps is not None else ():   # an ε-jump reads no letter
-                row.setdefault(node((t, i)), 0)
+            jumps.append([node((t, i)) for t in eps[q]] if eps is not None else [])  # read no letter
             j = i + 1 if i + 1 < n else start
             letter = letters[i]
             for e in self.edges[q]:
                 if letter in e.guard:
                     k = node((e.dst, j))
                     row[k] = row.get(k, 0) | e.marks
-        return _has_accepting_cycle(out, self.all_marks)
+        return _has_accepting_cycle(out, jumps, self.all_marks)
 
     def is_empty(self) -> bool:
         """Whether the automaton accepts no word at all: no reachable strongly
@@ -269,14 +270,13 @@ class Automaton(Writable):
                     reachable.add(t)
                     todo.append(t)
         scc = self.scc_numbers()
-        marks: dict[int, int] = {}        # per SCC with an internal edge, the union of their marks
+        # per SCC with an internal letter edge, the union of their marks (a loop of
+        # ε-jumps alone reads no letter: no infinite run stays on it)
+        marks: dict[int, int] = {}
         for q in reachable:
             for e in self.edges[q]:
                 if scc[e.dst] == scc[q]:
                     marks[scc[q]] = marks.get(scc[q], 0) | e.marks
-            for t in self.epsilon[q] if self.epsilon is not None else ():
-                if scc[t] == scc[q]:
-                    marks.setdefault(scc[q], 0)
         everything = self.all_marks
         return not any(m & everything == everything for m in marks.values())
 
@@ -322,11 +322,13 @@ class Automaton(Writable):
                 f"{self.acceptance_name} ({kind}), atoms={list(self.atoms)}>")
 
 
-def _has_accepting_cycle(out: list[dict[int, int]], all_marks: int) -> bool:
-    """Is there a strongly connected component of the graph ``out`` (per node, its
-    successors with the marks of the edge) whose internal edges cover all marks?"""
-    scc_of = scc_numbers([list(row) for row in out])
-    marks: dict[int, int] = {}     # per SCC with an internal edge, the union of their marks
+def _has_accepting_cycle(out: list[dict[int, int]], jumps: list[list[int]], all_marks: int) -> bool:
+    """Is there a strongly connected component of the graph (per node, its letter
+    successors ``out`` with the marks of the edge, and its ε-successors ``jumps``)
+    with an internal letter edge, whose internal letter edges cover all marks?
+    (A cycle of ε-jumps alone reads no letter: no infinite run stays on it.)"""
+    scc_of = scc_numbers([list(row) + jumped for row, jumped in zip(out, jumps)])
+    marks: dict[int, int] = {}     # per SCC with an internal letter edge, the union of their marks
     for u, row in enumerate(out):
         for v, m in row.items():
             if scc_of[v] == scc_of[u]:

@@ -38,29 +38,39 @@ from .printer import to_spot
 _interned: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
 
 
-class _TextSlots:
-    """:func:`to_spot`'s memo for ``str()``: each formula's text, rendered once, kept
-    in its own slot (formulas are immutable; the tableau sorts by text, and names
-    each automaton by its formula)."""
+#: the longest text a formula keeps in its own slot: deep chains (X[10000] a) have
+#: texts that grow with the depth, and all of them together with its square
+SLOT_TEXT = 256
+
+
+class TextMemo:
+    """A memo for :func:`~ltlmon.logic.printer.to_spot`: texts of at most
+    :data:`SLOT_TEXT` characters are kept in the formulas' own slots, for the whole
+    process (formulas are immutable; the tableau sorts by text and every automaton is
+    named by its formula), longer ones in this object only, for as long as it lives
+    (one ``str()`` call, one tableau)."""
+
+    __slots__ = ("_long",)
+
+    def __init__(self) -> None:
+        self._long: dict[Formula, str] = {}
 
     def get(self, f: "Formula", default: str | None = None) -> str | None:
         text = f._text
-        return default if text is None else text
+        return self._long.get(f, default) if text is None else text
 
     def __contains__(self, f: "Formula") -> bool:
-        return f._text is not None
+        return f._text is not None or f in self._long
 
     def __getitem__(self, f: "Formula") -> str:
         text = f._text
-        if text is None:
-            raise KeyError(f)
-        return text
+        return self._long[f] if text is None else text
 
     def __setitem__(self, f: "Formula", text: str) -> None:
-        object.__setattr__(f, "_text", text)
-
-
-_TEXTS = _TextSlots()
+        if len(text) <= SLOT_TEXT:
+            object.__setattr__(f, "_text", text)
+        else:
+            self._long[f] = text
 
 
 class Formula:
@@ -121,7 +131,7 @@ class Formula:
 
     def __str__(self) -> str:
         text = self._text
-        return text if text is not None else to_spot(self, _TEXTS)
+        return text if text is not None else to_spot(self, TextMemo())
 
     # Python operators as a small convenience for building formulas in code.
     def __and__(self, other: "Formula") -> "Formula":
