@@ -334,8 +334,10 @@ def _down(first: int, num_sets: int, marks: int):
 def _disjunction(nodes: list, empty):
     """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree): a long
     chain of ``|`` rebuilds an ever larger BDD at each step."""
+    if not nodes:
+        return empty
     if len(nodes) <= 2:         # most rows of a translation: no loop to set up
-        return nodes[0] | nodes[1] if len(nodes) == 2 else nodes[0] if nodes else empty
+        return nodes[0] | nodes[-1]
     while len(nodes) > 1:
         nodes = [nodes[i] | nodes[i + 1] if i + 1 < len(nodes) else nodes[i] for i in range(0, len(nodes), 2)]
     return nodes[0]
@@ -372,7 +374,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         return prune(merged)
     # Where neither step changed anything (automata that come out of the
     # tableau already reduced), the relation is still the one computed above.
-    if deterministic or not same_automaton(merged, aut):
+    if not same_automaton(merged, aut):
         sim = None
     return prune(merge_edges(_prune_little_brothers(merged, sim)))
 

@@ -90,7 +90,11 @@ def write_status(directory: str | Path, **status: Any) -> dict[str, Any]:
 
 def cancel_requested(job: RunJob) -> bool:
     """Whether the driver asked ``job`` to stop (its :data:`CANCEL` marker exists)."""
-    return (Path(job.directory) / CANCEL).exists()
+    return _marked(Path(job.directory))
+
+
+def _marked(directory: Path) -> bool:
+    return (directory / CANCEL).exists()
 
 
 def _stop_for_the_marker() -> None:
@@ -116,7 +120,7 @@ def _status_callback(directory: Path, total: int, every: float = 1.0):
             return True
 
         def _on_rollout_end(self) -> None:
-            if (directory / CANCEL).exists():
+            if _marked(directory):
                 _stop_for_the_marker()
             if self.start is None:
                 self.start = self.num_timesteps - self.model.n_steps * self.model.n_envs
