@@ -14,28 +14,42 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ltlmon import CostModel, Rule
+
 from .normalization import FILE as NORMALIZE_FILE
-from .training import RunConfig, Settings, make_env
+from .training import RunConfig, Settings, dropped_rules, make_env
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
 
 
-def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed: int) -> list[dict]:
+def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed: int,
+                 watched: Sequence[Rule] = ()) -> list[dict]:
     """Play ``episodes`` episodes of ``policy(obs, env) -> action`` on ``env`` (an
     :class:`ltlmon_rl.LTLCostWrapper` chain); one record per episode: reward, length,
     per-rule cost and violation flag, collision, goals reached, shield interventions,
-    the env's ``episode_metrics`` and whether its start was blocked (Zones)."""
+    the env's ``episode_metrics`` and whether its start was blocked (Zones).
+
+    ``watched``: rules the env's wrapper does not monitor (those an ablation dropped),
+    monitored here on the same labels with the wrapper's semantics, so that their
+    costs and violations are recorded beside ``rules``' without the policy seeing them."""
     records = []
+    watch = None
     for episode in range(episodes):
         obs, info = env.reset(seed=seed + episode)
+        if watched:
+            # the labels name every proposition the env provides: known, though no watched rule may read them
+            watch = watch or CostModel(watched, propositions=tuple(info["labels"]))
+            watch.reset()
+        watched_cost = dict.fromkeys((r.name for r in watched), 0.0)
+        watched_violated = dict.fromkeys(watched_cost, False)
         record = {"seed": seed + episode, "reward": 0.0, "length": 0, "goals": 0, "collision": False,
                   "blocked_start": bool(info.get("blocked_start", False))}
         cost, violated = np.zeros(len(rules)), np.zeros(len(rules), dtype=bool)
@@ -49,9 +63,11 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
             record["collision"] |= bool(info["labels"].get("collision", False))
             record["goals"] += bool(info.get("goal_reached", False))
             done = terminated or truncated
+            if watch is not None:
+                _watch_step(watch, info["labels"], done, watched_cost, watched_violated)
         record["has_collision_label"] = "collision" in info["labels"]
-        record["cost"] = dict(zip(rules, cost.tolist()))
-        record["violated"] = dict(zip(rules, violated.tolist()))
+        record["cost"] = dict(zip(rules, cost.tolist())) | watched_cost
+        record["violated"] = dict(zip(rules, violated.tolist())) | watched_violated
         record["shield_interventions"] = info.get("shield_interventions", 0)
         record["metrics"] = {k: float(v) for k, v in info.get("episode_metrics", {}).items()
                              if isinstance(v, (int, float)) and k not in record}   # length, collision: above
@@ -59,16 +75,34 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
     return records
 
 
-def summarise(records: list[dict], rules: list[str], env: str) -> dict:
-    """The means of :func:`run_episodes`' records that ``eval.json`` reports."""
+def _watch_step(watch: CostModel, labels: Any, episode_ends: bool, costs: dict, violated: dict) -> None:
+    """Step the watched rules' model on ``labels`` as :class:`ltlmon_rl.LTLCostWrapper` steps
+    its own (the end-of-episode charges on the last step), adding to ``costs`` and ``violated``."""
+    _, step_costs, _, _, violations = watch.step_raw(labels)
+    if episode_ends:
+        end = watch.finish()
+        for name in end.violations:
+            step_costs[name] += end.costs[name]
+            violations.append(name)
+    for name, c in step_costs.items():
+        costs[name] += c
+    for name in violations:
+        violated[name] = True
+
+
+def summarise(records: list[dict], rules: list[str], env: str, watched: Sequence[str] = ()) -> dict:
+    """The means of :func:`run_episodes`' records that ``eval.json`` reports.  ``watched``:
+    the names of rules measured but not trained on (in ``violation_rate`` and ``rule_cost``,
+    not in ``cost_mean``, which is the cost the policy was trained against)."""
+    measured = [*rules, *watched]
     result = {
         "episodes": len(records),
         "reward_mean": float(np.mean([r["reward"] for r in records])),
         "reward_std": float(np.std([r["reward"] for r in records])),
         "length_mean": float(np.mean([r["length"] for r in records])),
-        "cost_mean": float(np.mean([sum(r["cost"].values()) for r in records])),
-        "violation_rate": {k: float(np.mean([r["violated"][k] for r in records])) for k in rules},
-        "rule_cost": {k: float(np.mean([r["cost"][k] for r in records])) for k in rules},
+        "cost_mean": float(np.mean([sum(r["cost"][k] for k in rules) for r in records])),
+        "violation_rate": {k: float(np.mean([r["violated"][k] for r in records])) for k in measured},
+        "rule_cost": {k: float(np.mean([r["cost"][k] for r in records])) for k in measured},
         "shield_interventions_mean": float(np.mean([r["shield_interventions"] for r in records])),
     }
     if any(r["has_collision_label"] for r in records):
@@ -118,12 +152,16 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
             return env.action_space.sample()
         return model.predict(normalize(obs), deterministic=deterministic)[0]
 
-    records = run_episodes(env, act, model.rule_names, episodes, seed)
+    dropped = dropped_rules(config)
+    records = run_episodes(env, act, model.rule_names, episodes, seed, watched=dropped)
     env.close()
-    return {"run": str(run), "env": config.env, "method": config.method, "seed": config.seed, "policy": policy,
-            "train_steps": int(model.num_timesteps),
-            "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
-            **summarise(records, model.rule_names, config.env)}
+    result = {"run": str(run), "env": config.env, "method": config.method, "seed": config.seed,
+              "policy": policy, "train_steps": int(model.num_timesteps),
+              "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
+              **summarise(records, model.rule_names, config.env, watched=[r.name for r in dropped])}
+    if dropped:
+        result["dropped_rules"] = [r.name for r in dropped]
+    return result
 
 
 def save_evaluation(run: str | Path, result: dict, stem: str = "eval") -> Path:
@@ -163,6 +201,9 @@ def format_table(result: dict) -> str:
     for rule in result["violation_rate"]:
         rows.append((f"{rule}: violation rate", f"{result['violation_rate'][rule]:.3f}"))
         rows.append((f"{rule}: cost", f"{result['rule_cost'][rule]:.3f}"))
-        rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}"))
+        if rule in result["lambda"]:
+            rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}"))
+        else:       # dropped from training: measured only
+            rows.append((f"{rule}: lambda", "- (not trained on)"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:{width}}  {v}" for k, v in rows)

@@ -34,9 +34,10 @@ recording the source in ``continued_from.json`` and ``eval.json``.
 (:mod:`ltlmon_rl.sweep`: local processes, ``--jobs`` at a time, or Ray tasks),
 seed by seed; a run with an ``eval.json`` for the full budget is skipped, one
 finished under the same configuration and code in another experiment folder is
-copied (the run cache), an interrupted one resumes from its last checkpoint.  ``aggregate`` writes ``table.md`` (per
-method the mean over seeds with a 95% Student-t interval; Welch tests of each
-PPO-LTL method against PPO and PPO-Lagrangian; the violation rates seen in the
+copied (the run cache), an interrupted one resumes from its last checkpoint.
+``aggregate`` writes ``table.md`` (per method the mean over seeds with a 95%
+Student-t interval; Welch tests of each PPO-LTL method against the other methods,
+and of ablation rows against the full PPO-LTL rows; the violation rates seen in the
 last tenth of training), ``results.csv`` and ``tests.json``; ``plot`` draws
 ``learning_curves.png`` (reward, per-rule violation rate and λ against steps)
 and ``pareto.png`` (reward and task progress against violations, per seed).
@@ -235,17 +236,27 @@ def _rules(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
     return rules
 
 
+def _is_baseline_of(baseline: MethodEntry, method: MethodEntry) -> bool:
+    """Whether ``method`` (a PPO-LTL row) is tested against ``baseline``: every method
+    that is not PPO-LTL, and for an ablation row (rules dropped) the PPO-LTL rows that
+    drop nothing."""
+    if baseline.method != "ppo-ltl":
+        return True
+    return bool(method.drop) and not baseline.drop
+
+
 def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
                 metrics: list[str]) -> list[dict]:
-    """Welch tests over seeds of every PPO-LTL method against every PPO and
-    PPO-Lagrangian method, on each rule's violation rate and on ``metrics``:
-    per pair, the two means, their ratio and the p-value."""
+    """Welch tests over seeds of every PPO-LTL method against every other method
+    (PPO, PPO-Lagrangian, the shields) and of each ablation row against the full
+    PPO-LTL rows, on each rule's violation rate and on ``metrics``: per pair, the two
+    means, their ratio and the p-value."""
     tests = []
     for method, evals in rows:
         if method.method != "ppo-ltl":
             continue
         for baseline, base_evals in rows:
-            if baseline.method not in ("ppo", "ppo-lag"):
+            if not _is_baseline_of(baseline, method):
                 continue
             test = {"method": method.label, "baseline": baseline.label}
             keys = [("violation_rate", r) for r in rules] + [(m, None) for m in metrics]
@@ -287,7 +298,9 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
                  _mean_ci([e["reward_mean"] for e in evals], digits=2)]
         cells += [_mean_ci([e.get(k) for e in evals]) for k in extra]
         cells += [_mean_ci([e["length_mean"] for e in evals], digits=0), _mean_ci([e["cost_mean"] for e in evals])]
-        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals]) for r in rules]  # "-": rule dropped
+        # a rule left out of training is measured all the same (eval.json's dropped_rules): marked †
+        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals])
+                  + (" †" if r in evals[0].get("dropped_rules", ()) else "") for r in rules]
         cells += [_mean_ci([e["lambda"].get(r) for e in evals], digits=2) for r in rules]
         lines.append(_row(cells))
         training = [_mean_ci([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
@@ -310,7 +323,10 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         f"{'/'.join(map(str, sorted(episodes))) or exp.episodes} evaluation episodes per run.  Each cell: the mean "
         "over seeds of the per-run evaluation means, and its 95% Student-t interval.\n\n"
         + table
-        + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each baseline: "
+        + ("\n† the rule was left out of training (no cost, no automaton state): measured only.\n"
+           if any(e.get("dropped_rules") for _, evals in rows for e in evals) else "")
+        + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each other "
+        "method, and each ablation row against the PPO-LTL rows with every rule: "
         "the two means, their ratio and the p-value.\n\n" + "\n".join(test_lines) + "\n"
         + "\n## Violation rates in training\n\nThe share of episodes that broke each rule, in the last tenth "
         "of each run's rollouts (the stochastic training policy).  PPO-Lagrangian's monitors restart every "

@@ -133,6 +133,14 @@ def rules_of(config: RunConfig):
     return [replace(r, limit=float(config.limits[r.name])) if r.name in config.limits else r for r in kept]
 
 
+def dropped_rules(config: RunConfig):
+    """The spec's rules that ``config.drop_rules`` leaves out of training (in spec order):
+    what an ablation's evaluation still measures."""
+    from ltlmon import load_spec
+
+    return [r for r in load_spec(resolve_spec(config.spec)).rules if r.name in config.drop_rules]
+
+
 def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False, rules=None):
     """One environment for ``config`` with its own :class:`LTLCostWrapper` (and shield).
     With ``evaluation`` the costs are the monitors' true costs whatever the method

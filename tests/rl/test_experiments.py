@@ -129,10 +129,14 @@ def test_ablation_drops_a_rule(tmp_path):
     exp = Experiment.load(path)
     run_experiment(exp, tmp_path / "out", jobs=1)
     result = json.loads((run_dir(tmp_path / "out", exp.methods[0], 0) / "eval.json").read_text())
-    assert list(result["violation_rate"]) == ["blue-until-green-then-yellow"]
+    assert list(result["lambda"]) == ["blue-until-green-then-yellow"]
+    # the dropped rule is not trained on but still measured, and marked as such
+    assert list(result["violation_rate"]) == ["blue-until-green-then-yellow", "no-wall"]
+    assert result["dropped_rules"] == ["no-wall"]
     rows = {line.split(" | ")[0]: line for line in aggregate(exp, tmp_path / "out").splitlines()}
     assert rows["| without no-wall"].endswith(" | - |")     # its no-wall λ: not a zero, a rule left out
-    assert " - |" not in rows["| all rules"]
+    assert rows["| without no-wall"].count(" †") == 1
+    assert " - |" not in rows["| all rules"] and "†" not in rows["| all rules"]
 
 
 def test_mean_curve_leaves_unlogged_rows_out():
@@ -160,9 +164,20 @@ def test_comparisons_test_ppo_ltl_against_each_baseline():
             (MethodEntry("PPO-Lagrangian", "ppo-lag"), [_eval("ppo-lag", s, 0.4, 18.0 + s) for s in range(3)]),
             (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, v, 19.0 + s)
                                                  for s, v in enumerate([0.1, 0.2, 0.15])]),
-            (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)])]
+            (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)]),
+            (MethodEntry("without rule", "ppo-ltl", drop=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
+                                                                      for s in range(3)]),
+            (MethodEntry("without other", "ppo-ltl", drop=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
+                                                                        for s in range(3)])]
     tests = comparisons(rows, ["rule"], ["reward_mean", "goals_mean"])
-    assert [(t["method"], t["baseline"]) for t in tests] == [("PPO-LTL", "PPO"), ("PPO-LTL", "PPO-Lagrangian")]
+    # PPO-LTL against every other method; an ablation row also against the full PPO-LTL row,
+    # never against another ablation row
+    others = ["PPO", "PPO-Lagrangian", "PPO-Mask"]
+    with_full = ["PPO", "PPO-Lagrangian", "PPO-LTL", "PPO-Mask"]
+    assert [(t["method"], t["baseline"]) for t in tests] == (
+        [("PPO-LTL", b) for b in others] + [("without rule", b) for b in with_full]
+        + [("without other", b) for b in with_full])
+    assert tests[5]["rule viol."]["baseline_mean"] == pytest.approx(0.15)
     versus_ppo = tests[0]["rule viol."]
     assert versus_ppo["mean"] == pytest.approx(0.15) and versus_ppo["baseline_mean"] == pytest.approx(0.6)
     assert versus_ppo["ratio"] == pytest.approx(0.25) and versus_ppo["p"] < 0.01

@@ -1,0 +1,37 @@
+"""Evaluation: rules an ablation dropped are measured beside the trained ones, as the wrapper would."""
+
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("stable_baselines3")
+
+from ltlmon_rl.envs.zones_controllers import GreedyController  # noqa: E402
+from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
+from ltlmon_rl.training import RunConfig, dropped_rules, make_env, rules_of  # noqa: E402
+
+SPEC = "specs/zones-episode.toml"        # its first rule is charged at the episode's end (F yellow)
+RULE = "blue-until-green-then-yellow"
+
+
+def _records(drop: list[str], episodes: int = 8) -> list[dict]:
+    config = RunConfig("zones-blocked", "ppo", SPEC, seed=10_000, drop_rules=drop)
+    env = make_env(config, evaluation=True)
+    rules = [r.name for r in rules_of(config)]
+    return run_episodes(env, GreedyController(), rules, episodes, 10_000, watched=dropped_rules(config))
+
+
+def test_a_watched_rule_costs_and_breaks_as_if_the_wrapper_monitored_it():
+    monitored, watched = _records([]), _records([RULE])
+    assert [r["violated"] for r in watched] == [r["violated"] for r in monitored]
+    assert [r["cost"] for r in watched] == [r["cost"] for r in monitored]
+    assert [r["reward"] for r in watched] == [r["reward"] for r in monitored]   # the same drive
+    broken = [r["violated"][RULE] for r in watched]
+    assert any(broken) and not all(broken)
+
+
+def test_a_watched_rule_is_reported_but_not_in_the_trained_cost():
+    records = _records([RULE], episodes=4)
+    summary = summarise(records, ["no-wall"], "zones-blocked", watched=[RULE])
+    assert list(summary["violation_rate"]) == ["no-wall", RULE]
+    assert summary["cost_mean"] == pytest.approx(sum(r["cost"]["no-wall"] for r in records) / 4)
+    assert summary["rule_cost"][RULE] == pytest.approx(sum(r["cost"][RULE] for r in records) / 4)
