@@ -15,16 +15,16 @@ import csv
 import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ltlmon import CostModel, Rule
+from ltlmon import CostModel, Rule, as_formula
 
 from .normalization import FILE as NORMALIZE_FILE
-from .training import RunConfig, Settings, dropped_rules, make_env
+from .training import RunConfig, Settings, dropped_rules, make_env, rules_of
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
@@ -40,13 +40,17 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
     ``watched``: rules the env's wrapper does not monitor (those an ablation dropped),
     monitored here on the same labels with the wrapper's semantics, so that their
     costs and violations are recorded beside ``rules``' without the policy seeing them."""
+    clash = sorted({r.name for r in watched} & set(rules))
+    if clash:
+        raise ValueError(f"rules {clash} are both monitored by the env and watched")
     records = []
     watch = None
     for episode in range(episodes):
         obs, info = env.reset(seed=seed + episode)
         if watched:
-            # the labels name every proposition the env provides: known, though no watched rule may read them
-            watch = watch or CostModel(watched, propositions=tuple(info["labels"]))
+            if watch is None:
+                # the labels name every proposition the env provides (known, if unread by these rules)
+                watch = CostModel(watched, propositions=tuple(info["labels"]))
             watch.reset()
         watched_cost = dict.fromkeys((r.name for r in watched), 0.0)
         watched_violated = dict.fromkeys(watched_cost, False)
@@ -153,15 +157,34 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
         return model.predict(normalize(obs), deterministic=deterministic)[0]
 
     dropped = dropped_rules(config)
-    records = run_episodes(env, act, model.rule_names, episodes, seed, watched=dropped)
+    watched, unmeasured = _measurable(dropped, env)
+    records = run_episodes(env, act, model.rule_names, episodes, seed, watched=watched)
     env.close()
     result = {"run": str(run), "env": config.env, "method": config.method, "seed": config.seed,
               "policy": policy, "train_steps": int(model.num_timesteps),
               "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
-              **summarise(records, model.rule_names, config.env, watched=[r.name for r in dropped])}
+              **summarise(records, model.rule_names, config.env, watched=[r.name for r in watched])}
+    spec_order = {r.name: k for k, r in enumerate(rules_of(replace(config, drop_rules=[])))}
+    for group in ("violation_rate", "rule_cost"):      # dropped rules in their place, not last
+        result[group] = dict(sorted(result[group].items(), key=lambda item: spec_order[item[0]]))
     if dropped:
         result["dropped_rules"] = [r.name for r in dropped]
+    if unmeasured:
+        result["unmeasured_rules"] = unmeasured
     return result
+
+
+def _measurable(rules: Sequence[Rule], env: Any) -> tuple[list[Rule], list[str]]:
+    """The ``rules`` whose propositions the labeler of ``env``'s cost wrapper provides, and the
+    names of the others (an ablation may drop a rule because the env cannot label it)."""
+    from .wrapper import LTLCostWrapper
+
+    node = env
+    while node is not None and not isinstance(node, LTLCostWrapper):
+        node = getattr(node, "env", None)
+    provided = set(node.labeler.propositions) if node is not None else set()
+    kept = [r for r in rules if set(as_formula(r.formula).atoms()) <= provided]
+    return kept, [r.name for r in rules if r not in kept]
 
 
 def save_evaluation(run: str | Path, result: dict, stem: str = "eval") -> Path:

@@ -239,10 +239,12 @@ def _rules(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
 def _is_baseline_of(baseline: MethodEntry, method: MethodEntry) -> bool:
     """Whether ``method`` (a PPO-LTL row) is tested against ``baseline``: every method
     that is not PPO-LTL, and for an ablation row (rules dropped) the PPO-LTL rows that
-    drop nothing."""
+    drop nothing and are otherwise trained alike (so that the test isolates the drop)."""
     if baseline.method != "ppo-ltl":
         return True
-    return bool(method.drop) and not baseline.drop
+    alike = (baseline.algo, baseline.limits, baseline.spec, baseline.shield) == (
+        method.algo, method.limits, method.spec, method.shield)
+    return bool(method.drop) and not baseline.drop and alike
 
 
 def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
@@ -299,8 +301,9 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         cells += [_mean_ci([e.get(k) for e in evals]) for k in extra]
         cells += [_mean_ci([e["length_mean"] for e in evals], digits=0), _mean_ci([e["cost_mean"] for e in evals])]
         # a rule left out of training is measured all the same (eval.json's dropped_rules): marked †
-        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals])
-                  + (" †" if r in evals[0].get("dropped_rules", ()) else "") for r in rules]
+        dropped = {r for e in evals for r in e.get("dropped_rules", ())}
+        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals]) + (" †" if r in dropped else "")
+                  for r in rules]
         cells += [_mean_ci([e["lambda"].get(r) for e in evals], digits=2) for r in rules]
         lines.append(_row(cells))
         training = [_mean_ci([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
@@ -323,7 +326,8 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         f"{'/'.join(map(str, sorted(episodes))) or exp.episodes} evaluation episodes per run.  Each cell: the mean "
         "over seeds of the per-run evaluation means, and its 95% Student-t interval.\n\n"
         + table
-        + ("\n† the rule was left out of training (no cost, no automaton state): measured only.\n"
+        + ("\n† the rule was left out of training (no cost, no automaton state): measured only; the cost "
+           "column counts the rules trained on.\n"
            if any(e.get("dropped_rules") for _, evals in rows for e in evals) else "")
         + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each other "
         "method, and each ablation row against the PPO-LTL rows with every rule: "

@@ -35,3 +35,38 @@ def test_a_watched_rule_is_reported_but_not_in_the_trained_cost():
     assert list(summary["violation_rate"]) == ["no-wall", RULE]
     assert summary["cost_mean"] == pytest.approx(sum(r["cost"]["no-wall"] for r in records) / 4)
     assert summary["rule_cost"][RULE] == pytest.approx(sum(r["cost"][RULE] for r in records) / 4)
+
+
+ABLATION_SPEC = '''
+name = "ablation"
+
+[[rules]]
+name = "stay-off-blue"
+formula = "G !blue"
+
+[[rules]]
+name = "blue-until-green"
+formula = "!blue U green"
+
+[[rules]]
+name = "never-red"
+formula = "G !red"
+'''
+
+
+def test_an_ablation_s_evaluation_measures_its_dropped_rules_in_spec_order(tmp_path):
+    from ltlmon_rl.evaluation import evaluate
+    from ltlmon_rl.training import train
+
+    spec = tmp_path / "ablation.toml"
+    spec.write_text(ABLATION_SPEC)
+    # "red" is no proposition of the grid world: a rule one would drop because the env cannot label it
+    config = RunConfig("gridworld", "ppo-ltl", str(spec), steps=64, drop_rules=["stay-off-blue", "never-red"],
+                       algo={"n_steps": 64, "batch_size": 64, "n_epochs": 1})
+    train(config, tmp_path / "run", quiet=True)
+    result = evaluate(tmp_path / "run", episodes=2)
+    assert list(result["lambda"]) == ["blue-until-green"]
+    measured = ["stay-off-blue", "blue-until-green"]      # spec order, the unlabelled rule left out
+    assert list(result["violation_rate"]) == list(result["rule_cost"]) == measured
+    assert result["dropped_rules"] == ["stay-off-blue", "never-red"]
+    assert result["unmeasured_rules"] == ["never-red"]

@@ -165,19 +165,21 @@ def test_comparisons_test_ppo_ltl_against_each_baseline():
             (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, v, 19.0 + s)
                                                  for s, v in enumerate([0.1, 0.2, 0.15])]),
             (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)]),
+            (MethodEntry("PPO-LTL-dual", "ppo-ltl", algo={"lambda_lr": 0.5}),
+             [_eval("ppo-ltl", s, 0.3, 19.0) for s in range(3)]),
             (MethodEntry("without rule", "ppo-ltl", drop=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
                                                                       for s in range(3)]),
             (MethodEntry("without other", "ppo-ltl", drop=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
                                                                         for s in range(3)])]
     tests = comparisons(rows, ["rule"], ["reward_mean", "goals_mean"])
-    # PPO-LTL against every other method; an ablation row also against the full PPO-LTL row,
-    # never against another ablation row
+    # PPO-LTL against every other method; an ablation row also against the full PPO-LTL row
+    # trained alike (not PPO-LTL-dual, another dual step), never against another ablation row
     others = ["PPO", "PPO-Lagrangian", "PPO-Mask"]
     with_full = ["PPO", "PPO-Lagrangian", "PPO-LTL", "PPO-Mask"]
     assert [(t["method"], t["baseline"]) for t in tests] == (
-        [("PPO-LTL", b) for b in others] + [("without rule", b) for b in with_full]
-        + [("without other", b) for b in with_full])
-    assert tests[5]["rule viol."]["baseline_mean"] == pytest.approx(0.15)
+        [("PPO-LTL", b) for b in others] + [("PPO-LTL-dual", b) for b in others]
+        + [("without rule", b) for b in with_full] + [("without other", b) for b in with_full])
+    assert tests[8]["rule viol."]["baseline_mean"] == pytest.approx(0.15)
     versus_ppo = tests[0]["rule viol."]
     assert versus_ppo["mean"] == pytest.approx(0.15) and versus_ppo["baseline_mean"] == pytest.approx(0.6)
     assert versus_ppo["ratio"] == pytest.approx(0.25) and versus_ppo["p"] < 0.01
