@@ -334,10 +334,8 @@ def _down(first: int, num_sets: int, marks: int):
 def _disjunction(nodes: list, empty):
     """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree): a long
     chain of ``|`` rebuilds an ever larger BDD at each step."""
-    if not nodes:
-        return empty
-    if len(nodes) <= 2:         # most rows of a translation: no loop to set up
-        return nodes[0] | nodes[-1]
+    if len(nodes) <= 2:         # most rows of a translation: no loop to set up, no OR of a node with itself
+        return empty if not nodes else nodes[0] if len(nodes) == 1 else nodes[0] | nodes[1]
     while len(nodes) > 1:
         nodes = [nodes[i] | nodes[i + 1] if i + 1 < len(nodes) else nodes[i] for i in range(0, len(nodes), 2)]
     return nodes[0]
