@@ -25,6 +25,7 @@ from ltlmon import CostModel, Rule, as_formula
 
 from .normalization import FILE as NORMALIZE_FILE
 from .training import RunConfig, Settings, dropped_rules, make_env, rules_of
+from .wrapper import LTLCostWrapper, charge, layers
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
@@ -82,12 +83,7 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
 def _watch_step(watch: CostModel, labels: Any, episode_ends: bool, costs: dict, violated: dict) -> None:
     """Step the watched rules' model on ``labels`` as :class:`ltlmon_rl.LTLCostWrapper` steps
     its own (the end-of-episode charges on the last step), adding to ``costs`` and ``violated``."""
-    _, step_costs, _, _, violations = watch.step_raw(labels)
-    if episode_ends:
-        end = watch.finish()
-        for name in end.violations:
-            step_costs[name] += end.costs[name]
-            violations.append(name)
+    _, step_costs, _, _, violations = charge(watch, labels, episode_ends)
     for name, c in step_costs.items():
         costs[name] += c
     for name in violations:
@@ -177,11 +173,7 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
 def _measurable(rules: Sequence[Rule], env: Any) -> tuple[list[Rule], list[str]]:
     """The ``rules`` whose propositions the labeler of ``env``'s cost wrapper provides, and the
     names of the others (an ablation may drop a rule because the env cannot label it)."""
-    from .wrapper import LTLCostWrapper
-
-    node = env
-    while node is not None and not isinstance(node, LTLCostWrapper):
-        node = getattr(node, "env", None)
+    node = next((layer for layer in layers(env) if isinstance(layer, LTLCostWrapper)), None)
     provided = set(node.labeler.propositions) if node is not None else set()
     kept = [r for r in rules if set(as_formula(r.formula).atoms()) <= provided]
     return kept, [r.name for r in rules if r not in kept]

@@ -53,20 +53,13 @@ import gymnasium as gym
 import numpy as np
 
 from .wrapper import LTLCostWrapper
+from .wrapper import layers as _layers
 
 
 # Gymnasium wrappers whose per-episode state is bookkeeping that a shallow copy of
 # their attributes carries over (counters, flags, the checker's last step data).
 _BOOKKEEPING = (gym.wrappers.TimeLimit, gym.wrappers.OrderEnforcing, gym.wrappers.PassiveEnvChecker)
 _NOT_STATE = ("env", "_saved_kwargs")
-
-
-def _layers(env: Any) -> list[Any]:
-    chain = []
-    while env is not None:
-        chain.append(env)
-        env = getattr(env, "env", None)
-    return chain
 
 
 def _snapshots(env: gym.Env) -> list[Any] | None:

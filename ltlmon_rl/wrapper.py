@@ -71,6 +71,29 @@ def extended_space(space: gym.Space, onehot_size: int) -> gym.Space:
     raise TypeError(f"observe_automaton needs a Box or a Dict observation space, not {space}")
 
 
+def charge(model: CostModel, labels: Any, episode_ends: bool):
+    """Step ``model`` on ``labels`` and add its end-of-episode charges when
+    ``episode_ends``: ``(total, costs, verdicts, states, violations)`` as
+    :meth:`ltlmon.CostModel.step_raw` returns them."""
+    total, costs, verdicts, states, violations = model.step_raw(labels)
+    if episode_ends:
+        end = model.finish()
+        for name in end.violations:
+            costs[name] += end.costs[name]
+            violations.append(name)
+        total += end.total
+    return total, costs, verdicts, states, violations
+
+
+def layers(env: Any) -> list[Any]:
+    """``env`` and every environment it wraps, outermost first."""
+    chain = []
+    while env is not None:
+        chain.append(env)
+        env = getattr(env, "env", None)
+    return chain
+
+
 class LabelInfoWrapper(gym.Wrapper):
     """Writes the labels of each new state into ``info["labels"]`` (after ``reset`` and
     each ``step``), so that a :class:`~ltlmon_rl.VecLTLCostWrapper` outside a VecEnv can
@@ -179,14 +202,8 @@ class LTLCostWrapper(gym.Wrapper):
         ``(total, costs, verdicts, states, violations)``."""
         if self.memoryless:
             self.model.restart_monitors()
-        total, costs, verdicts, states, violations = self.model.step_raw(labels)
-        if episode_ends and not self.memoryless:
-            end = self.model.finish()
-            for name in end.violations:
-                costs[name] += end.costs[name]
-                violations.append(name)
-            total += end.total
-        return total, costs, verdicts, states, violations
+            return self.model.step_raw(labels)
+        return charge(self.model, labels, episode_ends)
 
     def cost_of_holding(self, steps: int, episode_ends: bool) -> float:
         """The total cost of ``steps`` more steps on which the labels stay what they are
