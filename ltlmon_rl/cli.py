@@ -40,7 +40,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     config = RunConfig(env=args.env, method=args.method, spec=spec, steps=args.steps, seed=args.seed,
                        n_envs=args.n_envs, algo=_key_values(args.algo, "--algo"), limits=limits,
                        drop_rules=list(args.drop or []), shield=_key_values(args.shield, "--shield"),
-                       preset=args.preset, vec_env=args.vec_env,
+                       observe_automaton=args.observe_automaton, preset=args.preset, vec_env=args.vec_env,
                        normalize=_key_values(args.normalize, "--normalize"))
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
     try:
@@ -121,6 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", action="append", metavar="RULE=LIMIT",
                    help="override a rule's cost limit d_k (repeatable)")
     p.add_argument("--drop", action="append", metavar="RULE", help="leave a rule out (ablations; repeatable)")
+    p.add_argument("--observe-automaton", action=argparse.BooleanOptionalAction, default=None,
+                   help="whether the monitors' states join the observation (default: the method's choice; "
+                        "--no-observe-automaton ablates PPO-LTL's memory)")
     p.add_argument("--shield", action="append", metavar="KEY=VALUE",
                    help="ppo-shield / ppo-mask option: horizon=STEPS (lookahead), samples=N (shield candidates)")
     p.set_defaults(run=cmd_train)

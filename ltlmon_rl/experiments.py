@@ -17,6 +17,7 @@ and a list of methods::
     limits = { "no-wall" = 0.05 }        # optional: override rule limits
     algo = { lambda_lr = 0.1 }           # optional: PPOLagrangian options
     drop = ["no-wall"]                   # optional: rules left out (ablations)
+    observe_automaton = false            # optional: hide the monitors' states (ablation of the memory)
     spec = "specs/other.toml"            # optional: this method's own spec (cost variants)
 
     [[methods]]
@@ -75,9 +76,14 @@ class MethodEntry:
     drop: list[str] = field(default_factory=list)
     shield: dict = field(default_factory=dict)
     spec: str = ""          # another spec than the experiment's (cost variants of a rule)
+    observe_automaton: bool | None = None   # None: the method's choice
 
     def spec_of(self, exp: "Experiment") -> str:
         return self.spec or exp.spec
+
+    def is_ablation(self) -> bool:
+        """Whether this PPO-LTL row leaves out an ingredient: a rule or the automaton state."""
+        return bool(self.drop) or self.observe_automaton is False
 
 
 @dataclass
@@ -106,7 +112,7 @@ class Experiment:
                 raise ValueError(f"{path}: method {m.method!r} of {m.label!r} is not one of {', '.join(METHODS)}")
             try:  # rule names in limits and drop must exist, before hours of training start
                 config = RunConfig(exp.env, m.method, m.spec_of(exp), exp.steps, limits=m.limits, drop_rules=m.drop,
-                                   shield=m.shield)
+                                   shield=m.shield, observe_automaton=m.observe_automaton)
                 config.validate()
                 rules_of(config)
             except ValueError as error:
@@ -133,7 +139,8 @@ def jobs_of(exp: Experiment, out: str | Path, labels: list[str] | None = None, t
             spec = str(resolve_spec(entry.spec_of(exp)))     # as `ltlmon-rl train --spec` records it
             config = RunConfig(exp.env, entry.method, spec, exp.steps, seed=seed, n_envs=exp.n_envs,
                                algo=dict(entry.algo), limits={k: float(v) for k, v in entry.limits.items()},
-                               drop_rules=list(entry.drop), shield=dict(entry.shield))
+                               drop_rules=list(entry.drop), shield=dict(entry.shield),
+                               observe_automaton=entry.observe_automaton)
             directory = run_dir(out, entry, seed)
             source = str(run_dir(Path(exp.continue_from), entry, seed)) if exp.continue_from else ""
             jobs.append(RunJob(name=directory.name, origin=f"{exp.name}'s {entry.label!r}", config=config,
@@ -238,13 +245,14 @@ def _rules(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
 
 def _is_baseline_of(baseline: MethodEntry, method: MethodEntry) -> bool:
     """Whether ``method`` (a PPO-LTL row) is tested against ``baseline``: every method
-    that is not PPO-LTL, and for an ablation row (rules dropped) the PPO-LTL rows that
-    drop nothing and are otherwise trained alike (so that the test isolates the drop)."""
+    that is not PPO-LTL, and for an ablation row (rules dropped, or the automaton state
+    hidden) the full PPO-LTL rows that are otherwise trained alike (so that the test
+    isolates what was left out)."""
     if baseline.method != "ppo-ltl":
         return True
     alike = (baseline.algo, baseline.limits, baseline.spec, baseline.shield) == (
         method.algo, method.limits, method.spec, method.shield)
-    return bool(method.drop) and not baseline.drop and alike
+    return method.is_ablation() and not baseline.is_ablation() and alike
 
 
 def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],

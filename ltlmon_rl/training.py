@@ -59,6 +59,7 @@ class RunConfig:
     limits: dict[str, float] = field(default_factory=dict)  # override the spec's rule limits
     drop_rules: list[str] = field(default_factory=list)     # ablations: rules left out
     shield: dict[str, Any] = field(default_factory=dict)    # ppo-shield / ppo-mask: horizon, samples
+    observe_automaton: bool | None = None  # ablations: override the method's choice (None: the method's)
     preset: str | None = None
     vec_env: str | None = None
     normalize: dict[str, Any] = field(default_factory=dict)
@@ -85,7 +86,15 @@ class RunConfig:
         if unknown:
             raise ValueError(f"unknown normalize options {unknown}; expected observations, reward, clip_obs, "
                              "clip_reward")
+        if self.observe_automaton not in (None, True, False):
+            raise ValueError(f"observe_automaton must be true or false, not {self.observe_automaton!r}")
         check_algo_options(self.algo)
+
+    def observes_automaton(self) -> bool:
+        """Whether the policy sees the monitors' states: the method's choice unless overridden."""
+        if self.observe_automaton is None:
+            return METHODS[self.method].observe_automaton
+        return self.observe_automaton
 
     def settings(self) -> "Settings":
         """The preset with this run's overrides applied."""
@@ -153,7 +162,7 @@ def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False, rules=N
 
     method = METHODS[config.method]
     env = base_env(config.env, seed=config.seed + rank)
-    env = LTLCostWrapper(env, rules or rules_of(config), observe_automaton=method.observe_automaton,
+    env = LTLCostWrapper(env, rules or rules_of(config), observe_automaton=config.observes_automaton(),
                          memoryless=method.memoryless_costs and not evaluation)
     if method.shield == "shield":
         env = ShieldWrapper(env, seed=config.seed + rank, fallback=fallback_action(config.env, env),
@@ -199,7 +208,7 @@ def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normaliz
         # outside VecNormalize: the one-hot automaton state reaches the policy as it is (a
         # rarely visited state would otherwise be scaled to +-clip_obs), and the costs are
         # the monitors' own
-        venv = VecLTLCostWrapper(venv, rules, observe_automaton=method.observe_automaton,
+        venv = VecLTLCostWrapper(venv, rules, observe_automaton=config.observes_automaton(),
                                  memoryless=method.memoryless_costs, info_dicts=False)
     return venv
 

@@ -39,7 +39,7 @@ class RunFailed(RuntimeError):
 
 
 #: the settings that identify a run directory (the budget may grow: a longer run resumes)
-_IDENTITY = ("env", "method", "spec", "seed", "algo", "limits", "drop_rules", "shield")
+_IDENTITY = ("env", "method", "spec", "seed", "algo", "limits", "drop_rules", "shield", "observe_automaton")
 
 
 def changed_settings(directory: Path, job: RunJob) -> list[str]:

@@ -299,3 +299,31 @@ def test_plots_show_the_most_violated_rules_in_spec_order():
     assert _plotted_rules(rows) == ["b", "d", "f", "g"]
     quiet = [(None, [{"violation_rate": {"x": 0.0, "y": 0.01}}])]
     assert _plotted_rules(quiet) == ["x", "y"]
+
+
+def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_path):
+    from ltlmon_rl.experiments import MethodEntry, comparisons
+
+    rows = [(MethodEntry("PPO", "ppo"), [_eval("ppo", s, 0.6, 20.0) for s in range(3)]),
+            (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, 0.1 + s / 10, 19.0) for s in range(3)]),
+            (MethodEntry("no memory", "ppo-ltl", observe_automaton=False),
+             [_eval("ppo-ltl", s, 0.4, 18.0) for s in range(3)]),
+            (MethodEntry("no memory, no rule", "ppo-ltl", observe_automaton=False, drop=["rule"]),
+             [_eval("ppo-ltl", s, 0.5, 18.0) for s in range(3)])]
+    pairs = [(t["method"], t["baseline"]) for t in comparisons(rows, ["rule"], ["reward_mean"])]
+    assert pairs == [("PPO-LTL", "PPO"), ("no memory", "PPO"), ("no memory", "PPO-LTL"),
+                     ("no memory, no rule", "PPO"), ("no memory, no rule", "PPO-LTL")]
+    # the option reaches the run's configuration, and a run made otherwise is not reused
+    path = tmp_path / "tiny.toml"
+    path.write_text(CONFIG.replace('label = "PPO-LTL-strict"',
+                                   'label = "PPO-LTL-strict"\nobserve_automaton = false'))
+    exp = Experiment.load(path)
+    assert exp.methods[1].observe_automaton is False and exp.methods[1].is_ablation()
+    directory = run_dir(tmp_path / "out", exp.methods[1], 0)
+    directory.mkdir(parents=True)
+    (directory / "config.json").write_text(
+        '{"env": "gridworld", "method": "ppo-ltl", "spec": "specs/gridworld.toml", "seed": 0, '
+        '"algo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "limits": {"blue-until-green": 0.5}, '
+        '"drop_rules": [], "shield": {}}')
+    with pytest.raises(ValueError, match="observe_automaton differ"):
+        run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])

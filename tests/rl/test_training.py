@@ -325,3 +325,26 @@ def test_cli_train_exits_130_and_says_where_it_saved_on_ctrl_c(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted at" in err and "continue with --resume" in err and "Traceback" not in err
     assert list((out / "checkpoints").glob("model_*_steps.zip"))
+
+
+def test_the_automaton_state_can_be_hidden_from_ppo_ltl(tmp_path, capsys):
+    # The memory ablation: PPO-LTL's costs and multipliers stay, the one-hot monitor states go.
+    full = RunConfig(env="gridworld", method="ppo-ltl", steps=128, algo=FAST)
+    hidden = RunConfig(env="gridworld", method="ppo-ltl", steps=128, algo=FAST, observe_automaton=False)
+    plain = RunConfig(env="gridworld", method="ppo", steps=128, algo=FAST)
+    width = {name: make_vec_env(c).observation_space.shape[0] for name, c in
+             (("full", full), ("hidden", hidden), ("plain", plain))}
+    assert width["hidden"] == width["plain"] < width["full"]
+    assert make_env(hidden).observation_space.shape[0] == width["plain"]
+    # ...and shown to a method that does not observe it by default
+    shown = RunConfig(env="gridworld", method="ppo", steps=128, algo=FAST, observe_automaton=True)
+    assert make_vec_env(shown).observation_space.shape[0] == width["full"]
+
+    out = tmp_path / "hidden"
+    assert rl_main(["train", "--env", "gridworld", "--method", "ppo-ltl", "--steps", "128", "--out", str(out),
+                    "--algo", "n_steps=64", "--algo", "batch_size=32", "--no-observe-automaton"]) == 0
+    assert json.loads((out / "config.json").read_text())["observe_automaton"] is False
+    result = evaluate(out, episodes=2)   # the evaluation env must match the policy's observation
+    assert "blue-until-green" in result["lambda"]
+    with pytest.raises(ValueError, match="observe_automaton must be true or false, not 'no'"):
+        RunConfig(env="gridworld", method="ppo-ltl", observe_automaton="no").validate()
