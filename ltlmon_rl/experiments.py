@@ -285,6 +285,18 @@ def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
     return tests
 
 
+def _finite_or_null(value):
+    """``value`` with NaN and infinities as ``None``, so that ``tests.json`` is strict JSON: a
+    p-value needs two seeds per row, a ratio a non-zero baseline mean."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_null(v) for v in value]
+    return value
+
+
 def _test_cell(test: dict) -> str:
     return f"{test['mean']:.3f} vs {test['baseline_mean']:.3f} (×{test['ratio']:.2f}, p={test['p']:.3g})"
 
@@ -345,7 +357,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         "step, so for it an episode counts if any single step looked bad on its own, even where the rule "
         "allows it (blue after green).\n\n"
         + "\n".join(training_lines) + "\n")
-    (out / "tests.json").write_text(json.dumps(tests, indent=1) + "\n")
+    (out / "tests.json").write_text(json.dumps(_finite_or_null(tests), indent=1, allow_nan=False) + "\n")
     if records:
         with (out / "results.csv").open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(records[0]))

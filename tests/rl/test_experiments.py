@@ -1,5 +1,6 @@
 """The experiment runner: resumable runs, tables and plots."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -70,7 +71,9 @@ def test_experiment_runs_skips_finished_runs_and_aggregates(tmp_path, capsys):
     assert set(rates) == {"blue-until-green"} and 0.0 <= rates["blue-until-green"] <= 1.0
     text = (out / "table.md").read_text()
     assert "## Violation rates in training" in text and "| PPO-LTL-strict | PPO |" in text   # its Welch test row
-    assert (out / "tests.json").exists()
+    # one seed per row: no p-value, written as null (strict JSON, no NaN)
+    tests = json.loads((out / "tests.json").read_text(), parse_constant=lambda name: pytest.fail(name))
+    assert tests[0]["blue-until-green viol."]["p"] is None
     directory = run_dir(out, exp.methods[0], 0)
     seconds = train_seconds(directory)
     assert seconds is not None and seconds >= 0 and "train time (s)" in table
@@ -122,8 +125,6 @@ def test_every_shipped_config_loads(config):
 
 def test_ablation_drops_a_rule(tmp_path):
     pytest.importorskip("mujoco")
-    import json
-
     path = tmp_path / "ablation.toml"
     path.write_text(ABLATION)
     exp = Experiment.load(path)
@@ -257,8 +258,6 @@ def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, 
 
 
 def test_continue_from_trains_a_finished_run_on_to_a_longer_budget(tmp_path):
-    import json
-
     from ltlmon_rl.training import read_progress
 
     path = tmp_path / "tiny.toml"
