@@ -158,6 +158,7 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
     env.close()
     result = {"run": str(run), "env": config.env, "method": config.method, "seed": config.seed,
               "policy": policy, "train_steps": int(model.num_timesteps),
+              "observes_automaton": config.observes_automaton(),
               "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
               **summarise(records, model.rule_names, config.env, watched=[r.name for r in watched])}
     spec_order = {r.name: k for k, r in enumerate(rules_of(replace(config, drop_rules=[])))}

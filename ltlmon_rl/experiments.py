@@ -350,7 +350,8 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
            "column counts the rules trained on.\n"
            if any(e.get("dropped_rules") for _, evals in rows for e in evals) else "")
         + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each other "
-        "method, and each ablation row against the PPO-LTL rows with every rule: "
+        "method, and each ablation row (a rule dropped, or the automaton state hidden) against the full "
+        "PPO-LTL rows trained alike: "
         "the two means, their ratio and the p-value.\n\n" + "\n".join(test_lines) + "\n"
         + "\n## Violation rates in training\n\nThe share of episodes that broke each rule, in the last tenth "
         "of each run's rollouts (the stochastic training policy).  PPO-Lagrangian's monitors restart every "

@@ -86,8 +86,12 @@ class RunConfig:
         if unknown:
             raise ValueError(f"unknown normalize options {unknown}; expected observations, reward, clip_obs, "
                              "clip_reward")
-        if self.observe_automaton not in (None, True, False):
+        if self.observe_automaton is not None and not isinstance(self.observe_automaton, bool):
             raise ValueError(f"observe_automaton must be true or false, not {self.observe_automaton!r}")
+        if self.observe_automaton and METHODS[self.method].shield:
+            # a shield's monitors live inside each env, under VecNormalize, which would scale the one-hot
+            raise ValueError(f"observe_automaton does not apply to {self.method} (its monitors sit under the "
+                             "observation normalisation)")
         check_algo_options(self.algo)
 
     def observes_automaton(self) -> bool:
@@ -104,6 +108,24 @@ class RunConfig:
         return Settings(n_envs=int(self.n_envs or preset.get("n_envs", 1)),
                         vec_env=self.vec_env or preset.get("vec_env", "dummy"),
                         normalize=normalize, algo={**preset.get("algo", {}), **self.algo})
+
+
+def differing_settings(stored: dict[str, Any], config: RunConfig, keys: tuple[str, ...]) -> list[str]:
+    """Which of ``keys`` differ between a run's stored ``config.json`` and ``config``.
+    ``observe_automaton`` is compared by its effective value, so that leaving it out
+    (the method's choice, as in run folders older than the option) equals naming it."""
+    def effective(values: dict[str, Any], key: str):
+        if key == "observe_automaton" and values.get(key) is None and values.get("method") in METHODS:
+            return METHODS[values["method"]].observe_automaton
+        return values.get(key)
+
+    wanted = asdict(config)
+    return sorted(k for k in keys if effective(stored, k) != effective(wanted, k))
+
+
+#: what a saved model was built for: resuming it under another of these is refused
+#: (another observation, another set of costs), where algo options may change on resume
+MODEL_SETTINGS = ("env", "method", "drop_rules", "observe_automaton")
 
 
 @dataclass(frozen=True)
@@ -376,6 +398,11 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
     source = resume_source(out)
     if resume and source is None:
         raise FileNotFoundError(f"--resume: {out} has no model.zip or checkpoint to resume from")
+    if resume and (out / "config.json").exists():
+        changed = differing_settings(json.loads((out / "config.json").read_text()), config, MODEL_SETTINGS)
+        if changed:
+            raise ValueError(f"--resume: {out} was trained with other settings ({', '.join(changed)} "
+                             "differ); give the same ones, or train into another directory")
     (out / "config.json").write_text(json.dumps(asdict(config), indent=2) + "\n")
     (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
     env = make_vec_env(config, settings)

@@ -2,8 +2,8 @@
 
 A run's key (:func:`ltlmon_rl.sweep.keys.run_key`) is a hash of everything that decides its
 ``eval.json``: the :class:`~ltlmon_rl.training.RunConfig` (env, method, budget,
-seed, overrides: algo, limits, drop, shield, n_envs, vec_env, normalize), the
-*contents* of its spec file, its effective settings (the preset's contents with
+seed, overrides: algo, limits, drop, shield, observe_automaton, n_envs, vec_env,
+normalize), the *contents* of its spec file, its effective settings (the preset's contents with
 the overrides applied), the number of evaluation episodes, the run it continues
 (``continue_from``), and the code version (:func:`ltlmon_rl.sweep.keys.code_version`: the
 package version, a hash of the sources that train and evaluate, and the versions

@@ -76,6 +76,7 @@ def run_key(config: RunConfig, episodes: int, code: str, continued_from: str = "
     """The cache key of a run (see the module docstring): 24 hex digits.  ``continued_from``
     names the run it continues (that run's key, or its path and steps when it has none)."""
     identity = {k: v for k, v in asdict(config).items() if k not in ("spec", "preset")}  # paths: by contents
+    identity["observe_automaton"] = config.observes_automaton()   # unset and the method's choice: one run
     identity |= {"spec": _file_hash(resolve_spec(config.spec)), "settings": asdict(config.settings()),
                  "episodes": episodes, "code": code, "continued_from": continued_from}
     text = json.dumps(identity, sort_keys=True, default=str)

@@ -22,11 +22,10 @@ import json
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import asdict
 from pathlib import Path
 
 from ..run_lock import describe_holder
-from ..training import resume_source
+from ..training import differing_settings, resume_source
 from .backends import Backend
 from .cache import RunCache, reuse
 from .job import CONTINUED_FROM, RunJob, write_status
@@ -48,9 +47,7 @@ def changed_settings(directory: Path, job: RunJob) -> list[str]:
     path = directory / "config.json"
     if not path.exists():
         return []
-    stored = json.loads(path.read_text())
-    wanted = asdict(job.config)
-    return sorted(k for k in _IDENTITY if stored.get(k) != wanted[k])
+    return differing_settings(json.loads(path.read_text()), job.config, _IDENTITY)
 
 
 def check_same_run(job: RunJob) -> None:

@@ -348,3 +348,29 @@ def test_the_automaton_state_can_be_hidden_from_ppo_ltl(tmp_path, capsys):
     assert "blue-until-green" in result["lambda"]
     with pytest.raises(ValueError, match="observe_automaton must be true or false, not 'no'"):
         RunConfig(env="gridworld", method="ppo-ltl", observe_automaton="no").validate()
+
+
+def test_resume_refuses_another_observation_and_an_unset_option_equals_the_method_s_choice(tmp_path, capsys):
+    from ltlmon_rl.training import differing_settings
+
+    out = tmp_path / "hidden"
+    args = ["train", "--env", "gridworld", "--method", "ppo-ltl", "--steps", "64", "--out", str(out),
+            "--algo", "n_steps=64", "--algo", "batch_size=32"]
+    assert rl_main(args + ["--no-observe-automaton"]) == 0
+    # resuming without the flag would build the full observation for a model trained without it
+    assert rl_main(args[:6] + ["128"] + args[7:] + ["--resume"]) == 2
+    assert "observe_automaton differ" in capsys.readouterr().err
+    assert json.loads((out / "config.json").read_text())["observe_automaton"] is False   # not overwritten
+    assert rl_main(args[:6] + ["128"] + args[7:] + ["--resume", "--no-observe-automaton"]) == 0
+    old = {"env": "gridworld", "method": "ppo-ltl", "drop_rules": []}   # config.json older than the option
+    keys = ("env", "method", "drop_rules", "observe_automaton")
+    shown = RunConfig(env="gridworld", method="ppo-ltl", observe_automaton=True)
+    assert differing_settings(old, shown, keys) == []
+    assert differing_settings(old, RunConfig(env="gridworld", method="ppo-ltl", observe_automaton=False),
+                              keys) == ["observe_automaton"]
+    for bad in (0, 1.0, "no"):
+        with pytest.raises(ValueError, match="observe_automaton must be true or false"):
+            RunConfig(env="gridworld", method="ppo-ltl", observe_automaton=bad).validate()
+    with pytest.raises(ValueError, match="observe_automaton does not apply to ppo-mask"):
+        RunConfig(env="gridworld", method="ppo-mask", observe_automaton=True).validate()
+    RunConfig(env="gridworld", method="ppo-mask", observe_automaton=False).validate()
