@@ -128,8 +128,11 @@ def test_the_run_key_follows_the_configuration_spec_contents_and_code(tmp_path):
               run_key(config, 2, "0.1.0+b"), run_key(config, 2, "0.1.0+a", continued_from="abc")]
     others += [run_key(replace(config, **change), 2, "0.1.0+a") for change in (
         {"seed": 1}, {"steps": 1024}, {"algo": {"n_steps": 32}}, {"limits": {"blue-until-green": 0.5}},
-        {"drop_rules": ["blue-until-green"]}, {"n_envs": 2}, {"method": "ppo-ltl"}, {"preset": "zones"})]
+        {"drop_rules": ["blue-until-green"]}, {"n_envs": 2}, {"method": "ppo-ltl"}, {"preset": "zones"},
+        {"observe_automaton": True})]
     assert len(set(others)) == len(others) and key not in others
+    # the method's choice named or left unset is one run
+    assert run_key(replace(config, observe_automaton=False), 2, "0.1.0+a") == key
 
 
 def test_a_worker_that_cannot_see_the_run_directory_says_so(tmp_path):
