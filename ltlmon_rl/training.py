@@ -96,9 +96,7 @@ class RunConfig:
 
     def observes_automaton(self) -> bool:
         """Whether the policy sees the monitors' states: the method's choice unless overridden."""
-        if self.observe_automaton is None:
-            return METHODS[self.method].observe_automaton
-        return self.observe_automaton
+        return _observes_automaton(self.method, self.observe_automaton)
 
     def settings(self) -> "Settings":
         """The preset with this run's overrides applied."""
@@ -110,13 +108,20 @@ class RunConfig:
                         normalize=normalize, algo={**preset.get("algo", {}), **self.algo})
 
 
+def _observes_automaton(method: str | None, override: bool | None) -> bool | None:
+    """The override, or where there is none the choice of ``method`` (None for an unknown one)."""
+    if override is None and method in METHODS:
+        return METHODS[method].observe_automaton
+    return override
+
+
 def differing_settings(stored: dict[str, Any], config: RunConfig, keys: tuple[str, ...]) -> list[str]:
     """Which of ``keys`` differ between a run's stored ``config.json`` and ``config``.
     ``observe_automaton`` is compared by its effective value, so that leaving it out
     (the method's choice, as in run folders older than the option) equals naming it."""
     def effective(values: dict[str, Any], key: str):
-        if key == "observe_automaton" and values.get(key) is None and values.get("method") in METHODS:
-            return METHODS[values["method"]].observe_automaton
+        if key == "observe_automaton":
+            return _observes_automaton(values.get("method"), values.get(key))
         return values.get(key)
 
     wanted = asdict(config)

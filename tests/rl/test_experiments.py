@@ -200,16 +200,22 @@ def test_methods_filter_and_per_method_spec(tmp_path):
     assert not run_dir(tmp_path / "out", exp.methods[1], 0).exists()
 
 
+def _store_config(directory, limit):
+    """A run folder's config.json as the tiny config's PPO-LTL-strict row writes it, with
+    another limit, and without the keys added since (observe_automaton)."""
+    directory.mkdir(parents=True)
+    (directory / "config.json").write_text(json.dumps(
+        {"env": "gridworld", "method": "ppo-ltl", "spec": "specs/gridworld.toml", "seed": 0,
+         "algo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "limits": {"blue-until-green": limit},
+         "drop_rules": [], "shield": {}}))
+
+
 def test_a_run_directory_made_by_other_settings_is_not_reused(tmp_path):
     path = tmp_path / "tiny.toml"
     path.write_text(CONFIG)
     exp = Experiment.load(path)
     directory = run_dir(tmp_path / "out", exp.methods[1], 0)
-    directory.mkdir(parents=True)
-    (directory / "config.json").write_text(
-        '{"env": "gridworld", "method": "ppo-ltl", "spec": "specs/gridworld.toml", "seed": 0, '
-        '"algo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "limits": {"blue-until-green": 0.9}, '
-        '"drop_rules": [], "shield": {}}')
+    _store_config(directory, limit=0.9)
     with pytest.raises(ValueError, match="limits differ"):
         run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])
 
@@ -319,10 +325,6 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
     exp = Experiment.load(path)
     assert exp.methods[1].observe_automaton is False and exp.methods[1].is_ablation()
     directory = run_dir(tmp_path / "out", exp.methods[1], 0)
-    directory.mkdir(parents=True)
-    (directory / "config.json").write_text(
-        '{"env": "gridworld", "method": "ppo-ltl", "spec": "specs/gridworld.toml", "seed": 0, '
-        '"algo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "limits": {"blue-until-green": 0.5}, '
-        '"drop_rules": [], "shield": {}}')
+    _store_config(directory, limit=0.5)
     with pytest.raises(ValueError, match="observe_automaton differ"):
         run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])
