@@ -1,4 +1,5 @@
-"""The ``ltlmon-rl`` command line (also ``python -m ltlmon_rl``): ``train``, ``eval`` and ``experiment``."""
+"""The ``ltlmon-rl`` command line (also ``python -m ltlmon_rl``): ``train``, ``eval``, ``experiment``,
+``compare``."""
 
 from __future__ import annotations
 
@@ -95,6 +96,17 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import compare_rows, format_comparison, load_row, tests_json
+
+    row, baselines = load_row(args.row), [load_row(b) for b in args.baselines]
+    tests = compare_rows(row, baselines)
+    print(format_comparison(row, baselines, tests), end="")
+    if args.json:
+        Path(args.json).write_text(tests_json(tests))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ltlmon-rl", description="PPO-LTL and baselines on LTL-constrained envs.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -149,6 +161,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", metavar="LABEL,...",
                    help="train only these methods (labels of the config), e.g. to run the cheap ones first")
     p.set_defaults(run=cmd_experiment)
+    p = sub.add_parser("compare", help="Welch tests between rows of any result folders",
+                       description="Test one row (a method's finished seeds in a results folder) against "
+                                   "others, e.g. a control from another experiment with the same setup: "
+                                   "means over seeds with 95%% intervals, ratios and Welch's p-values.")
+    p.add_argument("row", metavar="FOLDER/LABEL", help="the row tested, e.g. results/driving-main/PPO-LTL")
+    p.add_argument("baselines", nargs="+", metavar="FOLDER/LABEL", help="the rows it is tested against")
+    p.add_argument("--json", metavar="FILE", help="also write the tests as JSON (the layout of tests.json)")
+    p.set_defaults(run=cmd_compare)
     p = sub.add_parser("eval", help="evaluate a trained run", description="Evaluate a run; writes eval.json/csv.")
     p.add_argument("run_dir", metavar="RUN", help="run directory (from train --out)")
     p.add_argument("--episodes", type=int, default=10)

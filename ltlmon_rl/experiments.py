@@ -57,7 +57,8 @@ import numpy as np
 from ltlmon.io.textfile import read_text
 
 from .registry import METHODS, resolve_spec
-from .statistics import t_interval, welch_test
+from .compare import PROGRESS, tests_json, welch_pair
+from .statistics import t_interval
 from .sweep.backends import Backend, LocalBackend
 from .sweep.job import RunJob
 from .sweep.runner import RunFailed, run_sweep
@@ -212,12 +213,6 @@ def _row(cells: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-#: the task-progress metrics reported next to the violations, when the runs have them, and their column names
-PROGRESS = {"goals_mean": "goals", "collision_rate": "collision rate", "distance_mean": "distance (m)",
-            "route_completion_mean": "route completion", "mean_speed_mean": "speed (m/s)",
-            "mean_lane_deviation_mean": "lane deviation (m)", "collisions_mean": "collisions"}
-
-
 def load_runs(exp: Experiment, out: str | Path) -> list[tuple[MethodEntry, list[dict]]]:
     """Per method (config order), the ``eval.json`` of each finished seed, with the
     training wall time and training violation rates added; methods without one left out."""
@@ -260,41 +255,10 @@ def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
     """Welch tests over seeds of every PPO-LTL method against every other method
     (PPO, PPO-Lagrangian, the shields) and of each ablation row against the full
     PPO-LTL rows, on each rule's violation rate and on ``metrics``: per pair, the two
-    means, their ratio and the p-value."""
-    tests = []
-    for method, evals in rows:
-        if method.method != "ppo-ltl":
-            continue
-        for baseline, base_evals in rows:
-            if not _is_baseline_of(baseline, method):
-                continue
-            test = {"method": method.label, "baseline": baseline.label}
-            keys = [("violation_rate", r) for r in rules] + [(m, None) for m in metrics]
-            for key, rule in keys:
-                a = [e[key][rule] if rule else e[key] for e in evals if (rule in e[key] if rule else key in e)]
-                b = [e[key][rule] if rule else e[key] for e in base_evals
-                     if (rule in e[key] if rule else key in e)]
-                if not a or not b:
-                    continue
-                _, p = welch_test(a, b)
-                mean_a, mean_b = float(np.mean(a)), float(np.mean(b))
-                test[f"{rule} viol." if rule else key] = {
-                    "mean": mean_a, "baseline_mean": mean_b, "p": p,
-                    "ratio": mean_a / mean_b if mean_b else (1.0 if mean_a == 0 else float("inf"))}
-            tests.append(test)
-    return tests
-
-
-def _finite_or_null(value):
-    """``value`` with NaN and infinities as ``None``, so that ``tests.json`` is strict JSON: a
-    p-value needs two seeds per row, a ratio a non-zero baseline mean."""
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite_or_null(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite_or_null(v) for v in value]
-    return value
+    means, their ratio and the p-value (:func:`ltlmon_rl.compare.welch_pair`)."""
+    return [{"method": method.label, "baseline": baseline.label} | welch_pair(evals, base_evals, rules, metrics)
+            for method, evals in rows if method.method == "ppo-ltl"
+            for baseline, base_evals in rows if _is_baseline_of(baseline, method)]
 
 
 def _test_cell(test: dict) -> str:
@@ -358,7 +322,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         "step, so for it an episode counts if any single step looked bad on its own, even where the rule "
         "allows it (blue after green).\n\n"
         + "\n".join(training_lines) + "\n")
-    (out / "tests.json").write_text(json.dumps(_finite_or_null(tests), indent=1, allow_nan=False) + "\n")
+    (out / "tests.json").write_text(tests_json(tests))
     if records:
         with (out / "results.csv").open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(records[0]))
