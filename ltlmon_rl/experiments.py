@@ -238,27 +238,29 @@ def _rules(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
     return rules
 
 
-def _is_baseline_of(baseline: MethodEntry, method: MethodEntry) -> bool:
+def _is_baseline_of(baseline: MethodEntry, method: MethodEntry, spec: str = "") -> bool:
     """Whether ``method`` (a PPO-LTL row) is tested against ``baseline``: every method
     that is not PPO-LTL, and for an ablation row (rules dropped, or the automaton state
     hidden) the full PPO-LTL rows that are otherwise trained alike (so that the test
-    isolates what was left out)."""
+    isolates what was left out).  ``spec`` is the experiment's: a row that names it is
+    trained like one that names none."""
     if baseline.method != "ppo-ltl":
         return True
-    alike = (baseline.algo, baseline.limits, baseline.spec, baseline.shield) == (
-        method.algo, method.limits, method.spec, method.shield)
+    alike = (baseline.algo, baseline.limits, baseline.spec or spec, baseline.shield) == (
+        method.algo, method.limits, method.spec or spec, method.shield)
     return method.is_ablation() and not baseline.is_ablation() and alike
 
 
 def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
-                metrics: list[str]) -> list[dict]:
+                metrics: list[str], spec: str = "") -> list[dict]:
     """Welch tests over seeds of every PPO-LTL method against every other method
     (PPO, PPO-Lagrangian, the shields) and of each ablation row against the full
     PPO-LTL rows, on each rule's violation rate and on ``metrics``: per pair, the two
-    means, their ratio and the p-value (:func:`ltlmon_rl.compare.welch_pair`)."""
+    means, their ratio and the p-value (:func:`ltlmon_rl.compare.welch_pair`).  ``spec``:
+    the experiment's, which rows without their own use."""
     return [{"method": method.label, "baseline": baseline.label} | welch_pair(evals, base_evals, rules, metrics)
             for method, evals in rows if method.method == "ppo-ltl"
-            for baseline, base_evals in rows if _is_baseline_of(baseline, method)]
+            for baseline, base_evals in rows if _is_baseline_of(baseline, method, spec)]
 
 
 def _test_cell(test: dict) -> str:
@@ -296,7 +298,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})
     table = "\n".join(lines) + "\n"
     metrics = ["reward_mean"] + extra
-    tests = comparisons(rows, rules, metrics)
+    tests = comparisons(rows, rules, metrics, spec=exp.spec)
     test_keys = [f"{r} viol." for r in rules] + metrics
     names = [PROGRESS.get(k, k.replace("_mean", "")) for k in test_keys]
     test_lines = [_row(["PPO-LTL method", "vs"] + names), "|" + "---|" * (2 + len(test_keys))]

@@ -318,6 +318,13 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
     pairs = [(t["method"], t["baseline"]) for t in comparisons(rows, ["rule"], ["reward_mean"])]
     assert pairs == [("PPO-LTL", "PPO"), ("no memory", "PPO"), ("no memory", "PPO-LTL"),
                      ("no memory, no rule", "PPO"), ("no memory, no rule", "PPO-LTL")]
+    # a row that names the experiment's spec is trained like one that names none; another spec is not
+    for spec, alike in [("specs/main.toml", True), ("specs/other.toml", False)]:
+        rows[2][0].spec = spec
+        pairs = [(t["method"], t["baseline"]) for t in comparisons(rows, ["rule"], ["reward_mean"],
+                                                                    spec="specs/main.toml")]
+        assert (("no memory", "PPO-LTL") in pairs) is alike
+    rows[2][0].spec = ""
     # the option reaches the run's configuration, and a run made otherwise is not reused
     path = tmp_path / "tiny.toml"
     path.write_text(CONFIG.replace('label = "PPO-LTL-strict"',
