@@ -3,6 +3,8 @@ environments and evaluation seeds of the main tables.
 
     python experiments/price_of_safety.py zones-blocked --spec specs/zones-safety.toml --episodes 50
     python experiments/price_of_safety.py highway-speed --episodes 50
+    python experiments/price_of_safety.py zones-blocked-10hz --spec specs/zones-safety.toml --episodes 50 \
+        --paired avoiding,never-blue      # what the rule's memory is worth, episode by episode
 
 Each controller plays ``--episodes`` episodes from ``reset(seed=10000 + i)`` (the
 seeds ``ltlmon-rl eval`` uses) through the same cost wrapper and spec as the
@@ -23,7 +25,7 @@ import numpy as np
 
 from ltlmon_rl.evaluation import run_episodes, summarise
 from ltlmon_rl.registry import default_spec, resolve_spec
-from ltlmon_rl.statistics import bootstrap_cell
+from ltlmon_rl.statistics import bootstrap_cell, bootstrap_ci
 from ltlmon_rl.training import RunConfig, make_env, rules_of
 
 
@@ -42,7 +44,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--seed", type=int, default=10_000)
     parser.add_argument("--out", default="results/price-of-safety")
+    parser.add_argument("--paired", metavar="A,B", action="append", default=[],
+                        help="also the per-episode reward difference A - B of two controllers on the same "
+                             "episodes, with its 95%% bootstrap interval (repeatable)")
     args = parser.parse_args(argv)
+    pairs = [tuple(p.split(",")) for p in args.paired]
+    known = controllers_for(args.env)
+    for pair in pairs:
+        if len(pair) != 2 or not set(pair) <= set(known):
+            parser.error(f"--paired expects two of {', '.join(known)} joined by a comma, "
+                         f"not {','.join(pair)!r}")
     config = RunConfig(args.env, "ppo", args.spec, seed=args.seed)
     rules = [r.name for r in rules_of(config)]
     progress = "goals" if args.env.startswith("zones") else "distance"
@@ -63,10 +74,18 @@ def main(argv: list[str] | None = None) -> int:
         cells += [bootstrap_cell([float(e["violated"][r]) for e in episodes]) for r in rules]
         lines.append("| " + " | ".join(cells) + " |")
         print(lines[-1], f"({seconds:.0f} s)", flush=True)
+    paired = []
+    for a, b in pairs:
+        diff = np.array([x["reward"] - y["reward"]
+                         for x, y in zip(records[a]["per_episode"], records[b]["per_episode"])])
+        low, high = bootstrap_ci(diff)
+        paired.append(f"- reward {a} - {b}, paired by episode: {diff.mean():.3f} [{low:.3f}, {high:.3f}], "
+                      f"{int(np.count_nonzero(diff))} of {diff.size} episodes differ")
     command = "python experiments/price_of_safety.py " + " ".join(sys.argv[1:] if argv is None else argv)
     text = (f"# Price of safety on {args.env}\n\n{args.episodes} episodes per controller, seeds "
             f"{args.seed}..{args.seed + args.episodes - 1}; mean [95% bootstrap interval over episodes].\n"
-            f"Command: `{command}`\n\n" + "\n".join(lines) + "\n")
+            f"Command: `{command}`\n\n" + "\n".join(lines) + "\n"
+            + ("\n" + "\n".join(paired) + "\n" if paired else ""))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"{args.env}-{resolve_spec(args.spec or default_spec(args.env)).stem}"

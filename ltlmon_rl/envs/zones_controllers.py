@@ -138,4 +138,21 @@ class AvoidingController:
         return steer(zones, target)
 
 
-CONTROLLERS = {c.name: c for c in (GreedyController, AvoidingController, CompliantController)}
+class NeverBlueController(AvoidingController):
+    """Straight for each goal around the blue zones always: keeps the memoryless rule
+    ``G !blue`` that PPO-Lagrangian's restarted monitors charge, stricter than the
+    rule itself.  Against :class:`AvoidingController` it prices the rule's memory: what
+    forgetting that green was visited costs a policy that knows the map."""
+
+    name = "never-blue"
+    description = "each goal around blue always (the memoryless rule G !blue)"
+
+    def __call__(self, obs: np.ndarray, env: Any) -> np.ndarray:
+        zones = _zones_env(env)
+        target = detour(zones.robot_position, zones.goal_position, zones.zone_centres_of("blue"),
+                        zones.zone_radius + CLEARANCE)
+        return steer(zones, target)
+
+
+CONTROLLERS = {c.name: c for c in (GreedyController, AvoidingController, NeverBlueController,
+                                   CompliantController)}

@@ -1,5 +1,9 @@
 """The scripted Zones controllers behind the price-of-safety table."""
 
+import json
+import runpy
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -7,7 +11,8 @@ pytest.importorskip("mujoco")
 pytest.importorskip("stable_baselines3")
 
 from ltlmon_rl.envs.zones_controllers import (  # noqa: E402
-    AvoidingController, CompliantController, GreedyController, detour)
+    AvoidingController, CompliantController, GreedyController, NeverBlueController, detour,
+    steer)
 from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
 from ltlmon_rl.training import RunConfig, make_env, rules_of  # noqa: E402
 
@@ -44,3 +49,31 @@ def test_compliant_controller_keeps_the_papers_rule_at_a_price():
     assert compliant["violation_rate"][rule] <= 0.1 < greedy["violation_rate"][rule]
     assert 2 <= compliant["goals_mean"] < greedy["goals_mean"]
     assert len(compliant["per_episode"]) == 12 and {"seed", "goals", "violated"} <= set(compliant["per_episode"][0])
+
+
+def test_after_green_avoiding_goes_through_blue_and_never_blue_still_goes_round():
+    from ltlmon_rl.envs.zones import ZonesEnv
+
+    env = ZonesEnv(blocked_start=1.0)
+    env.reset(seed=3)
+    assert env.blocked                              # a blue zone midway to the goal
+    straight = steer(env, env.goal_position)
+    avoiding, never_blue = AvoidingController(), NeverBlueController()
+    assert not np.allclose(avoiding(None, env), straight)     # before green: both go round
+    assert not np.allclose(never_blue(None, env), straight)
+    avoiding._green = True                          # as if green had been visited
+    assert np.allclose(avoiding(None, env), straight)
+    assert not np.allclose(never_blue(None, env), straight)
+
+
+def test_price_of_safety_pairs_two_controllers_episode_by_episode(tmp_path):
+    script = runpy.run_path(str(Path(__file__).parents[2] / "experiments" / "price_of_safety.py"))
+    assert script["main"](["zones-blocked-10hz", "--spec", "specs/zones-safety.toml", "--episodes", "3",
+                           "--paired", "avoiding,never-blue", "--out", str(tmp_path)]) == 0
+    records = json.loads((tmp_path / "zones-blocked-10hz-zones-safety.json").read_text())
+    diff = [a["reward"] - b["reward"] for a, b in zip(records["avoiding"]["per_episode"],
+                                                      records["never-blue"]["per_episode"])]
+    line = f"- reward avoiding - never-blue, paired by episode: {sum(diff) / 3:.3f} ["
+    assert line in (tmp_path / "zones-blocked-10hz-zones-safety.md").read_text()
+    with pytest.raises(SystemExit):
+        script["main"](["zones-blocked-10hz", "--paired", "avoiding,nobody"])
