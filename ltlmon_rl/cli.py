@@ -164,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="Welch tests between rows of any result folders",
                        description="Test one row (a method's finished seeds in a results folder) against "
                                    "others, e.g. a control from another experiment with the same setup: "
-                                   "means over seeds with 95%% intervals, ratios and Welch's p-values.")
+                                   "means over seeds with 95% intervals, ratios and Welch's p-values.")
     p.add_argument("row", metavar="FOLDER/LABEL", help="the row tested, e.g. results/driving-main/PPO-LTL")
     p.add_argument("baselines", nargs="+", metavar="FOLDER/LABEL", help="the rows it is tested against")
     p.add_argument("--json", metavar="FILE", help="also write the tests as JSON (the layout of tests.json)")
