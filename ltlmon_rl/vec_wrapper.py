@@ -67,11 +67,14 @@ class VecLTLCostWrapper(VecEnvWrapper):
         self._episode_costs = np.zeros((n, k))
         self._episode_violated = np.zeros((n, k), dtype=bool)
         self.last_costs = np.zeros((n, k))  # the costs of the last step, per env and rule
+        # memoryless costs restart their monitors every step; what is observed runs through the episode
+        self._observed = VectorCostModel(self.rules, n) if memoryless and observe_automaton else None
 
     # -- observations ----------------------------------------------------------------
     def automaton_onehot(self, states: np.ndarray | None = None) -> np.ndarray:
         """One-hot monitor states, shape (num_envs, sum of monitor sizes)."""
-        states = self.model.bank.states if states is None else states
+        if states is None:
+            states = (self._observed if self._observed is not None else self.model).bank.states
         out = np.zeros((len(states), self._onehot_size), dtype=np.float32)
         out[self._env_index, self._offsets + states] = 1.0
         return out
@@ -86,6 +89,8 @@ class VecLTLCostWrapper(VecEnvWrapper):
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
         self.model.reset()
+        if self._observed is not None:
+            self._observed.reset()
         self._episode_costs[:] = 0.0
         self._episode_violated[:] = False
         return self._observe(obs)
@@ -102,6 +107,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
             self.model.restart_monitors()
         # the encoder's letters are in range: no check (a third of a monitor step)
         costs, events, verdicts, states = self.model.step(letters, check=False)
+        observed = states if self._observed is None else self._observed.step(letters, check=False)[3]
         dones = np.asarray(dones, dtype=bool)
         if not self.memoryless and dones.any():
             end_costs, charged, _ = self.model.finish(dones)
@@ -122,7 +128,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         if dones.any():
             finished = np.flatnonzero(dones)
             if self.observe_automaton:
-                onehot = self.automaton_onehot(states)
+                onehot = self.automaton_onehot(observed)
             for i in finished:
                 infos[i]["ltl_episode"] = {"costs": self._episode_costs[i].copy(),
                                            "violated": self._episode_violated[i].copy()}
@@ -131,6 +137,8 @@ class VecLTLCostWrapper(VecEnvWrapper):
                     infos[i]["terminal_observation"] = np.concatenate(
                         [np.asarray(terminal, dtype=self.observation_space.dtype).reshape(-1), onehot[i]])
             self.model.reset(dones)
+            if self._observed is not None:
+                self._observed.reset(dones)
             self._episode_costs[dones] = 0.0
             self._episode_violated[dones] = False
         return self._observe(obs), rewards, dones, infos

@@ -122,7 +122,10 @@ class LTLCostWrapper(gym.Wrapper):
     (then give ``propositions``).  ``memoryless``: restart every monitor
     before each step, so a rule costs only when the current labels alone
     violate it (the raw per-step cost of the paper's PPO-Lagrangian
-    baseline, without automaton memory).  ``missing_as_false``:
+    baseline, without automaton memory); with ``observe_automaton`` too, the
+    observation shows a second set of monitors that runs through the episode
+    (the restarted ones would show nothing the labels do not), the states
+    evaluation, which never restarts them, observes.  ``missing_as_false``:
     propositions a rule needs but the labels lack count as false.
     """
 
@@ -152,6 +155,9 @@ class LTLCostWrapper(gym.Wrapper):
         self._episode_violated = np.zeros(len(self.rules), dtype=bool)
         if observe_automaton:
             self.observation_space = extended_space(env.observation_space, self._onehot_size)
+        self._observed = (CostModel(self.rules, missing_as_false=missing_as_false,
+                                    propositions=self.labeler.propositions)
+                          if memoryless and observe_automaton else None)
 
     def automaton_onehot(self) -> np.ndarray:
         """The one-hot encoding of every rule's monitor state, concatenated."""
@@ -175,12 +181,16 @@ class LTLCostWrapper(gym.Wrapper):
         self-labelling envs are known to be stateless labelers)."""
         if not isinstance(self.labeler, SelfLabeler):
             return None
-        return self.model.snapshot(), tuple(self._states), self._episode_costs.copy(), self._episode_violated.copy()
+        observed = self._observed.snapshot() if self._observed is not None else None
+        return (self.model.snapshot(), tuple(self._states), self._episode_costs.copy(),
+                self._episode_violated.copy(), observed)
 
     def restore(self, snapshot: tuple) -> None:
         """Load a :meth:`snapshot` of this wrapper or of one built with the same rules."""
-        model, states, episode_costs, episode_violated = snapshot
+        model, states, episode_costs, episode_violated, observed = snapshot
         self.model.restore(model)
+        if self._observed is not None:
+            self._observed.restore(observed)
         self._states = list(states)
         self._episode_costs, self._episode_violated = episode_costs.copy(), episode_violated.copy()
 
@@ -188,6 +198,8 @@ class LTLCostWrapper(gym.Wrapper):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self.model.reset()
+        if self._observed is not None:
+            self._observed.reset()
         self._states = [0] * len(self.rules)
         self._episode_costs = np.zeros(len(self.rules))
         self._episode_violated = np.zeros(len(self.rules), dtype=bool)
@@ -222,7 +234,8 @@ class LTLCostWrapper(gym.Wrapper):
         labels = self.labeler(self.env)
         total, costs, verdicts, states, violations = self._charge(labels, terminated or truncated)
         if self.observe_automaton:
-            self._states = list(states.values())
+            observed = states if self._observed is None else self._observed.step_raw(labels)[3]
+            self._states = list(observed.values())
         vector = np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
         self._episode_costs += vector
         for name in violations:

@@ -69,6 +69,33 @@ def test_same_costs_and_observations_as_one_wrapper_per_env(observe, memoryless)
     assert (charged > 0) != memoryless
 
 
+@pytest.mark.parametrize("build", [per_env, vectorised])
+def test_memoryless_costs_observe_monitors_that_remember(build):
+    """ppo-lag's costs restart their monitors every step; what it observes (with the automaton
+    state) is the monitors that run through the episode, as evaluation shows them."""
+    runs = {}
+    for observe, memoryless in [(True, True), (True, False), (False, True)]:
+        venv = build(observe, memoryless)
+        venv.seed(3)
+        rng = np.random.default_rng(0)
+        record = [(venv.reset(), None, None)]
+        for _ in range(200):
+            obs, _, dones, infos = venv.step(rng.integers(0, 4, size=N_ENVS))
+            terminal = [np.asarray(i.get("terminal_observation", ())) for i in infos]
+            record.append((obs, np.array([i["cost_vector"] for i in infos]), terminal))
+        runs[observe, memoryless] = record
+    width = grid(6).observation_space.shape[0]
+    seen_states = set()
+    for (obs, costs, terminal), (full_obs, _, full_terminal), (_, plain_costs, _) in zip(
+            runs[True, True], runs[True, False], runs[False, True]):
+        assert np.array_equal(obs, full_obs)                   # the observation of the monitors that remember
+        if costs is not None:
+            assert np.array_equal(costs, plain_costs)          # the costs of the restarted ones
+            assert all(np.array_equal(t, f) for t, f in zip(terminal, full_terminal))
+        seen_states.add(obs[:, width:].tobytes())
+    assert len(seen_states) > 5                                # the states do change
+
+
 def test_end_of_episode_charge_once_per_episode():
     venv = vectorised(observe=False, memoryless=False)
     venv.reset()
