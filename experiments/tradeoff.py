@@ -17,17 +17,11 @@ import sys
 from pathlib import Path
 
 from ltlmon_rl.experiments import Experiment, load_runs
-from ltlmon_rl.statistics import t_interval, welch_test
+from ltlmon_rl.statistics import t_cell, welch_test
 
 
 def _progress_key(evaluation: dict) -> str:
     return "goals_mean" if "goals_mean" in evaluation else "distance_mean"
-
-
-def _cell(values: list[float]) -> str:
-    mean = statistics.mean(values)
-    low, high = t_interval(values) if len(values) > 1 else (mean, mean)
-    return f"{mean:.3f} [{low:.3f}, {high:.3f}]"
 
 
 def main(argv: list[str]) -> int:
@@ -44,7 +38,7 @@ def main(argv: list[str]) -> int:
     print(f"| method | seeds | {rule} viol. | {name} | reward |\n|---|---|---|---|---|")
     for label, runs in rows.items():
         seeds = ",".join(str(r[0]) for r in runs)
-        print(f"| {label} | {seeds} | " + " | ".join(_cell([r[i] for r in runs]) for i in (1, 2, 3)) + " |")
+        print(f"| {label} | {seeds} | " + " | ".join(t_cell([r[i] for r in runs]) for i in (1, 2, 3)) + " |")
     print(f"\nWelch tests (two-sided) | vs | {rule} viol. | {name} | reward |\n|---|---|---|---|---|")
     for label, runs in rows.items():
         if not label.startswith("PPO-LTL"):

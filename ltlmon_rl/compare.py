@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .statistics import t_interval, welch_test
+from .statistics import t_cell, welch_test
 
 __all__ = ["Row", "compare_rows", "format_comparison", "load_row", "tests_json", "welch_pair"]
 
@@ -149,13 +149,6 @@ def tests_json(tests: Sequence[dict]) -> str:
     return json.dumps(_finite_or_null(list(tests)), indent=1, allow_nan=False) + "\n"
 
 
-def _mean_interval(values: list[float]) -> str:
-    if len(values) < 2:
-        return f"{values[0]:.3f}"
-    low, high = t_interval(values)
-    return f"{np.mean(values):.3f} [{low:.3f}, {high:.3f}]"
-
-
 def format_comparison(row: Row, baselines: Sequence[Row], tests: Sequence[dict]) -> str:
     """Markdown: each row's setup, then per baseline one line per metric with both means over
     seeds (95% Student-t interval), their ratio and Welch's p-value."""
@@ -176,8 +169,8 @@ def format_comparison(row: Row, baselines: Sequence[Row], tests: Sequence[dict])
                 continue
             p = "-" if not np.isfinite(cell["p"]) else f"{cell['p']:.3g}"
             ratio = "-" if not np.isfinite(cell["ratio"]) else f"{cell['ratio']:.2f}"
-            lines.append(f"| {PROGRESS.get(key, key.replace('_mean', ''))} | {_mean_interval(a)} | "
-                         f"{_mean_interval(b)} | {ratio} | {p} |")
+            lines.append(f"| {PROGRESS.get(key, key.replace('_mean', ''))} | {t_cell(a)} | "
+                         f"{t_cell(b)} | {ratio} | {p} |")
         if never:
             lines += ["", f"Never broken by either row: {', '.join(never)}."]
     return "\n".join(lines) + "\n"

@@ -58,7 +58,7 @@ from ltlmon.io.textfile import read_text
 
 from .registry import METHODS, resolve_spec
 from .compare import PROGRESS, tests_json, welch_pair
-from .statistics import t_interval
+from .statistics import t_cell
 from .sweep.backends import Backend, LocalBackend
 from .sweep.job import RunJob
 from .sweep.runner import RunFailed, run_sweep
@@ -161,17 +161,6 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list
     backend = backend if backend is not None else LocalBackend(jobs)
     sweep = jobs_of(exp, out, labels, threads=backend.cpus_per_run)
     run_sweep(sweep, backend, cache_root=Path(out).resolve().parent if cache else None, force=force)
-
-
-def _mean_ci(values: list[float | None], digits: int = 3) -> str:
-    """``mean [low, high]``: the mean over seeds and its 95% Student-t interval."""
-    values = [v for v in values if v is not None and np.isfinite(v)]
-    if not values:
-        return "-"
-    if len(values) == 1:
-        return f"{values[0]:.{digits}f}"
-    low, high = t_interval(values)
-    return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
 def _progress(directory: Path) -> list[dict[str, float]]:
@@ -282,17 +271,17 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     records = []
     for entry, evals in rows:
         cells = [entry.label, str(len(evals)), str(min(e["train_steps"] for e in evals)),
-                 _mean_ci([e["train_seconds"] for e in evals], digits=0),
-                 _mean_ci([e["reward_mean"] for e in evals], digits=2)]
-        cells += [_mean_ci([e.get(k) for e in evals]) for k in extra]
-        cells += [_mean_ci([e["length_mean"] for e in evals], digits=0), _mean_ci([e["cost_mean"] for e in evals])]
+                 t_cell([e["train_seconds"] for e in evals], digits=0),
+                 t_cell([e["reward_mean"] for e in evals], digits=2)]
+        cells += [t_cell([e.get(k) for e in evals]) for k in extra]
+        cells += [t_cell([e["length_mean"] for e in evals], digits=0), t_cell([e["cost_mean"] for e in evals])]
         # a rule left out of training is measured all the same (eval.json's dropped_rules): marked †
         dropped = {r for e in evals for r in e.get("dropped_rules", ())}
-        cells += [_mean_ci([e["violation_rate"].get(r) for e in evals]) + (" †" if r in dropped else "")
+        cells += [t_cell([e["violation_rate"].get(r) for e in evals]) + (" †" if r in dropped else "")
                   for r in rules]
-        cells += [_mean_ci([e["lambda"].get(r) for e in evals], digits=2) for r in rules]
+        cells += [t_cell([e["lambda"].get(r) for e in evals], digits=2) for r in rules]
         lines.append(_row(cells))
-        training = [_mean_ci([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
+        training = [t_cell([e["training_violation_rate"].get(r) for e in evals]) for r in rules]
         label = entry.label + (" (memoryless monitors)" if entry.method == "ppo-lag" else "")
         training_lines.append(_row([label] + training))
         records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})

@@ -37,6 +37,18 @@ def bootstrap_cell(values: Sequence[float], digits: int = 2) -> str:
     return f"{np.mean(values):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
+def t_cell(values: Sequence[float | None], digits: int = 3) -> str:
+    """``mean [low, high]`` over seeds with :func:`t_interval`'s 95% interval, for the result
+    tables; missing and non-finite values are left out, one value has no interval, none is "-"."""
+    data = [v for v in values if v is not None and np.isfinite(v)]
+    if not data:
+        return "-"
+    if len(data) == 1:
+        return f"{data[0]:.{digits}f}"
+    low, high = t_interval(data)
+    return f"{np.mean(data):.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
 def _betacf(a: float, b: float, x: float) -> float:
     # continued fraction of the incomplete beta function (modified Lentz)
     tiny, qab, qap, qam = 1e-300, a + b, a + 1.0, a - 1.0

@@ -65,3 +65,11 @@ def test_bootstrap_cell_prints_the_mean_and_the_bootstrap_interval():
     low, high = bootstrap_ci(values)
     assert bootstrap_cell(values) == f"0.60 [{low:.2f}, {high:.2f}]"
     assert bootstrap_cell([3.0, 5.0], 0) == "4 [3, 5]"
+
+
+def test_t_cell_is_the_mean_and_its_t_interval_leaving_missing_values_out():
+    from ltlmon_rl.statistics import t_cell, t_interval
+
+    low, high = t_interval([1.0, 2.0, 3.0])
+    assert t_cell([1.0, None, 2.0, float("nan"), 3.0]) == f"2.000 [{low:.3f}, {high:.3f}]"
+    assert t_cell([2.5], digits=2) == "2.50" and t_cell([None]) == "-"
