@@ -253,7 +253,10 @@ def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
 
 
 def _test_cell(test: dict) -> str:
-    return f"{test['mean']:.3f} vs {test['baseline_mean']:.3f} (×{test['ratio']:.2f}, p={test['p']:.3g})"
+    """``a vs b (×ratio, p=…)``; a ratio to a zero mean, or a p-value of one seed, is left out."""
+    parts = [f"×{test['ratio']:.2f}"] if np.isfinite(test["ratio"]) else []
+    parts += [f"p={test['p']:.3g}"] if np.isfinite(test["p"]) else []
+    return f"{test['mean']:.3f} vs {test['baseline_mean']:.3f}" + (f" ({', '.join(parts)})" if parts else "")
 
 
 def aggregate(exp: Experiment, out: str | Path) -> str:

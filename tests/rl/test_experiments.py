@@ -335,3 +335,11 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
     _store_config(directory, limit=0.5)
     with pytest.raises(ValueError, match="observe_automaton differ"):
         run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO-LTL-strict"])
+
+
+def test_a_test_cell_leaves_out_a_ratio_to_zero_and_a_p_value_of_one_seed():
+    from ltlmon_rl.experiments import _test_cell
+
+    assert _test_cell({"mean": 0.2, "baseline_mean": 0.1, "ratio": 2.0, "p": 0.01}) == "0.200 vs 0.100 (×2.00, p=0.01)"
+    assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": 0.04}) == "0.200 vs 0.000 (p=0.04)"
+    assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": float("nan")}) == "0.200 vs 0.000"
