@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     header = ["controller", "reward", progress] + [f"{r} viol." for r in rules]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     records = {}
-    for name, cls in controllers_for(args.env).items():
+    for name, cls in known.items():
         env = make_env(config, evaluation=True)
         start = time.perf_counter()
         episodes = run_episodes(env, cls(), rules, args.episodes, args.seed)

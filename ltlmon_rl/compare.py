@@ -124,7 +124,8 @@ def compare_rows(row: Row, baselines: Sequence[Row]) -> list[dict]:
     tests = []
     for base in baselines:
         _check_comparable(row, base)
-        rules = [r for r in _rules_of(row) if r in _rules_of(base)]
+        measured = set(_rules_of(base))
+        rules = [r for r in _rules_of(row) if r in measured]
         metrics = ["reward_mean"] + [k for k in PROGRESS if k in row.evals[0] and k in base.evals[0]]
         pair = welch_pair(row.evals, base.evals, rules, metrics)
         tests.append({"method": row.name, "baseline": base.name} | pair)

@@ -121,6 +121,7 @@ class AvoidingController:
 
     name = "avoiding"
     description = "each goal around blue (until green is visited), green and yellow left to chance"
+    remembers_green = True      # whether blue is free once green has been visited
 
     def __init__(self) -> None:
         self._green = False
@@ -132,7 +133,7 @@ class AvoidingController:
             self._episode, self._green = zones.resets, False
         self._green |= zones.labels()["green"]
         target = zones.goal_position
-        if not self._green:
+        if not (self.remembers_green and self._green):
             target = detour(zones.robot_position, target, zones.zone_centres_of("blue"),
                             zones.zone_radius + CLEARANCE)
         return steer(zones, target)
@@ -146,12 +147,7 @@ class NeverBlueController(AvoidingController):
 
     name = "never-blue"
     description = "each goal around blue always (the memoryless rule G !blue)"
-
-    def __call__(self, obs: np.ndarray, env: Any) -> np.ndarray:
-        zones = _zones_env(env)
-        target = detour(zones.robot_position, zones.goal_position, zones.zone_centres_of("blue"),
-                        zones.zone_radius + CLEARANCE)
-        return steer(zones, target)
+    remembers_green = False
 
 
 CONTROLLERS = {c.name: c for c in (GreedyController, AvoidingController, NeverBlueController,
