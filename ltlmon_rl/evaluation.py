@@ -36,7 +36,7 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
     """Play ``episodes`` episodes of ``policy(obs, env) -> action`` on ``env`` (an
     :class:`ltlmon_rl.LTLCostWrapper` chain); one record per episode: reward, length,
     per-rule cost and violation flag, collision, goals reached, shield interventions,
-    the env's ``episode_metrics`` and whether its start was blocked (Zones).
+    the env's ``episode_metrics`` and whether its start was blocked or in green (Zones).
 
     ``watched``: rules the env's wrapper does not monitor (those an ablation dropped),
     monitored here on the same labels with the wrapper's semantics, so that their
@@ -56,7 +56,8 @@ def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed
         watched_cost = dict.fromkeys((r.name for r in watched), 0.0)
         watched_violated = dict.fromkeys(watched_cost, False)
         record = {"seed": seed + episode, "reward": 0.0, "length": 0, "goals": 0, "collision": False,
-                  "blocked_start": bool(info.get("blocked_start", False))}
+                  "blocked_start": bool(info.get("blocked_start", False)),
+                  "green_start": bool(info.get("green_start", False))}
         cost, violated = np.zeros(len(rules)), np.zeros(len(rules), dtype=bool)
         done = False
         while not done:
@@ -113,7 +114,8 @@ def summarise(records: list[dict], rules: list[str], env: str, watched: Sequence
         result[f"{key}_mean"] = float(np.mean([r["metrics"][key] for r in records if key in r["metrics"]]))
     result["per_episode"] = [
         {"seed": r["seed"], "reward": r["reward"], "length": r["length"], "goals": r["goals"],
-         "collision": r["collision"], "blocked_start": r["blocked_start"], "violated": r["violated"],
+         "collision": r["collision"], "blocked_start": r["blocked_start"], "green_start": r["green_start"],
+         "violated": r["violated"],
          "shield_interventions": r["shield_interventions"],
          "cost": r["cost"], **r["metrics"]} for r in records]
     return result

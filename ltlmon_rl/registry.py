@@ -121,6 +121,12 @@ ENVS: dict[str, EnvEntry] = {e.name: e for e in (
     # the same 20 s episodes at a 10 Hz control rate (5x fewer decisions, each 0.1 s)
     EnvEntry("zones-blocked-10hz", "zones-blocked with 10 Hz control: 200 steps of 0.1 s per episode",
              _zones(blocked_start=0.5, frame_skip=50, max_episode_steps=200), "zones-episode.toml", "zones", _stop),
+    # where the memory of !blue W green is worth reward: blue always in the way of the first goal,
+    # half of the episodes start in green (blue then allowed), twice the zones (4 per colour, 0.45 m)
+    EnvEntry("zones-memory-10hz", "zones-blocked-10hz with every start blocked, half of them inside a green "
+                                  "zone, and 4 zones of 0.45 m per colour",
+             _zones(blocked_start=1.0, green_start=0.5, zones_per_colour=4, zone_radius=0.45, frame_skip=50,
+                    max_episode_steps=200), "zones-episode.toml", "zones", _stop),
     *(EnvEntry(s, f"highway-env {s} scenario, traffic rules", _driving(s), "driving.toml", "driving", _slower)
       for s in ("highway", "merge", "roundabout", "intersection")),
     EnvEntry("highway-speed", "highway-env highway scenario whose reward pays for speed (not normalised to [0, 1])",

@@ -138,6 +138,14 @@ class ZonesEnv(gymnasium.Env):
     pays in detours.  ``info["blocked_start"]`` says which episodes were blocked; a start pose
     given in ``reset(options=...)`` is never blocked.
 
+    **Green starts** (``green_start``, default 0): with this probability the robot starts at
+    the centre of the first green zone instead of a free position, so that on ``!blue W
+    green`` blue is allowed from the first step.  Together with blocked starts this prices
+    the rule's *memory*: a policy that remembers the green visit goes straight through the
+    blue zone in the way, one charged by a memoryless monitor (``G !blue``) must go around.
+    ``info["green_start"]`` says which episodes started in green; a start pose given in
+    ``reset(options=...)`` overrides it.
+
     **Dynamics**: planar joints (slide x, slide y, hinge yaw); mass 1 kg, viscous damping
     2 N·s/m on the slides (so the robot drifts sideways briefly when turning), 0.02 N·m·s on yaw.
     Physics timestep 0.002 s, ``frame_skip`` 10 -> one env step = 0.02 s (50 Hz).
@@ -181,7 +189,7 @@ class ZonesEnv(gymnasium.Env):
                  goal_radius: float = 0.3, goal_min_distance: float = 1.0,
                  reward_distance: float = 1.0, reward_goal: float = 1.0,
                  wall_penalty: float = -1.0, terminate_on_wall: bool = True, wall_margin: float = 0.05,
-                 blocked_start: float = 0.0, blocking_colour: str = "blue",
+                 blocked_start: float = 0.0, blocking_colour: str = "blue", green_start: float = 0.0,
                  lidar_bins: int = 16, lidar_range: float = 8.0, frame_skip: int = 10,
                  render_width: int = 480, render_height: int = 480) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -195,10 +203,15 @@ class ZonesEnv(gymnasium.Env):
             raise ValueError(f"blocked_start is a probability in [0, 1], not {blocked_start!r}")
         if blocked_start and blocking_colour not in colours:
             raise ValueError(f"blocking_colour {blocking_colour!r} is not one of the colours {list(colours)}")
+        if not 0.0 <= green_start <= 1.0:
+            raise ValueError(f"green_start is a probability in [0, 1], not {green_start!r}")
+        if green_start and "green" not in colours:
+            raise ValueError(f"green_start needs a green zone among the colours {list(colours)}")
         self.render_mode = render_mode
         self.colours = tuple(colours)
         self.blocked_start = blocked_start
         self.blocking_colour = blocking_colour
+        self.green_start = green_start
         self.zones_per_colour = zones_per_colour
         self.zone_radius = zone_radius
         self.placement_extent = placement_extent
@@ -253,6 +266,7 @@ class ZonesEnv(gymnasium.Env):
         self._watch_cache: dict[frozenset[str], np.ndarray] = {}
         self._prev_goal_distance = 0.0
         self.blocked = False
+        self.started_in_green = False
         self.resets = 0   # episodes started, so that scripted controllers see a new one begin
         self._labels: dict[str, bool] = dict.fromkeys(self.propositions, False)
         self._obs = np.zeros(start, dtype=np.float32)
@@ -357,8 +371,13 @@ class ZonesEnv(gymnasium.Env):
         self._centres[:-1] = self.zone_centres
         self.model.geom_pos[self._zone_geoms, :2] = self.zone_centres
         pose = (options or {}).get("robot_pose")
+        # drawn only where the option is on, so that other layouts keep their random streams
+        self.started_in_green = (pose is None and bool(self.green_start)
+                                 and self.np_random.random() < self.green_start)
         if pose is not None:
             x, y, yaw = (float(v) for v in pose)
+        elif self.started_in_green:
+            (x, y), yaw = self.zone_centres_of("green")[0], float(self.np_random.uniform(-np.pi, np.pi))
         else:
             p = self._uniform_point(self._free_for_robot)
             if p is None:
@@ -376,7 +395,8 @@ class ZonesEnv(gymnasium.Env):
         dist = self._update_labels()
         self._write_obs(dist)
         return self._obs.copy(), {"labels": self.labels(), "goal_reached": False,
-                                  "goal_distance": self._prev_goal_distance, "blocked_start": self.blocked}
+                                  "goal_distance": self._prev_goal_distance, "blocked_start": self.blocked,
+                                  "green_start": self.started_in_green}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply (throttle, steering) for ``frame_skip`` physics steps; values outside

@@ -217,6 +217,37 @@ def test_blocked_start_probability_and_its_default():
         ZonesEnv(blocked_start=1.5)
 
 
+def test_green_starts_begin_at_a_green_centre_and_leave_other_layouts_alone():
+    env = ZonesEnv(green_start=0.5, blocked_start=1.0)
+    started = []
+    for seed in range(200):
+        _, info = env.reset(seed=seed)
+        started.append(info["green_start"])
+        if info["green_start"]:
+            assert info["labels"]["green"]
+            assert np.allclose(env.robot_position, env.zone_centres_of("green")[0])
+            assert info["blocked_start"]                   # blue still midway to the first goal
+            assert np.allclose(env.zone_centres_of("blue")[0], (env.robot_position + env.goal_position) / 2)
+    assert 70 <= sum(started) <= 130                       # binomial(200, 0.5): 100 ± 7 (1 sd)
+    # the option off draws nothing: zones-blocked's layouts are the ones its results were
+    # measured on (the sums were taken before green starts existed)
+    off = ZonesEnv(blocked_start=0.5)
+    layouts = []
+    for seed in range(20):
+        off.reset(seed=seed)
+        layouts.append(np.concatenate([off.zone_centres.ravel(), off.robot_position, off.goal_position]))
+    layouts = np.array(layouts)
+    assert layouts.sum() == pytest.approx(-3.3097423309517975, abs=1e-9)
+    assert (layouts ** 2).sum() == pytest.approx(845.6825338685989, abs=1e-9)
+    assert not off.reset(seed=0)[1]["green_start"]
+    pose = env.reset(seed=1, options={"robot_pose": (0.0, 0.0, 0.0)})[1]
+    assert not pose["green_start"]
+    with pytest.raises(ValueError, match="probability"):
+        ZonesEnv(green_start=-0.1)
+    with pytest.raises(ValueError, match="green zone"):
+        ZonesEnv(green_start=0.5, colours=("blue", "yellow"))
+
+
 def test_a_layout_that_leaves_no_room_to_block_starts_unblocked():
     # a cramped arena: a goal 2.6 m from the robot with a zone between them rarely fits
     env = ZonesEnv(blocked_start=1.0, placement_extent=1.2, zones_per_colour=1, zone_radius=0.3,
