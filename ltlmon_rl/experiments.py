@@ -68,6 +68,28 @@ __all__ = ["Experiment", "MethodEntry", "RunFailed", "aggregate", "jobs_of", "lo
            "run_experiment", "untimed"]
 
 
+def _check_table(data: object, kinds: dict[str, tuple[type, ...]], required: tuple[str, ...],
+                 where: str) -> None:
+    """Refuse a config table with a missing, unknown or mistyped key, naming it and ``where`` it is."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{where} must be a table, not {type(data).__name__}")
+    missing = [k for k in required if k not in data]
+    if missing:
+        raise ValueError(f"{where}: missing {', '.join(missing)}")
+    unknown = sorted(set(data) - set(kinds))
+    if unknown:
+        raise ValueError(f"{where}: unknown key {unknown[0]!r}; expected one of {', '.join(kinds)}")
+    for key, value in data.items():
+        allowed = kinds[key]
+        # TOML's booleans are Python ints: refuse true where a count is meant, and 1 for a flag
+        if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
+            raise ValueError(f"{where}: {key} must be {_KIND_NAMES[allowed[0]]}, not {value!r}")
+        if key in ("seeds", "drop") and not all(isinstance(v, int if key == "seeds" else str)
+                                                and not isinstance(v, bool) for v in value):
+            raise ValueError(f"{where}: {key} must list {'integers' if key == 'seeds' else 'rule names'}, "
+                             f"not {value!r}")
+
+
 @dataclass
 class MethodEntry:
     label: str
@@ -87,6 +109,16 @@ class MethodEntry:
         return bool(self.drop) or self.observe_automaton is False
 
 
+_STR, _INT, _TABLE = (str,), (int,), (dict,)
+_METHOD_KEYS: dict[str, tuple[type, ...]] = {
+    "label": _STR, "method": _STR, "limits": _TABLE, "algo": _TABLE, "drop": (list,), "shield": _TABLE,
+    "spec": _STR, "observe_automaton": (bool,)}
+_EXPERIMENT_KEYS: dict[str, tuple[type, ...]] = {
+    "name": _STR, "env": _STR, "spec": _STR, "steps": _INT, "seeds": (list,), "methods": (list,),
+    "episodes": _INT, "checkpoint_every": _INT, "n_envs": _INT, "continue_from": _STR}
+_KIND_NAMES = {str: "a string", int: "an integer", dict: "a table", list: "a list", bool: "true or false"}
+
+
 @dataclass
 class Experiment:
     name: str
@@ -102,10 +134,25 @@ class Experiment:
 
     @classmethod
     def load(cls, path: str | Path) -> "Experiment":
+        """Read and check a config: a missing, unknown or mistyped key, an unknown method or
+        rule is a ``ValueError`` naming the file and the key, before any run starts."""
         try:  # UTF-8 with or without a BOM, as every file ltlmon reads
             data = tomllib.loads(read_text(path, "the experiment config"))
         except tomllib.TOMLDecodeError as error:
             raise ValueError(f"{path}: invalid TOML: {error}") from None
+        _check_table(data, _EXPERIMENT_KEYS, ("name", "env", "spec", "steps", "seeds", "methods"), str(path))
+        if not data["methods"] or not data["seeds"]:
+            raise ValueError(f"{path}: {'methods' if not data['methods'] else 'seeds'} is empty")
+        for key in ("episodes", "checkpoint_every"):
+            if data.get(key, 1) < (1 if key == "episodes" else 0):
+                raise ValueError(f"{path}: {key} must be {'positive' if key == 'episodes' else '0 or more'}, "
+                                 f"not {data[key]}")
+        for i, m in enumerate(data["methods"]):
+            _check_table(m, _METHOD_KEYS, ("label", "method"), f"{path}: methods[{i}]")
+        labels = [m["label"] for m in data["methods"]]
+        twice = sorted({label for label in labels if labels.count(label) > 1})
+        if twice:
+            raise ValueError(f"{path}: method label {twice[0]!r} is used twice (runs are stored by label)")
         methods = [MethodEntry(**m) for m in data.pop("methods")]
         exp = cls(methods=methods, **data)
         for m in methods:

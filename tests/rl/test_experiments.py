@@ -99,6 +99,38 @@ def test_unknown_rule_in_a_config(tmp_path):
         Experiment.load(path)
 
 
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: c.replace("steps = 512\n", ""), r"bad.toml: missing steps$"),
+    (lambda c: c.replace("steps = 512", "step = 512"), r"bad.toml: missing steps$"),
+    (lambda c: c.replace("episodes = 2", "episode = 2"), r"unknown key 'episode'; expected one of name, env"),
+    (lambda c: c.replace("steps = 512", 'steps = "512"'), r"steps must be an integer, not '512'"),
+    (lambda c: c.replace("steps = 512", "steps = true"), r"steps must be an integer, not True"),
+    (lambda c: c.replace("seeds = [0]", 'seeds = [0, "1"]'), r"seeds must list integers"),
+    (lambda c: c.replace("seeds = [0]", "seeds = []"), r"seeds is empty"),
+    (lambda c: c.replace("episodes = 2", "episodes = 0"), r"episodes must be positive, not 0"),
+    (lambda c: c.replace('label = "PPO"\n', ""), r"methods\[0\]: missing label"),
+    (lambda c: c.replace("algo = {", "algos = {"), r"methods\[0\]: unknown key 'algos'"),
+    (lambda c: c.replace("algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }", "observe_automaton = 1"),
+     r"methods\[0\]: observe_automaton must be true or false, not 1"),
+    (lambda c: c.replace('label = "PPO-LTL-strict"', 'label = "PPO"'), r"method label 'PPO' is used twice"),
+])
+def test_a_malformed_config_names_the_key_before_anything_runs(tmp_path, edit, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(CONFIG))
+    with pytest.raises(ValueError, match=message):
+        Experiment.load(path)
+
+
+def test_a_malformed_config_is_one_line_and_exit_2_from_the_cli(tmp_path, capsys):
+    from ltlmon_rl.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(CONFIG.replace("seeds = [0]\n", ""))
+    assert main(["experiment", str(path), "--aggregate-only"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("bad.toml: missing seeds") and "\n" not in err
+
+
 def test_a_config_with_a_bom_loads_and_bad_toml_names_the_file(tmp_path):
     path = tmp_path / "bom.toml"
     path.write_bytes(b"\xef\xbb\xbf" + CONFIG.encode())

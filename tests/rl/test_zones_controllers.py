@@ -77,3 +77,23 @@ def test_price_of_safety_pairs_two_controllers_episode_by_episode(tmp_path):
     assert line in (tmp_path / "zones-blocked-10hz-zones-safety.md").read_text()
     with pytest.raises(SystemExit):
         script["main"](["zones-blocked-10hz", "--paired", "avoiding,nobody"])
+
+
+def test_start_split_averages_each_seed_over_its_own_episodes(tmp_path, capsys):
+    script = runpy.run_path(str(Path(__file__).parents[2] / "experiments" / "blocked_split.py"))
+    config = tmp_path / "split.toml"
+    config.write_text('name = "split"\nenv = "zones-memory-10hz"\nspec = "specs/zones-safety.toml"\n'
+                      'steps = 1\nseeds = [0, 1]\n'
+                      '[[methods]]\nlabel = "PPO"\nmethod = "ppo"\n')
+    # seed 0: green starts violate never and earn 3, others violate always and earn 1;
+    # seed 1 has one green start in three episodes (each seed's mean, then the mean of those)
+    episodes = {0: [(True, False, 3.0), (False, True, 1.0)],
+                1: [(True, False, 5.0), (False, True, 1.0), (False, False, 2.0)]}
+    for seed, records in episodes.items():
+        run = tmp_path / "out" / "runs" / f"PPO-s{seed}"
+        run.mkdir(parents=True)
+        per_episode = [{"green_start": g, "blocked_start": True, "reward": r, "violated": {"rule": v}}
+                       for g, v, r in records]
+        (run / "eval.json").write_text(json.dumps({"violation_rate": {"rule": 0.5}, "per_episode": per_episode}))
+    assert script["main"]([str(config), "--by", "green_start", "--out", str(tmp_path / "out")]) == 0
+    assert "| PPO | 2 | 0.00 | 0.75 | 4.00 | 1.25 |" in capsys.readouterr().out
