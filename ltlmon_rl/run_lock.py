@@ -63,11 +63,23 @@ def describe_holder(directory: str | Path) -> str | None:
     return f"process {held[0]}" + ("" if held[1] == socket.gethostname() else f" on {held[1]}")
 
 
+def _held_by_me(path: Path) -> bool:
+    try:
+        return path.read_text().split() == [str(os.getpid()), socket.gethostname()]
+    except (FileNotFoundError, NotADirectoryError):
+        return False
+
+
 @contextmanager
 def run_lock(directory: str | Path) -> Iterator[None]:
     """Hold ``directory``'s lock for the duration of the block; raises
-    :class:`RunLocked` when another live process holds it."""
+    :class:`RunLocked` when another live process holds it.  Reentrant: a block inside
+    another of the same process (a sweep worker locks the run, then ``train`` does)
+    neither takes nor releases it."""
     path = Path(directory) / LOCK_NAME
+    if _held_by_me(path):
+        yield
+        return
     for _ in range(2):
         try:
             fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)

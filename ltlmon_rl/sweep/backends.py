@@ -42,7 +42,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Protocol
 
-from .job import CANCEL, RunJob, cancel_requested, read_status
+from ..run_lock import describe_holder
+from .job import CANCEL, LOCKED_EXIT, RunJob, cancel_requested, read_status
 from .ray_session import RaySession, settle
 
 INSTALL_HINT = "--backend ray needs Ray, an optional extra: pip install 'ltlmon[cluster]'"
@@ -147,6 +148,9 @@ def run_in_process(job: RunJob, poll: float = 0.5) -> dict[str, Any]:
             with contextlib.suppress(BrokenPipeError):
                 process.stdin.close()
     clear_cancel(job)
+    if process.returncode == LOCKED_EXIT:     # another sweep trains it: its status file is not ours to read
+        holder = describe_holder(job.directory) or "another sweep"
+        return {"state": "skipped", "error": f"being trained by {holder}"}
     status = read_status(job.directory)
     if interrupted and status.get("state") in (None, "queued"):   # stopped before it began
         return CANCELLED

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ..evaluation import evaluate, format_table, save_evaluation
-from ..run_lock import RunLocked
+from ..run_lock import RunLocked, run_lock
 from ..training import RunConfig, TrainingInterrupted, resume_source, train
 from .keys import code_version, run_key
 
@@ -37,6 +37,8 @@ LOG = "train.log"
 #: the marker file in a run directory that asks the task running it to stop
 #: (written by :func:`ltlmon_rl.sweep.backends.request_cancel`)
 CANCEL = ".sweep-cancel"
+#: the worker's exit code when another live process holds the run's lock (EX_TEMPFAIL)
+LOCKED_EXIT = 75
 
 
 @dataclass
@@ -167,8 +169,19 @@ def run_job(job: RunJob) -> dict[str, Any]:
     its own: :func:`ltlmon_rl.sweep.backends.run_in_process`); returns its final status
     (``state`` done, failed, skipped or interrupted; ``stage`` and ``error`` for a failure)."""
     directory = Path(job.directory)
+    with _working_directory(job.cwd):
+        try:
+            # locked before anything is written: a sweep that lost the race for the run to
+            # another one must not touch the holder's status file or log
+            with run_lock(directory):
+                return _run_locked(job, directory)
+        except RunLocked as locked:
+            return {"state": "skipped", "error": str(locked)}
+
+
+def _run_locked(job: RunJob, directory: Path) -> dict[str, Any]:
     stage = "setup"
-    with _working_directory(job.cwd), _output_to(job.log):
+    with _output_to(job.log):
         try:
             key, code = job.key, job.code
             if code and code_version() != code:
@@ -196,9 +209,6 @@ def run_job(job: RunJob) -> dict[str, Any]:
                 result["continued_from"] = json.loads((directory / CONTINUED_FROM).read_text())
             save_evaluation(directory, result)
             print(format_table(result), flush=True)
-        except RunLocked as locked:      # another sweep took the directory after the driver looked
-            print(locked, flush=True)
-            return write_status(directory, state="skipped", error=str(locked))
         except (TrainingInterrupted, KeyboardInterrupt) as stop:
             print(f"interrupted: {stop}", flush=True)
             return write_status(directory, state="interrupted", stage=stage, error=str(stop))
@@ -211,10 +221,13 @@ def run_job(job: RunJob) -> dict[str, Any]:
 def main() -> int:
     """``python -m ltlmon_rl.sweep``: run the job given as JSON on stdin (the process that
     :func:`ltlmon_rl.sweep.backends.run_in_process` starts for each run, on either backend);
-    exit 0 when it finished or was skipped, 130 when interrupted, else 1."""
+    exit 0 when it finished, :data:`LOCKED_EXIT` when another process trains the run,
+    130 when interrupted, else 1."""
     # SIGINT (Ctrl-C, a cancelled Ray task) must be KeyboardInterrupt, so that train() saves a
     # checkpoint; a Ray worker blocks SIGINT, and a process inherits blocked and ignored signals
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     signal.signal(signal.SIGINT, signal.default_int_handler)
     status = run_job(RunJob.from_json(sys.stdin.read()))
-    return {"done": 0, "skipped": 0, "interrupted": 130}.get(status["state"], 1)
+    if status["state"] == "skipped":     # the status file and log are the holder's: the exit code says it
+        return LOCKED_EXIT
+    return {"done": 0, "interrupted": 130}.get(status["state"], 1)

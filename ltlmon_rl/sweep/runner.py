@@ -165,7 +165,8 @@ def run_sweep(jobs: list[RunJob], backend: Backend, cache_root: str | Path | Non
         backend.start()
         try:
             for job in todo:
-                write_status(job.directory, state="queued")
+                if describe_holder(job.directory) is None:    # a sweep that took it since: its status
+                    write_status(job.directory, state="queued")
                 backend.submit(job)
                 progress.submitted(job)
             while backend.pending():

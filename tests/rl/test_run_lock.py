@@ -75,3 +75,13 @@ def test_a_lock_taken_on_another_host_counts_as_held(tmp_path):
     assert holder(tmp_path) is None
     with run_lock(tmp_path):
         assert (tmp_path / LOCK_NAME).read_text() == f"{os.getpid()} {socket.gethostname()}\n"
+
+
+def test_the_lock_is_reentrant_within_one_process(tmp_path):
+    # a sweep worker locks the run, then train() locks it again: the inner block must
+    # neither refuse nor release it
+    with run_lock(tmp_path):
+        with run_lock(tmp_path):
+            pass
+        assert (tmp_path / LOCK_NAME).read_text() == f"{os.getpid()} {socket.gethostname()}\n"
+    assert not (tmp_path / LOCK_NAME).exists()

@@ -241,6 +241,27 @@ def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_
 
 
 
+def test_a_worker_that_loses_the_race_for_a_run_leaves_the_holder_alone_and_says_skipped(tmp_path):
+    # another sweep took the run between this driver's look and its worker's start: the
+    # worker must not overwrite the holder's status or write into its log (it reported
+    # "FAILED (train)" from the holder's status before)
+    job = _one_long_job(tmp_path, steps=512)
+    directory = Path(job.directory)
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (directory / ".lock").write_text(f"{holder.pid}\n")
+        write_status(directory, state="training", steps=64, total=512, pid=holder.pid)
+        job.log.write_text("the holder's log\n")
+        status = run_in_process(job)
+        assert status == {"state": "skipped", "error": f"being trained by process {holder.pid}"}
+        assert read_status(directory)["state"] == "training" and read_status(directory)["pid"] == holder.pid
+        assert job.log.read_text() == "the holder's log\n"
+        assert not (directory / "config.json").exists()
+    finally:
+        holder.kill()
+        holder.wait()
+
+
 def _one_long_job(tmp_path: Path, steps: int = 60000) -> RunJob:
     """The tiny experiment's first run with ``steps`` (tens of seconds: a lost cancel ends
     "done", and the test fails instead of hanging), its directory made."""
