@@ -34,16 +34,24 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def lock_holder(directory: str | Path) -> tuple[int, str] | None:
-    """(process id, host) of the trainer holding ``directory``'s lock: a live process of
-    this host or any process of another host; None when unlocked or stale."""
+def _lock_owner(directory: str | Path) -> tuple[int, str] | None:
+    """(process id, host) written in ``directory``'s lock file, alive or not; None without one."""
     try:
         pid_text, _, host = (Path(directory) / LOCK_NAME).read_text().strip().partition(" ")
     except (FileNotFoundError, NotADirectoryError):
         return None
     if not pid_text.isdigit():
         return None
-    pid, host = int(pid_text), host or socket.gethostname()   # a bare pid: a lock from before hosts were written
+    return int(pid_text), host or socket.gethostname()   # a bare pid: a lock from before hosts were written
+
+
+def lock_holder(directory: str | Path) -> tuple[int, str] | None:
+    """(process id, host) of the trainer holding ``directory``'s lock: a live process of
+    this host or any process of another host; None when unlocked or stale."""
+    owner = _lock_owner(directory)
+    if owner is None:
+        return None
+    pid, host = owner
     if host != socket.gethostname():
         return pid, host
     return (pid, host) if pid != os.getpid() and _alive(pid) else None
@@ -63,13 +71,6 @@ def describe_holder(directory: str | Path) -> str | None:
     return f"process {held[0]}" + ("" if held[1] == socket.gethostname() else f" on {held[1]}")
 
 
-def _held_by_me(path: Path) -> bool:
-    try:
-        return path.read_text().split() == [str(os.getpid()), socket.gethostname()]
-    except (FileNotFoundError, NotADirectoryError):
-        return False
-
-
 @contextmanager
 def run_lock(directory: str | Path) -> Iterator[None]:
     """Hold ``directory``'s lock for the duration of the block; raises
@@ -77,7 +78,7 @@ def run_lock(directory: str | Path) -> Iterator[None]:
     another of the same process (a sweep worker locks the run, then ``train`` does)
     neither takes nor releases it."""
     path = Path(directory) / LOCK_NAME
-    if _held_by_me(path):
+    if _lock_owner(directory) == (os.getpid(), socket.gethostname()):
         yield
         return
     for _ in range(2):
