@@ -84,10 +84,10 @@ def _check_table(data: object, kinds: dict[str, tuple[type, ...]], required: tup
         # TOML's booleans are Python ints: refuse true where a count is meant, and 1 for a flag
         if not isinstance(value, allowed) or (isinstance(value, bool) and bool not in allowed):
             raise ValueError(f"{where}: {key} must be {_KIND_NAMES[allowed[0]]}, not {value!r}")
-        if key in ("seeds", "drop") and not all(isinstance(v, int if key == "seeds" else str)
-                                                and not isinstance(v, bool) for v in value):
-            raise ValueError(f"{where}: {key} must list {'integers' if key == 'seeds' else 'rule names'}, "
-                             f"not {value!r}")
+        if key in _LIST_ITEMS:
+            item, name = _LIST_ITEMS[key]
+            if not all(isinstance(v, item) and not isinstance(v, bool) for v in value):
+                raise ValueError(f"{where}: {key} must list {name}, not {value!r}")
 
 
 @dataclass
@@ -117,6 +117,10 @@ _EXPERIMENT_KEYS: dict[str, tuple[type, ...]] = {
     "name": _STR, "env": _STR, "spec": _STR, "steps": _INT, "seeds": (list,), "methods": (list,),
     "episodes": _INT, "checkpoint_every": _INT, "n_envs": _INT, "continue_from": _STR}
 _KIND_NAMES = {str: "a string", int: "an integer", dict: "a table", list: "a list", bool: "true or false"}
+#: what the lists hold, and its name in an error
+_LIST_ITEMS: dict[str, tuple[type, str]] = {"seeds": (int, "integers"), "drop": (str, "rule names")}
+#: the least value of a count, and its name in an error
+_MINIMUM: dict[str, tuple[int, str]] = {"episodes": (1, "positive"), "checkpoint_every": (0, "0 or more")}
 
 
 @dataclass
@@ -143,10 +147,9 @@ class Experiment:
         _check_table(data, _EXPERIMENT_KEYS, ("name", "env", "spec", "steps", "seeds", "methods"), str(path))
         if not data["methods"] or not data["seeds"]:
             raise ValueError(f"{path}: {'methods' if not data['methods'] else 'seeds'} is empty")
-        for key in ("episodes", "checkpoint_every"):
-            if data.get(key, 1) < (1 if key == "episodes" else 0):
-                raise ValueError(f"{path}: {key} must be {'positive' if key == 'episodes' else '0 or more'}, "
-                                 f"not {data[key]}")
+        for key, (least, name) in _MINIMUM.items():
+            if key in data and data[key] < least:
+                raise ValueError(f"{path}: {key} must be {name}, not {data[key]}")
         for i, m in enumerate(data["methods"]):
             _check_table(m, _METHOD_KEYS, ("label", "method"), f"{path}: methods[{i}]")
         labels = [m["label"] for m in data["methods"]]
