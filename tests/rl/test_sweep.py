@@ -1,10 +1,12 @@
 """Sweeps (ltlmon_rl.sweep): backends, the run cache, the progress line, on the tiny grid-world experiment.
 
-The Ray tests share one local Ray (``ray.init(num_cpus=2)``) and skip when Ray is not installed.
+The tests that need a real Ray in the test process live in ``ray_backend_cases.py``, which
+one test here runs in a process of its own (that module's docstring says why); they skip
+when Ray is not installed.
 """
 
+import importlib.util
 import io
-import json
 import shutil
 import signal
 import subprocess
@@ -21,10 +23,10 @@ pytest.importorskip("matplotlib")
 
 from ltlmon_rl.cli import main  # noqa: E402
 from ltlmon_rl.experiments import (  # noqa: E402
-    Experiment, RunFailed, aggregate, jobs_of, run_dir, run_experiment, untimed)
+    Experiment, RunFailed, jobs_of, run_experiment)
 from ltlmon_rl.sweep import progress as progress_module  # noqa: E402
 from ltlmon_rl.sweep.backends import (  # noqa: E402
-    CANCEL, CANCELLED, INSTALL_HINT, LocalBackend, RayBackend, clear_cancel, request_cancel, run_in_process)
+    CANCEL, CANCELLED, INSTALL_HINT, LocalBackend, clear_cancel, request_cancel, run_in_process)
 from ltlmon_rl.sweep.keys import run_key  # noqa: E402
 from ltlmon_rl.sweep.job import RunJob, read_status, write_status  # noqa: E402
 from ltlmon_rl.sweep.progress import SweepProgress  # noqa: E402
@@ -33,17 +35,11 @@ from ltlmon_rl.training import RunConfig  # noqa: E402
 
 from test_experiments import CONFIG  # noqa: E402  (tests/rl is on the path: pytest prepends it)
 
+ROOT = Path(__file__).resolve().parents[2]
+
 #: n_steps=0 makes SB3 fail at construction: the first method's run fails, the second still trains
 FAILING = CONFIG.replace("algo = { n_steps = 64, batch_size = 64, n_epochs = 1 }",
                          "algo = { n_steps = 0, batch_size = 64, n_epochs = 1 }", 1)
-
-
-@pytest.fixture(scope="module")
-def ray():
-    ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="WARNING")
-    yield ray
-    ray.shutdown()
 
 
 def _experiment(tmp_path: Path, text: str = CONFIG) -> Experiment:
@@ -52,53 +48,13 @@ def _experiment(tmp_path: Path, text: str = CONFIG) -> Experiment:
     return Experiment.load(path)
 
 
-def test_the_ray_backend_gives_the_local_backends_table(tmp_path, ray, capsys):
-    exp = _experiment(tmp_path)
-    run_experiment(exp, tmp_path / "local", jobs=2, cache=False)
-    assert main(["experiment", str(tmp_path / "tiny.toml"), "--out", str(tmp_path / "ray"), "--backend", "ray",
-                 "--no-cache"]) == 0
-    out = capsys.readouterr().out
-    assert out.count("trained and evaluated") == 4 and "ray (in-process, 2 CPUs): 2 runs in" in out
-    aggregate(exp, tmp_path / "local")
-    local, on_ray = ((tmp_path / d / "table.md").read_text() for d in ("local", "ray"))
-    assert untimed(local) == untimed(on_ray) and "| PPO-LTL-strict | PPO |" in local
-    for entry in exp.methods:          # the same run directories, whichever backend made them
-        first, second = run_dir(tmp_path / "local", entry, 0), run_dir(tmp_path / "ray", entry, 0)
-        assert {p.name for p in first.iterdir()} == {p.name for p in second.iterdir()}
-        a, b = (json.loads((d / "eval.json").read_text()) for d in (first, second))
-        assert a["run_key"] == b["run_key"] and a["per_episode"] == b["per_episode"]
-        assert f"training {entry.method} on gridworld" in (second / "train.log").read_text()
-
-
-def test_a_cached_run_is_reused_not_retrained_and_force_retrains(tmp_path, ray, capsys):
-    exp = _experiment(tmp_path)
-    run_experiment(exp, tmp_path / "first", backend=RayBackend())
-    capsys.readouterr()
-    run_experiment(exp, tmp_path / "second", backend=RayBackend())
-    out = capsys.readouterr().out
-    assert out.count("reused ") == 2 and "trained and evaluated" not in out and "runs in" not in out  # Ray unused
-    directory = run_dir(tmp_path / "second", exp.methods[0], 0)
-    result = json.loads((directory / "eval.json").read_text())
-    source = run_dir(tmp_path / "first", exp.methods[0], 0).resolve()
-    assert result["cached_from"] == {"run": str(source), "run_key": result["run_key"]}
-    assert result["run"] == str(directory.resolve()) and (directory / "model.zip").exists()
-    aggregate(exp, tmp_path / "first")
-    aggregate(exp, tmp_path / "second")
-    first, second = ((tmp_path / d / "table.md").read_text() for d in ("first", "second"))
-    assert first == second       # the copies' training times too: their train.log and progress.csv came along
-    run_experiment(exp, tmp_path / "second", backend=RayBackend(), force=True, labels=["PPO"])
-    assert "PPO-s0: trained and evaluated" in capsys.readouterr().out
-    assert "cached_from" not in json.loads((directory / "eval.json").read_text())
-
-
-def test_a_failing_run_does_not_stop_a_ray_sweep(tmp_path, ray, capsys):
-    exp = _experiment(tmp_path, FAILING)
-    with pytest.raises(RunFailed, match="1 of 2 runs failed"):
-        run_experiment(exp, tmp_path / "out", backend=RayBackend())
-    out = capsys.readouterr().out
-    log = run_dir(tmp_path / "out", exp.methods[0], 0).resolve() / "train.log"
-    assert f"PPO-s0: FAILED (train), see {log}" in out and "PPO-LTL-strict-s0: trained and evaluated" in out
-    assert "Traceback" in log.read_text()
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="Ray not installed")
+def test_the_in_process_ray_cases_pass_in_a_process_of_their_own():
+    cases = Path(__file__).with_name("ray_backend_cases.py")
+    command = [sys.executable, "-X", "faulthandler", "-m", "pytest", "-q", "-p", "no:cacheprovider", str(cases)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert done.returncode == 0, done.stdout[-6000:] + done.stderr[-3000:]
+    assert "4 passed" in done.stdout, done.stdout[-2000:]    # none skipped: Ray is installed
 
 
 def test_backend_ray_without_ray_says_how_to_install_it(tmp_path, monkeypatch, capsys):
@@ -223,11 +179,6 @@ def _assert_cancelled(runs: dict[str, tuple[RunJob, dict]]) -> None:
 
 def test_cancelling_a_local_sweep_lets_the_running_run_save_a_checkpoint(tmp_path):
     _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, LocalBackend(1)))
-
-
-def test_cancelling_a_ray_sweep_lets_the_running_run_save_a_checkpoint(tmp_path, ray):
-    # 2 CPUs per run on the fixture's 2-CPU Ray: one run at a time, the other queued
-    _assert_cancelled(_cancel_a_sweep_while_it_trains(tmp_path, RayBackend(cpus_per_run=2)))
 
 
 def test_a_run_cancelled_before_it_starts_returns_without_starting_a_worker(tmp_path, monkeypatch):
