@@ -97,3 +97,39 @@ def test_start_split_averages_each_seed_over_its_own_episodes(tmp_path, capsys):
         (run / "eval.json").write_text(json.dumps({"violation_rate": {"rule": 0.5}, "per_episode": per_episode}))
     assert script["main"]([str(config), "--by", "green_start", "--out", str(tmp_path / "out")]) == 0
     assert "| PPO | 2 | 0.00 | 0.75 | 4.00 | 1.25 |" in capsys.readouterr().out
+
+
+def test_tradeoff_names_the_rows_inside_the_bar_and_places_the_scripted_controllers(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("matplotlib")
+    root = Path(__file__).parents[2]
+    script = runpy.run_path(str(root / "experiments" / "tradeoff.py"))
+    config = tmp_path / "bar.toml"
+    config.write_text(f'name = "bar"\nenv = "zones-blocked-10hz"\nspec = "{root / "specs" / "zones-safety.toml"}"\n'
+                      'steps = 1\nseeds = [0, 1]\n'
+                      '[[methods]]\nlabel = "PPO"\nmethod = "ppo"\n'
+                      '[[methods]]\nlabel = "PPO-LTL"\nmethod = "ppo-ltl"\n'
+                      '[[methods]]\nlabel = "PPO-LTL-loose"\nmethod = "ppo-ltl"\n')
+    # PPO: 0.6 violations, 6 goals; the bar (0.5, 0.9) is then <= 0.3 at >= 5.4 goals.
+    # PPO-LTL meets it (0.3 exactly, 5.5 goals); PPO-LTL-loose misses it on violations only.
+    means = {"PPO": (0.6, 6.0), "PPO-LTL": (0.3, 5.5), "PPO-LTL-loose": (0.32, 5.9)}
+    for label, (violations, goals) in means.items():
+        for seed, shift in ((0, -0.1), (1, 0.1)):
+            run = tmp_path / "results" / "bar" / "runs" / f"{label}-s{seed}"
+            run.mkdir(parents=True)
+            (run / "eval.json").write_text(json.dumps({
+                "seed": seed, "violation_rate": {"blue-before-green": violations}, "goals_mean": goals + shift,
+                "reward_mean": 4 * goals}))
+    scripted = tmp_path / "scripted.json"
+    scripted.write_text(json.dumps({name: {"violation_rate": {"blue-before-green": v}, "goals_mean": 5.0,
+                                           "reward_mean": 19.0} for name, v in (("greedy", 0.6), ("avoiding", 0.1))}))
+    monkeypatch.chdir(tmp_path)
+    assert script["main"](["blue-before-green", "picture.png", str(config), "--bar", "0.5,0.9",
+                           "--scripted", str(scripted)]) == 0
+    out = capsys.readouterr().out
+    assert ("bar: blue-before-green viol. <= 0.300 (0.5 x PPO) at goals >= 5.400 (0.9 x PPO); "
+            "rows whose means meet it: PPO-LTL (bar)\n") in out
+    assert "scripted avoiding (" in out and "blue-before-green viol. 0.100, goals 5.000, reward 19.000" in out
+    assert (tmp_path / "picture.png").stat().st_size > 10_000
+    with pytest.raises(SystemExit):
+        script["main"](["blue-before-green", "picture.png", str(config), "--bar", "0.5", "--scripted", str(scripted)])
+    assert "expected two numbers joined by a comma, not '0.5'" in capsys.readouterr().err
