@@ -1,0 +1,128 @@
+"""Does a trained policy use a rule's memory?  Evaluate it twice: once as trained, once
+with that rule's monitor state hidden (the policy is shown the monitor's initial state
+all episode, whatever the monitor really is in; costs and verdicts still come from the
+real monitor).
+
+    python experiments/memory_probe.py CONFIG --rule blue-before-green --count blue
+    python experiments/memory_probe.py experiments/zones-memory-10hz.toml --rule blue-before-green \\
+        --count blue --by green_start --episodes 50
+
+For every method of CONFIG whose policy observes the monitors' states, and every seed
+whose ``model.zip`` is still on disk (models are not committed), the evaluation episodes
+(``reset(seed=10000 + i)``, as ``ltlmon-rl eval``) are played both ways.  Printed per
+method, split by ``--by`` (an episode flag of the evaluation records: ``green_start``,
+``blocked_start``): reward, steps on which the ``--count`` proposition holds, and the
+rule's violation rate, each as trained / hidden, means over seeds.  A policy that uses
+the memory on zones-memory-10hz goes through blue after green: in green starts it
+spends more steps in blue, and earns more, when it sees the state than when it is
+told that green is still to come.  Equal columns mean the state is ignored.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ltlmon_rl.evaluation import run_episodes, run_settings
+from ltlmon_rl.experiments import Experiment, run_dir
+from ltlmon_rl.model_io import load_model
+from ltlmon_rl.normalization import FILE as NORMALIZE_FILE
+from ltlmon_rl.normalization import FrozenObsNormalizer
+from ltlmon_rl.training import RunConfig, make_env
+from ltlmon_rl.wrapper import LTLCostWrapper, layers
+
+
+def probe_run(run: Path, rule: str, count: str, episodes: int, seed: int = 10_000) -> dict[str, list[dict]]:
+    """The evaluation records of ``run``'s policy as trained and with ``rule``'s state
+    hidden; each record gains ``count_steps``, the steps on which ``count`` held."""
+    config = RunConfig(**json.loads((run / "config.json").read_text()))
+    results = {}
+    for mode in ("trained", "hidden"):
+        env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
+        wrapper = next(layer for layer in layers(env) if isinstance(layer, LTLCostWrapper))
+        if rule not in wrapper.rule_names:
+            raise SystemExit(f"memory_probe: {run} has no rule {rule!r}; "
+                             f"its rules: {list(wrapper.rule_names)}")
+        model = load_model(run / "model.zip", env, config, settings=run_settings(run, config))
+        stats = run / NORMALIZE_FILE
+        normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
+        # the rule's block of the one-hot, which the wrapper appends last to the observation
+        k = wrapper.rule_names.index(rule)
+        total = int(sum(wrapper.monitor_sizes))
+        start = int(sum(wrapper.monitor_sizes[:k])) - total
+        stop = start + wrapper.monitor_sizes[k]
+        steps = {"n": 0}
+
+        def act(obs: np.ndarray, env: Any, mode: str = mode) -> Any:
+            obs = np.array(obs, dtype=np.float32)
+            assert np.array_equal(obs[-total:], wrapper.automaton_onehot()), "the one-hot is not last"
+            if mode == "hidden":
+                obs[start:stop or None] = 0.0
+                obs[start] = 1.0                      # the monitor's initial state
+            steps["n"] += bool(wrapper.labeler(wrapper.env)[count])
+            return model.predict(normalize(obs), deterministic=True)[0]
+
+        records = []
+        for episode in range(episodes):             # one at a time, to read the count per episode
+            steps["n"] = 0
+            record = run_episodes(env, act, list(wrapper.rule_names), 1, seed + episode)[0]
+            record["count_steps"] = steps["n"]
+            records.append(record)
+        env.close()
+        results[mode] = records
+    return results
+
+
+def _mean(records: list[dict], key: Any) -> float:
+    return statistics.mean(key(r) for r in records) if records else float("nan")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("config")
+    parser.add_argument("--rule", required=True, help="the rule whose monitor state is hidden")
+    parser.add_argument("--count", required=True,
+                        help="a proposition: the steps on which it holds are counted")
+    parser.add_argument("--by", default="green_start", help="the episode flag to split by")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--out", default="", help="the experiment's output folder (default results/<name>)")
+    parser.add_argument("--labels", default="", help="comma-separated method labels (default: every one "
+                                                        "whose policy observes the monitors)")
+    args = parser.parse_args(argv)
+    exp = Experiment.load(args.config)
+    out = Path(args.out or Path("results") / exp.name)
+    wanted = [s for s in args.labels.split(",") if s]
+    columns = ["reward", f"{args.count} steps", f"{args.rule} violated"]
+    header = [f"{c}, {args.by} (trained / hidden)" for c in columns] + \
+             [f"{c}, other starts (trained / hidden)" for c in columns]
+    print(f"| method | seeds | {' | '.join(header)} |\n|---|---|" + "---|" * len(header))
+    keys = (lambda r: r["reward"], lambda r: r["count_steps"], lambda r: float(r["violated"][args.rule]))
+    for entry in exp.methods:
+        runs = [run_dir(out, entry, seed) for seed in exp.seeds]
+        runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
+        observes = [RunConfig(**json.loads((run / "config.json").read_text())).observes_automaton()
+                    for run in runs]
+        if (wanted and entry.label not in wanted) or not runs or not all(observes):
+            continue
+        per_seed = [probe_run(run, args.rule, args.count, args.episodes) for run in runs]
+        cells = []
+        for inside in (True, False):
+            for key in keys:
+                trained, hidden = (
+                    statistics.mean(_mean([r for r in result[mode] if bool(r[args.by]) == inside], key)
+                                    for result in per_seed) for mode in ("trained", "hidden"))
+                cells.append(f"{trained:.2f} / {hidden:.2f}")
+        print(f"| {entry.label} | {len(per_seed)} | {' | '.join(cells)} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
