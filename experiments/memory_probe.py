@@ -39,33 +39,38 @@ from ltlmon_rl.training import RunConfig, make_env
 from ltlmon_rl.wrapper import LTLCostWrapper, layers
 
 
-def probe_run(run: Path, rule: str, count: str, episodes: int, seed: int = 10_000) -> dict[str, list[dict]]:
-    """The evaluation records of ``run``'s policy as trained and with ``rule``'s state
-    hidden; each record gains ``count_steps``, the steps on which ``count`` held."""
+def probe_run(run: Path, rules: list[str], count: str, episodes: int,
+              seed: int = 10_000) -> dict[str, list[dict]]:
+    """The evaluation records of ``run``'s policy as trained and with the states of
+    ``rules`` hidden; each record gains ``count_steps``, the steps on which ``count`` held."""
     config = RunConfig(**json.loads((run / "config.json").read_text()))
     results = {}
     for mode in ("trained", "hidden"):
         env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
         wrapper = next(layer for layer in layers(env) if isinstance(layer, LTLCostWrapper))
-        if rule not in wrapper.rule_names:
-            raise SystemExit(f"memory_probe: {run} has no rule {rule!r}; "
+        unknown = [rule for rule in rules if rule not in wrapper.rule_names]
+        if unknown:
+            raise SystemExit(f"memory_probe: {run} has no rule {unknown[0]!r}; "
                              f"its rules: {list(wrapper.rule_names)}")
         model = load_model(run / "model.zip", env, config, settings=run_settings(run, config))
         stats = run / NORMALIZE_FILE
         normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
-        # the rule's block of the one-hot, which the wrapper appends last to the observation
-        k = wrapper.rule_names.index(rule)
+        # the rules' blocks of the one-hot, which the wrapper appends last to the observation
         total = int(sum(wrapper.monitor_sizes))
-        start = int(sum(wrapper.monitor_sizes[:k])) - total
-        stop = start + wrapper.monitor_sizes[k]
+        blocks = []
+        for rule in rules:
+            k = wrapper.rule_names.index(rule)
+            start = int(sum(wrapper.monitor_sizes[:k])) - total
+            blocks.append((start, start + wrapper.monitor_sizes[k]))
         steps = {"n": 0}
 
         def act(obs: np.ndarray, env: Any, mode: str = mode) -> Any:
             obs = np.array(obs, dtype=np.float32)
             assert np.array_equal(obs[-total:], wrapper.automaton_onehot()), "the one-hot is not last"
             if mode == "hidden":
-                obs[start:stop or None] = 0.0
-                obs[start] = 1.0                      # the monitor's initial state
+                for start, stop in blocks:
+                    obs[start:stop or None] = 0.0
+                    obs[start] = 1.0                  # the monitor's initial state
             steps["n"] += bool(wrapper.labeler(wrapper.env)[count])
             return model.predict(normalize(obs), deterministic=True)[0]
 
@@ -80,6 +85,11 @@ def probe_run(run: Path, rule: str, count: str, episodes: int, seed: int = 10_00
     return results
 
 
+def _group(records: list[dict], by: str, inside: bool | None) -> list[dict]:
+    """The records whose flag ``by`` is ``inside``; all of them when ``inside`` is None."""
+    return [r for r in records if inside is None or bool(r[by]) == inside]
+
+
 def _mean(records: list[dict], key: Any) -> float:
     return statistics.mean(key(r) for r in records) if records else float("nan")
 
@@ -88,10 +98,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("config")
-    parser.add_argument("--rule", required=True, help="the rule whose monitor state is hidden")
+    parser.add_argument("--rule", required=True,
+                        help="the rule whose monitor state is hidden (several: comma-separated)")
     parser.add_argument("--count", required=True,
                         help="a proposition: the steps on which it holds are counted")
-    parser.add_argument("--by", default="green_start", help="the episode flag to split by")
+    parser.add_argument("--by", default="green_start",
+                        help="the episode flag to split by ('' for no split)")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--out", default="", help="the experiment's output folder (default results/<name>)")
     parser.add_argument("--labels", default="", help="comma-separated method labels (default: every one "
@@ -100,11 +112,11 @@ def main(argv: list[str] | None = None) -> int:
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
     wanted = [s for s in args.labels.split(",") if s]
-    columns = ["reward", f"{args.count} steps", f"{args.rule} violated"]
-    header = [f"{c}, {args.by} (trained / hidden)" for c in columns] + \
-             [f"{c}, other starts (trained / hidden)" for c in columns]
-    print(f"| method | seeds | {' | '.join(header)} |\n|---|---|" + "---|" * len(header))
-    keys = (lambda r: r["reward"], lambda r: r["count_steps"], lambda r: float(r["violated"][args.rule]))
+    rules = [s for s in args.rule.split(",") if s]
+    columns = {"reward": lambda r: r["reward"], f"{args.count} steps": lambda r: r["count_steps"],
+               f"{rules[0]} violated": lambda r: float(r["violated"][rules[0]])}
+    groups = {f"{args.by}": True, "other starts": False} if args.by else {"all episodes": None}
+    header = None
     for entry in exp.methods:
         runs = [run_dir(out, entry, seed) for seed in exp.seeds]
         runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
@@ -112,13 +124,18 @@ def main(argv: list[str] | None = None) -> int:
                     for run in runs]
         if (wanted and entry.label not in wanted) or not runs or not all(observes):
             continue
-        per_seed = [probe_run(run, args.rule, args.count, args.episodes) for run in runs]
+        per_seed = [probe_run(run, rules, args.count, args.episodes) for run in runs]
+        if header is None:
+            if per_seed[0]["trained"][0]["has_collision_label"]:
+                columns["collision"] = lambda r: float(r["collision"])
+            header = [f"{c}, {g} (trained / hidden)" for g in groups for c in columns]
+            print(f"| method | seeds | {' | '.join(header)} |\n|---|---|" + "---|" * len(header))
         cells = []
-        for inside in (True, False):
-            for key in keys:
+        for inside in groups.values():
+            for key in columns.values():
                 trained, hidden = (
-                    statistics.mean(_mean([r for r in result[mode] if bool(r[args.by]) == inside], key)
-                                    for result in per_seed) for mode in ("trained", "hidden"))
+                    statistics.mean(_mean(_group(result[mode], args.by, inside), key) for result in per_seed)
+                    for mode in ("trained", "hidden"))
                 cells.append(f"{trained:.2f} / {hidden:.2f}")
         print(f"| {entry.label} | {len(per_seed)} | {' | '.join(cells)} |")
     return 0

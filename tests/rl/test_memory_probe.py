@@ -48,7 +48,7 @@ def test_the_hidden_run_shows_the_initial_state_and_changes_nothing_else(tmp_pat
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)
     assert config.observes_automaton()
     (run / "config.json").write_text(json.dumps(asdict(config)))
-    result = probe.probe_run(run, "blue-until-green", "blue", episodes=6)
+    result = probe.probe_run(run, ["blue-until-green"], "blue", episodes=6)
     trained, hidden = models
     # the same seeded actions on the same episodes: the same trajectories, costs and counts
     assert [r["reward"] for r in result["trained"]] == [r["reward"] for r in result["hidden"]]
@@ -74,4 +74,4 @@ def test_an_unknown_rule_is_named(tmp_path, monkeypatch):
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)
     (run / "config.json").write_text(json.dumps(asdict(config)))
     with pytest.raises(SystemExit, match="has no rule 'no-such-rule'; its rules: \\['blue-until-green'"):
-        probe.probe_run(run, "no-such-rule", "blue", episodes=1)
+        probe.probe_run(run, ["blue-until-green", "no-such-rule"], "blue", episodes=1)
