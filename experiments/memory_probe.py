@@ -3,9 +3,12 @@ with that rule's monitor state hidden (the policy is shown the monitor's initial
 all episode, whatever the monitor really is in; costs and verdicts still come from the
 real monitor).
 
-    python experiments/memory_probe.py CONFIG --rule blue-before-green --count blue
+    python experiments/memory_probe.py CONFIG --rule RULE[,RULE...] --count PROPOSITION
     python experiments/memory_probe.py experiments/zones-memory-10hz.toml --rule blue-before-green \\
         --count blue --by green_start --episodes 50
+    python experiments/memory_probe.py experiments/driving-main-ablation.toml --by "" \\
+        --rule no-weaving,keep-distance,return-right,smooth-steering --count lane_change \\
+        --labels "PPO + automaton state"
 
 For every method of CONFIG whose policy observes the monitors' states, and every seed
 whose ``model.zip`` is still on disk (models are not committed), the evaluation episodes
@@ -15,7 +18,9 @@ method, split by ``--by`` (an episode flag of the evaluation records: ``green_st
 rule's violation rate, each as trained / hidden, means over seeds.  A policy that uses
 the memory on zones-memory-10hz goes through blue after green: in green starts it
 spends more steps in blue, and earns more, when it sees the state than when it is
-told that green is still to come.  Equal columns mean the state is ignored.
+told that green is still to come.  Equal columns mean the state is ignored (on
+driving, where the policies do read the states, hiding them changes everything:
+results/driving-main-ablation/memory_probe.md).
 """
 
 from __future__ import annotations
