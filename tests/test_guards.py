@@ -1,12 +1,14 @@
 """ltlmon.automata.guards: alphabets and guards as BDDs."""
 
+import gc
 import pickle
+import random
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ltlmon.automata.guards import FALSE, TABLE_ATOMS, TRUE, Alphabet
+from ltlmon.automata.guards import BACKEND, FALSE, TABLE_ATOMS, TRUE, Alphabet, decision_diagram
 from ltlmon.errors import TranslationError
 
 tables = st.integers(0, 6).flatmap(lambda n: st.tuples(st.just(n), st.integers(0, (1 << (1 << n)) - 1)))
@@ -84,3 +86,57 @@ def test_many_atoms_cost_nothing_per_letter():
 def test_duplicate_atoms_are_rejected():
     with pytest.raises(ValueError, match="duplicate"):
         Alphabet(["a", "a"])
+
+
+def _dd_functions_left_to_the_cyclic_collector(work) -> int:
+    """How many dd BDD nodes ``work()`` leaves in reference cycles (freed only by gc)."""
+    gc.collect()
+    enabled, debug = gc.isenabled(), gc.get_debug()
+    gc.disable()
+    gc.set_debug(gc.DEBUG_SAVEALL)
+    try:
+        work()
+        gc.collect()
+        return sum(type(o).__module__ == "dd.cudd" for o in gc.garbage)
+    finally:
+        gc.set_debug(debug)
+        gc.garbage.clear()
+        if enabled:
+            gc.enable()
+
+
+def test_bdd_nodes_are_freed_by_reference_counting_never_by_the_cyclic_collector():
+    # The cyclic collector can run inside dd.cudd between a CUDD operation and its
+    # Cudd_Ref of the result; a node it dereferences there stays counted dead while
+    # referenced, and CUDD aborts in its next garbage collection.  So no recursion
+    # over nodes may leave them in a cycle (a closure that calls itself is one).
+    from ltlmon import translate
+    from ltlmon.algorithms.decompose import reach_avoid
+
+    def work():
+        rng = random.Random(0)
+        for _ in range(50):
+            n = rng.randint(1, 5)
+            alpha = Alphabet([f"x{i}" for i in range(n)])
+            guard = alpha.from_table(rng.getrandbits(1 << n))
+            alpha.table(guard)
+            pickle.loads(pickle.dumps(guard))
+            decision_diagram([(guard, 1), (~guard, 0)])
+        for text in ("G(a -> F b)", "(!blue W green) & G !wall", "F(a & X(!a U b)) | G c"):
+            for kind in ("tgba", "ldba", "monitor"):
+                translate(text, kind)
+            reach_avoid(text)
+
+    assert _dd_functions_left_to_the_cyclic_collector(work) == 0
+
+
+@pytest.mark.skipif(BACKEND != "dd.cudd", reason="CUDD's own consistency check")
+def test_the_bdd_manager_stays_consistent_over_many_tables():
+    # before the fix, CUDD's check failed ("wrong number of dead nodes") within a
+    # few hundred of these on this machine, and the suite aborted now and then
+    from ltlmon.automata.guards import _bdd
+    rng = random.Random(0)
+    for _ in range(3000):
+        n = rng.randint(1, 5)
+        Alphabet([f"x{i}" for i in range(n)]).from_table(rng.getrandbits(1 << n))
+    _bdd.assert_consistent()

@@ -133,16 +133,20 @@ def reach_avoid(source: Formula | str | Automaton, state: int | None = None, max
         prefix = steps[:back]
         found.append(ReachAvoid(aut, tuple(prefix + loop_steps), len(prefix)))
 
-    def search(path: list[int]) -> None:
-        if len(path) > max_length:
-            return
-        q = path[-1]
-        for t in sorted(moves[q]):
-            if t in path:
-                close(path, path.index(t))
-            else:
-                search(path + [t])
-
-    search([start])
+    # Depth-first over simple paths from start, in the order of a recursion over the
+    # sorted successors; an explicit stack, because a closure that calls itself is a
+    # reference cycle and would leave the guards it holds to Python's cyclic
+    # collector (see ltlmon/automata/guards.py, before _visit).
+    path, pending = [start], [iter(sorted(moves[start]))] if max_length >= 1 else []
+    while pending:
+        t = next(pending[-1], None)
+        if t is None:
+            pending.pop()
+            path.pop()
+        elif t in path:
+            close(path, path.index(t))
+        elif len(path) < max_length:
+            path.append(t)
+            pending.append(iter(sorted(moves[t])))
     found.sort(key=lambda r: (len(r.steps), r.loop_start))
     return found[:max_sequences]

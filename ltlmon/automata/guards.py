@@ -158,19 +158,26 @@ def _to_nodes(root) -> list[tuple[int, int, int]]:
     """The BDD as ``(position, low, high)`` rows, children first; a reference
     is 0 (false), 1 (true) or 2 + a row number; the last row is the root."""
     rows: list[tuple[int, int, int]] = []
-    ref: dict = {_FALSE_NODE: 0, _TRUE_NODE: 1}
-
-    def visit(u) -> int:
-        r = ref.get(u)
-        if r is None:
-            low, high = _cofactors(u, u.level)
-            row = (_position_of_level[u.level], visit(low), visit(high))
-            rows.append(row)
-            r = ref[u] = len(rows) + 1
-        return r
-
-    top = visit(root)
+    top = _visit(root, rows, {_FALSE_NODE: 0, _TRUE_NODE: 1})
     return rows if top > 1 else [(-1, top, top)]  # a constant: one row naming it
+
+
+# The recursions over BDD nodes below are module functions with their memo passed
+# in, not closures that call themselves: such a closure is a reference cycle, so
+# its memo (BDD nodes) would be freed by Python's cyclic collector, which may run
+# inside dd.cudd between a CUDD operation and its Cudd_Ref of the result.  A node
+# dereferenced there is left counted dead while referenced, and CUDD aborts in its
+# next garbage collection ("dead count != deleted").
+
+def _visit(u, rows: list[tuple[int, int, int]], ref: dict) -> int:
+    """The reference of ``u`` in ``rows`` (see :func:`_to_nodes`), its rows added first."""
+    r = ref.get(u)
+    if r is None:
+        low, high = _cofactors(u, u.level)
+        row = (_position_of_level[u.level], _visit(low, rows, ref), _visit(high, rows, ref))
+        rows.append(row)
+        r = ref[u] = len(rows) + 1
+    return r
 
 
 def _from_nodes(rows: list[tuple[int, int, int]]) -> Guard:
@@ -228,26 +235,26 @@ def decision_diagram(row: Sequence[tuple[Guard, int]]) -> Diagram:
     guards partition the letters, as nested tuples ``(position, low, high)``
     with values at the leaves: evaluating it reads at most one bit per atom
     position, whatever the size of the guards' covers."""
-    memo: dict[tuple, Diagram] = {}
-
-    def build(pairs: tuple) -> Diagram:
-        live = [(u, t) for u, t in pairs if u != _FALSE_NODE]
-        values = {t for _, t in live}
-        if len(values) == 1:
-            return values.pop()
-        key = tuple(live)
-        cached = memo.get(key)
-        if cached is None:
-            level = min(u.level for u, _ in live)
-            split = [(_cofactors(u, level), t) for u, t in live]
-            low = build(tuple((lo, t) for (lo, _), t in split))
-            high = build(tuple((hi, t) for (_, hi), t in split))
-            cached = memo[key] = low if low == high else (_position_of_level[level], low, high)
-        return cached
-
     if not row:
         raise ValueError("a decision diagram needs a non-empty partition")
-    return build(tuple((g.node, t) for g, t in row))
+    return _diagram(tuple((g.node, t) for g, t in row), {})
+
+
+def _diagram(pairs: tuple, memo: dict[tuple, Diagram]) -> Diagram:
+    """:func:`decision_diagram` of ``(node, value)`` pairs."""
+    live = [(u, t) for u, t in pairs if u != _FALSE_NODE]
+    values = {t for _, t in live}
+    if len(values) == 1:
+        return values.pop()
+    key = tuple(live)
+    cached = memo.get(key)
+    if cached is None:
+        level = min(u.level for u, _ in live)
+        split = [(_cofactors(u, level), t) for u, t in live]
+        low = _diagram(tuple((lo, t) for (lo, _), t in split), memo)
+        high = _diagram(tuple((hi, t) for (_, hi), t in split), memo)
+        cached = memo[key] = low if low == high else (_position_of_level[level], low, high)
+    return cached
 
 
 class Alphabet:
@@ -323,40 +330,11 @@ class Alphabet:
         n = len(self.atoms)
         if n > TABLE_ATOMS:
             raise TranslationError(f"a dense letter table over {n} atoms (at most {TABLE_ATOMS})")
-        full = (1 << self.num_letters) - 1
-        memo: dict = {}
-
-        def table_of(u) -> int:
-            if u == _TRUE_NODE:
-                return full
-            if u == _FALSE_NODE:
-                return 0
-            cached = memo.get(u)
-            if cached is None:
-                low, high = _cofactors(u, u.level)
-                var = _truth_table(n, _position_of_level[u.level])
-                cached = memo[u] = (table_of(low) & ~var | table_of(high) & var) & full
-            return cached
-
-        return table_of(guard.node)
+        return _table_of(guard.node, n, (1 << self.num_letters) - 1, {})
 
     def from_table(self, table: int) -> Guard:
         """The guard of a truth table over this alphabet's letters (see :meth:`table`)."""
-        memo: dict[tuple[int, int], object] = {}
-
-        def build(t: int, n: int):  # t: a table over atoms 0..n-1
-            if t == 0:
-                return _FALSE_NODE
-            if t == (1 << (1 << n)) - 1:
-                return _TRUE_NODE
-            node = memo.get((t, n))
-            if node is None:
-                half = 1 << (n - 1)  # atom n-1 false in the low half of the letters
-                low, high = build(t & ((1 << half) - 1), n - 1), build(t >> half, n - 1)
-                node = memo[(t, n)] = _bdd.ite(_variable(n - 1), high, low)
-            return node
-
-        return Guard(build(table, len(self.atoms)))
+        return Guard(_from_table(table, len(self.atoms), {}))
 
     def to_text(self, guard: Guard, style: str = "spot") -> str:
         """``guard`` as a Boolean formula: ``style="spot"`` uses atom names
@@ -397,3 +375,32 @@ def _truth_table(n: int, i: int) -> int:
     total = 1 << n
     repeat = ((1 << total) - 1) // ((1 << period) - 1)  # a 1 at every period start
     return block * repeat
+
+
+def _table_of(u, n: int, full: int, memo: dict) -> int:
+    """The truth table over ``n`` atoms (all ones: ``full``) of BDD node ``u``."""
+    if u == _TRUE_NODE:
+        return full
+    if u == _FALSE_NODE:
+        return 0
+    cached = memo.get(u)
+    if cached is None:
+        low, high = _cofactors(u, u.level)
+        var = _truth_table(n, _position_of_level[u.level])
+        low_table, high_table = _table_of(low, n, full, memo), _table_of(high, n, full, memo)
+        cached = memo[u] = (low_table & ~var | high_table & var) & full
+    return cached
+
+
+def _from_table(t: int, n: int, memo: dict[tuple[int, int], object]):
+    """The BDD node of truth table ``t`` over atoms ``0..n-1``."""
+    if t == 0:
+        return _FALSE_NODE
+    if t == (1 << (1 << n)) - 1:
+        return _TRUE_NODE
+    node = memo.get((t, n))
+    if node is None:
+        half = 1 << (n - 1)  # atom n-1 false in the low half of the letters
+        low, high = _from_table(t & ((1 << half) - 1), n - 1, memo), _from_table(t >> half, n - 1, memo)
+        node = memo[(t, n)] = _bdd.ite(_variable(n - 1), high, low)
+    return node
