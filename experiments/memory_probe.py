@@ -29,18 +29,14 @@ import argparse
 import json
 import statistics
 import sys
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ltlmon_rl.evaluation import run_episodes, run_settings
+from ltlmon_rl.evaluation import load_trained, run_episodes
 from ltlmon_rl.experiments import Experiment, run_dir
-from ltlmon_rl.model_io import load_model
-from ltlmon_rl.normalization import FILE as NORMALIZE_FILE
-from ltlmon_rl.normalization import FrozenObsNormalizer
-from ltlmon_rl.training import RunConfig, make_env
+from ltlmon_rl.training import RunConfig
 from ltlmon_rl.wrapper import LTLCostWrapper, layers
 
 
@@ -48,18 +44,14 @@ def probe_run(run: Path, rules: list[str], count: str, episodes: int,
               seed: int = 10_000) -> dict[str, list[dict]]:
     """The evaluation records of ``run``'s policy as trained and with the states of
     ``rules`` hidden; each record gains ``count_steps``, the steps on which ``count`` held."""
-    config = RunConfig(**json.loads((run / "config.json").read_text()))
     results = {}
     for mode in ("trained", "hidden"):
-        env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
+        _, env, model, normalize = load_trained(run, seed)
         wrapper = next(layer for layer in layers(env) if isinstance(layer, LTLCostWrapper))
         unknown = [rule for rule in rules if rule not in wrapper.rule_names]
         if unknown:
             raise SystemExit(f"memory_probe: {run} has no rule {unknown[0]!r}; "
                              f"its rules: {list(wrapper.rule_names)}")
-        model = load_model(run / "model.zip", env, config, settings=run_settings(run, config))
-        stats = run / NORMALIZE_FILE
-        normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
         # the rules' blocks of the one-hot, which the wrapper appends last to the observation
         total = int(sum(wrapper.monitor_sizes))
         blocks = []

@@ -127,6 +127,24 @@ def run_settings(run: Path, config: RunConfig) -> Settings:
     return Settings(**json.loads(path.read_text())) if path.exists() else config.settings()
 
 
+def load_trained(run: str | Path, seed: int = 10_000, unsafe_load: bool = False
+                 ) -> tuple[RunConfig, Any, Any, Callable[[np.ndarray], np.ndarray]]:
+    """``run``'s config, an evaluation env of it seeded ``seed``, the trained model on that
+    env, and the observation normaliser with the run's frozen training statistics (the
+    identity when it trained without); the model is loaded without unpickling unless
+    ``unsafe_load`` (:func:`ltlmon_rl.model_io.load_model`)."""
+    from .model_io import load_model
+    from .normalization import FrozenObsNormalizer
+
+    run = Path(run)
+    config = RunConfig(**json.loads((run / "config.json").read_text()))
+    env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
+    model = load_model(run / "model.zip", env, config, settings=run_settings(run, config), unsafe=unsafe_load)
+    stats = run / NORMALIZE_FILE
+    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
+    return config, env, model, normalize
+
+
 def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, seed: int = 10_000,
              policy: str = "model", unsafe_load: bool = False) -> dict:
     """Run the trained policy of ``run`` for ``episodes`` episodes; the paper's metrics.
@@ -136,18 +154,11 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
     ``policy="random"`` samples uniformly random actions instead (the same envs and
     metrics: what "learned something" is measured against).  The model is loaded
     without unpickling (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``."""
-    from .model_io import load_model
-    from .normalization import FrozenObsNormalizer
-
     if policy not in ("model", "random"):
         raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
     run = Path(run)
-    config = RunConfig(**json.loads((run / "config.json").read_text()))
-    env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
-    model = load_model(run / "model.zip", env, config, settings=run_settings(run, config), unsafe=unsafe_load)
+    config, env, model, normalize = load_trained(run, seed, unsafe_load=unsafe_load)
     env.action_space.seed(seed)
-    stats = run / NORMALIZE_FILE
-    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
 
     def act(obs: np.ndarray, env: Any) -> Any:
         if policy == "random":

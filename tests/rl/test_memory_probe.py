@@ -38,11 +38,11 @@ def test_the_hidden_run_shows_the_initial_state_and_changes_nothing_else(tmp_pat
     probe = _probe_module()
     models = []
 
-    def load(path, env, config, settings=None):
+    def load(path, env, config, settings=None, unsafe=False):
         models.append(RandomModel())
         return models[-1]
 
-    monkeypatch.setattr(probe, "load_model", load)
+    monkeypatch.setattr("ltlmon_rl.model_io.load_model", load)      # as evaluation.load_trained calls it
     run = tmp_path / "run"
     run.mkdir()
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)
@@ -68,7 +68,7 @@ def test_the_hidden_run_shows_the_initial_state_and_changes_nothing_else(tmp_pat
 
 def test_an_unknown_rule_is_named(tmp_path, monkeypatch):
     probe = _probe_module()
-    monkeypatch.setattr(probe, "load_model", lambda *args, **kwargs: RandomModel())
+    monkeypatch.setattr("ltlmon_rl.model_io.load_model", lambda *args, **kwargs: RandomModel())
     run = tmp_path / "run"
     run.mkdir()
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)
