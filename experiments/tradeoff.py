@@ -66,7 +66,7 @@ def main(argv: list[str]) -> int:
     scripted = {}
     for path in args.scripted:
         for controller, record in json.loads(path.read_text()).items():
-            point = scripted[f"scripted {controller}"] = (
+            point = scripted[controller] = (
                 record["violation_rate"][rule], record[progress], record["reward_mean"])
             print(f"scripted {controller} ({path}): {rule} viol. {point[0]:.3f}, {name} {point[1]:.3f}, "
                   f"reward {point[2]:.3f}")
@@ -127,7 +127,7 @@ def _draw(rows: dict, rule: str, name: str, picture: Path, scripted: dict | None
             near = [xy for xy in points
                     if xy[0] == point[0] and abs(xy[1] - point[column]) <= 0.02 * abs(xy[1])]
             spot = near[0] if near else (point[0], point[column])
-            points.setdefault(spot, []).append(label.removeprefix("scripted "))
+            points.setdefault(spot, []).append(label)
         for (violations, y), names in points.items():
             ax.scatter([violations], [y], facecolor="none", edgecolor="black", marker="D", s=70)
             ax.annotate("scripted " + " / ".join(names), (violations, y), textcoords="offset points",
