@@ -10,173 +10,150 @@ every position up to ``j`` to exist (the weak reading is ``!F[i..j] !a``).
 Construction: formula progression (Bacchus & Kabanza 1998; the LTLf
 automaton of De Giacomo & Vardi with the end-of-trace test of its
 ``δ(·, ε)``).  The formula is put in a negation normal form that keeps a
-weak next ``N`` (``!X a = N !a``, unlike LTL's ``!X a = X !a``).  A DFA state
-is the obligation on the rest of the trace: a positive boolean combination,
-kept as an absorbed DNF (a set of cubes), of elements ``S(φ)`` ("the rest is
-non-empty and satisfies φ") and ``W(φ)`` ("the rest is empty or satisfies
-φ").  Reading a letter progresses both to the one-step unfolding of ``φ``
-(``a U b = b | (a & X(a U b))``, ``a R b = b & (a | N(a R b))``, ...); the
-trace may end in a state with a cube of ``W`` elements only.  Elements are
-subformulas of the NNF, so there are finitely many absorbed DNFs and the
-construction terminates; :func:`ltlmon.algorithms.monitor.monitor_automaton` minimises
-the result.  Letters are never enumerated: a node's progression is computed
-once for all letters, as a partition of them (guards) by the obligation left.
+weak next ``N`` (:mod:`ltlmon.algorithms.ltlf_nnf`).  A DFA state is the
+obligation on the rest of the trace: a positive boolean combination, kept as
+a DNF (a set of cubes), of elements ``S(φ)`` ("the rest is non-empty and
+satisfies φ") and ``W(φ)`` ("the rest is empty or satisfies φ").  Reading a
+letter progresses both to the one-step unfolding of ``φ`` (``a U b = b | (a
+& X(a U b))``, ``a R b = b & (a | N(a R b))``, ...); the trace may end in a
+state with a cube of ``W`` elements only.
+
+What keeps the exploration small is *absorption modulo implication*: in a
+cube, an element implied by another is dropped; a cube that implies another
+cube of the DNF is dropped (:meth:`~ltlmon.algorithms.ltlf_nnf.Nodes.implies`
+decides implication between elements).  Both keep the obligation's meaning,
+so states stay exact, and equivalent obligations more often get one name:
+after two requests of ``G(req -> F[0..n] ack)`` the two pending deadlines
+are one (the earlier implies the later), so the construction meets n + 2
+obligations where plain absorption meets 2^n.  Elements are subformulas of
+the NNF, so there are finitely many DNFs and the construction terminates;
+the caller minimises the result.  Letters are never enumerated: a node's
+progression is computed once for all letters, as a partition of them
+(guards) by the obligation left.
 """
 
 from __future__ import annotations
 
 from ..automata.explore import Exploration
 from ..automata.guards import TRUE, Alphabet, Guard
-from ..logic import formula as fm
 from ..logic.formula import Formula
-
-# NNF node kinds; a node is (kind, *args) with args node ids or, for literals, (bit, positive).
-_TRUE, _FALSE, _LIT, _AND, _OR, _X, _N, _F, _G, _U, _R, _W, _M = range(13)
+from .ltlf_nnf import AND, FALSE, G, LIT, N, OR, U, M, W, X, F, Nodes
+from .ltlf_nnf import TRUE as TRUE_NODE
 
 Cube = frozenset  # of elements: node id * 2 + 1 for S(node), node id * 2 for W(node)
 Dnf = frozenset  # of cubes; frozenset() is false, {frozenset()} is true
 TRUE_DNF: Dnf = frozenset({frozenset()})
 FALSE_DNF: Dnf = frozenset()
 
-
-class _Nodes:
-    """Hash-consed NNF nodes with strong (``X``) and weak (``N``) next."""
-
-    def __init__(self) -> None:
-        self.nodes: list[tuple] = []
-        self.ids: dict[tuple, int] = {}
-        self.true = self.add((_TRUE,))
-        self.false = self.add((_FALSE,))
-
-    def add(self, node: tuple) -> int:
-        i = self.ids.get(node)
-        if i is None:
-            i = self.ids[node] = len(self.nodes)
-            self.nodes.append(node)
-        return i
-
-    def junction(self, kind: int, parts: list[int]) -> int:
-        unit, zero = (self.true, self.false) if kind == _AND else (self.false, self.true)
-        flat: list[int] = []
-        for p in parts:
-            node = self.nodes[p]
-            if p == zero:
-                return zero
-            if p == unit:
-                continue
-            flat.extend(node[1:] if node[0] == kind else (p,))
-        flat = sorted(set(flat))
-        if not flat:
-            return unit
-        return flat[0] if len(flat) == 1 else self.add((kind, *flat))
-
-    def convert(self, f: Formula, bit: dict[str, int]) -> int:
-        """The NNF node of ``f`` (iterative: bounded operators nest deeply)."""
-        pos: dict[Formula, int] = {}
-        neg: dict[Formula, int] = {}
-        add = self.add
-
-        def AND(*parts: int) -> int:
-            return self.junction(_AND, list(parts))
-
-        def OR(*parts: int) -> int:
-            return self.junction(_OR, list(parts))
-
-        for node in f.subformulas():  # children first
-            op, kids = node.op, node.children
-            p = [pos[k] for k in kids]
-            n = [neg[k] for k in kids]
-            if op == fm.TRUE_OP:
-                pos[node], neg[node] = self.true, self.false
-            elif op == fm.FALSE_OP:
-                pos[node], neg[node] = self.false, self.true
-            elif op == fm.AP:
-                pos[node], neg[node] = add((_LIT, bit[node.name], True)), add((_LIT, bit[node.name], False))
-            elif op == fm.NOT:
-                pos[node], neg[node] = n[0], p[0]
-            elif op == fm.AND:
-                pos[node], neg[node] = AND(*p), OR(*n)
-            elif op == fm.OR:
-                pos[node], neg[node] = OR(*p), AND(*n)
-            elif op == fm.IMPLIES:
-                pos[node], neg[node] = OR(n[0], p[1]), AND(p[0], n[1])
-            elif op in (fm.EQUIV, fm.XOR):
-                same, differ = OR(AND(p[0], p[1]), AND(n[0], n[1])), OR(AND(p[0], n[1]), AND(n[0], p[1]))
-                pos[node], neg[node] = (same, differ) if op == fm.EQUIV else (differ, same)
-            elif op == fm.X_OP:  # the negation of a strong next is a weak next
-                pos[node], neg[node] = add((_X, p[0])), add((_N, n[0]))
-            elif op == fm.F_OP:
-                pos[node], neg[node] = add((_F, p[0])), add((_G, n[0]))
-            elif op == fm.G_OP:
-                pos[node], neg[node] = add((_G, p[0])), add((_F, n[0]))
-            else:  # U R W M, each dual to another on finite traces as on infinite ones
-                kind, dual = {fm.U_OP: (_U, _R), fm.R_OP: (_R, _U), fm.W_OP: (_W, _M), fm.M_OP: (_M, _W)}[op]
-                pos[node], neg[node] = add((kind, p[0], p[1])), add((dual, n[0], n[1]))
-        return pos[f]
-
-
-def _and(a: Dnf, b: Dnf) -> Dnf:
-    if not a or not b:
-        return FALSE_DNF
-    if a == TRUE_DNF:
-        return b
-    if b == TRUE_DNF:
-        return a
-    return _absorb({x | y for x in a for y in b})
-
-
-def _or(a: Dnf, b: Dnf) -> Dnf:
-    if a == TRUE_DNF or b == TRUE_DNF:
-        return TRUE_DNF
-    return _absorb(set(a) | set(b))
-
-
-def _absorb(cubes) -> Dnf:
-    """Drop W(φ) next to S(φ) in a cube (S implies W), then cubes implied by others."""
-    tidy = []
-    for c in cubes:
-        weak_implied = [e for e in c if not e & 1 and e | 1 in c]
-        tidy.append(c.difference(weak_implied) if weak_implied else c)
-    if len(tidy) == 1:
-        return frozenset(tidy)
-    unique = set(tidy)
-    # c is implied by k (so c | k == k) when each element of k is implied by one of c
-    return frozenset(c for c in unique
-                     if not any(k is not c and len(k) <= len(c) and _implies(c, k) for k in unique))
-
-
-def _implies(c: frozenset, k: frozenset) -> bool:
-    return all(e in c or (not e & 1 and e | 1 in c) for e in k)
-
-
 Partition = dict  # Dnf -> Guard: the letters on which an obligation progresses to that Dnf
-
-
-def _combine(left: Partition, right: Partition, op) -> Partition:
-    """The partition of ``op(x, y)`` for ``x`` from ``left`` and ``y`` from ``right``."""
-    out: Partition = {}
-    for d1, g1 in left.items():
-        for d2, g2 in right.items():
-            g = g1 & g2
-            if g:
-                d = op(d1, d2)
-                out[d] = out[d] | g if d in out else g
-    return out
 
 
 class _Progression:
     """One-step progression of NNF nodes, for all letters at once: ``step(node)``
     partitions the letters by the obligation left on the rest of the trace."""
 
-    def __init__(self, nodes: _Nodes, alphabet: Alphabet) -> None:
-        self.nodes = nodes.nodes
+    def __init__(self, nodes: Nodes, alphabet: Alphabet) -> None:
+        self.nodes = nodes
         self.true, self.false = nodes.true, nodes.false
         self.alphabet = alphabet
         self.memo: dict[int, Partition] = {}
+        self._element_implies: dict[tuple[int, int], bool] = {}
+        self._absorbed: dict[frozenset, Dnf] = {}
 
+    # -- obligations -------------------------------------------------------------------
+    def implies(self, e: int, k: int) -> bool:
+        """Whether element ``e`` implies element ``k`` (``S(a) ⊨ S(b)``, ``S(a) ⊨ W(b)``
+        and ``W(a) ⊨ W(b)`` when ``a ⊨ b``; ``W(false)``, "the rest is empty", implies
+        every ``W``; a ``W`` never implies an ``S``)."""
+        if e == k:
+            return True
+        key = (e, k)
+        hit = self._element_implies.get(key)
+        if hit is None:
+            if not e & 1 and k & 1:
+                hit = False
+            elif e == self.false * 2:
+                hit = True
+            else:
+                hit = self.nodes.implies(e >> 1, k >> 1)
+            self._element_implies[key] = hit
+        return hit
+
+    def _cube(self, elements) -> Cube | None:
+        """The cube of ``elements`` without those another implies; None when
+        contradictory ("the rest is empty" beside "the rest is non-empty")."""
+        elements = set(elements)
+        if self.false * 2 in elements and any(e & 1 for e in elements):
+            return None
+        if len(elements) > 1:
+            # Drop an element that another kept element implies.  Each dropped one is
+            # implied by what was kept when it went, so the cube keeps its meaning
+            # (implication is only known one way at times: no pairwise rule is safe).
+            kept = sorted(elements)
+            for e in sorted(elements, reverse=True):
+                if any(k != e and self.implies(k, e) for k in kept):
+                    kept.remove(e)
+            elements = kept
+        return frozenset(elements)
+
+    def _cube_implies(self, c: Cube, k: Cube) -> bool:
+        return all(any(self.implies(e, x) for e in c) for x in k)
+
+    def absorb(self, cubes) -> Dnf:
+        """The DNF of ``cubes`` with each cube reduced and the cubes that imply
+        another dropped (``c | k == k`` when ``c ⊨ k``)."""
+        key = frozenset(cubes)
+        hit = self._absorbed.get(key)
+        if hit is not None:
+            return hit
+        tidy = {c for c in (self._cube(c) for c in key) if c is not None}
+        if frozenset() in tidy:
+            out = TRUE_DNF
+        elif len(tidy) <= 1:
+            out = frozenset(tidy)
+        else:
+            # Drop a cube that implies another kept cube (c | k == k), largest first.
+            kept = sorted(tidy, key=lambda c: (len(c), sorted(c)))
+            for c in reversed(list(kept)):
+                if any(k is not c and self._cube_implies(c, k) for k in kept):
+                    kept.remove(c)
+            out = frozenset(kept)
+        self._absorbed[key] = out
+        return out
+
+    def conj(self, a: Dnf, b: Dnf) -> Dnf:
+        if not a or not b:
+            return FALSE_DNF
+        if a == TRUE_DNF:
+            return b
+        if b == TRUE_DNF:
+            return a
+        return self.absorb({x | y for x in a for y in b})
+
+    def disj(self, a: Dnf, b: Dnf) -> Dnf:
+        if a == TRUE_DNF or b == TRUE_DNF:
+            return TRUE_DNF
+        if not a:
+            return b
+        if not b:
+            return a
+        return self.absorb(a | b)
+
+    def combine(self, left: Partition, right: Partition, op) -> Partition:
+        """The partition of ``op(x, y)`` for ``x`` from ``left`` and ``y`` from ``right``."""
+        out: Partition = {}
+        for d1, g1 in left.items():
+            for d2, g2 in right.items():
+                g = g1 & g2
+                if g:
+                    d = op(d1, d2)
+                    out[d] = out[d] | g if d in out else g
+        return out
+
+    # -- progression -------------------------------------------------------------------
     def element(self, node: int, strong: bool) -> Dnf:
-        if node == self.true:
-            return TRUE_DNF if not strong else frozenset({frozenset({node * 2 + 1})})
+        if node == self.true and not strong:
+            return TRUE_DNF
         if node == self.false and strong:
             return FALSE_DNF
         return frozenset({frozenset({node * 2 + strong})})
@@ -187,34 +164,35 @@ class _Progression:
         hit = self.memo.get(node)
         if hit is not None:
             return hit
-        kind, *args = self.nodes[node]
-        if kind == _TRUE:
+        kind, *args = self.nodes.nodes[node]
+        conj, disj, combine = self.conj, self.disj, self.combine
+        if kind == TRUE_NODE:
             out = {TRUE_DNF: TRUE}
-        elif kind == _FALSE:
+        elif kind == FALSE:
             out = {FALSE_DNF: TRUE}
-        elif kind == _LIT:
+        elif kind == LIT:
             bit, positive = args
             atom = self.alphabet.var(bit.bit_length() - 1)
             out = {TRUE_DNF: atom if positive else ~atom, FALSE_DNF: ~atom if positive else atom}
-        elif kind in (_AND, _OR):
-            op, out = (_and, {TRUE_DNF: TRUE}) if kind == _AND else (_or, {FALSE_DNF: TRUE})
+        elif kind in (AND, OR):
+            op, out = (conj, {TRUE_DNF: TRUE}) if kind == AND else (disj, {FALSE_DNF: TRUE})
             for a in args:
-                out = _combine(out, self.step(a), op)
-        elif kind == _X:
+                out = combine(out, self.step(a), op)
+        elif kind == X:
             out = {self.element(args[0], True): TRUE}
-        elif kind == _N:
+        elif kind == N:
             out = {self.element(args[0], False): TRUE}
-        elif kind == _F:
-            out = _combine(self.step(args[0]), {self.element(node, True): TRUE}, _or)
-        elif kind == _G:
-            out = _combine(self.step(args[0]), {self.element(node, False): TRUE}, _and)
+        elif kind == F:
+            out = combine(self.step(args[0]), {self.element(node, True): TRUE}, disj)
+        elif kind == G:
+            out = combine(self.step(args[0]), {self.element(node, False): TRUE}, conj)
         else:
             a, b = (self.step(x) for x in args)
-            again = {self.element(node, kind in (_U, _M)): TRUE}  # U and M are eventualities: strong
-            if kind in (_U, _W):  # b | (a & next)
-                out = _combine(b, _combine(a, again, _and), _or)
+            again = {self.element(node, kind in (U, M)): TRUE}  # U and M are eventualities: strong
+            if kind in (U, W):  # b | (a & next)
+                out = combine(b, combine(a, again, conj), disj)
             else:  # R, M: b & (a | next)
-                out = _combine(b, _combine(a, again, _or), _and)
+                out = combine(b, combine(a, again, disj), conj)
         self.memo[node] = out
         return out
 
@@ -222,9 +200,9 @@ class _Progression:
         out: Partition = {FALSE_DNF: TRUE}
         for cube in state:
             part: Partition = {TRUE_DNF: TRUE}
-            for e in cube:
-                part = _combine(part, self.step(e >> 1), _and)
-            out = _combine(out, part, _or)
+            for e in sorted(cube):
+                part = self.combine(part, self.step(e >> 1), self.conj)
+            out = self.combine(out, part, self.disj)
         return out
 
 
@@ -242,9 +220,9 @@ def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int
     exploration would; ``accepting[q]`` is whether a non-empty trace ending
     in ``q`` satisfies ``f`` under LTLf.  State 0 is the initial state, never
     re-entered, and its ``accepting`` is None: LTLf has no verdict on the
-    empty trace.
+    empty trace.  Not minimal: the caller minimises.
     """
-    nodes = _Nodes()
+    nodes = Nodes()
     root = nodes.convert(f, {a: 1 << i for i, a in enumerate(alphabet.atoms)})
     prog = _Progression(nodes, alphabet)
     states: Exploration[Dnf | None] = Exploration([None])  # None: the initial state

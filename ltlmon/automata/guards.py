@@ -34,6 +34,9 @@ from ..logic.printer import quote_atom
 BACKEND = _backend.__name__  # "dd.cudd" or "dd.autoref"
 MAX_ATOMS = 1000  # a sanity bound (CUDD's default variable limit), not a cost limit
 TABLE_ATOMS = 20  # dense per-letter tables (2**n entries) only up to this many atoms
+# A running monitor's dense table (states x 2**n cells) only up to this many cells: building
+# one costs a Python step per cell (257 states over 16 atoms: 16.8M cells, 30 s).
+TABLE_CELLS = 1 << 21
 COVER_LIMIT = 256  # printed guards: a cover of g, else !(a cover of !g), if either is this small
 Cube = tuple[tuple[int, bool], ...]  # ((atom position, polarity), ...)
 

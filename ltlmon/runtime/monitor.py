@@ -3,8 +3,9 @@
 :class:`Monitor` runs one LTL3 monitor: a dense transition table indexed by
 ``state * 2**len(atoms) + letter``, so a step is one list lookup once the
 letter is encoded.  Over more than
-:data:`~ltlmon.automata.guards.TABLE_ATOMS` atoms, where that table would
-not fit, a step follows the current state's decision diagram instead (one
+:data:`~ltlmon.automata.guards.TABLE_ATOMS` atoms, or more than
+:data:`~ltlmon.automata.guards.TABLE_CELLS` cells, where that table would
+not fit or take long to build, a step follows the current state's decision diagram instead (one
 bit test per atom on the path, :func:`~ltlmon.automata.guards.decision_diagram`).  Letters are an int bitmask over ``monitor.atoms`` (bit
 ``i`` is atom ``i``), a set of the true atoms, or a mapping atom → bool.
 
@@ -26,7 +27,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton
-from ..automata.guards import TABLE_ATOMS, decision_diagram
+from ..automata.guards import TABLE_ATOMS, TABLE_CELLS, decision_diagram
 from ..errors import EmptyTraceError, LetterError, NoFiniteOutputError
 from ..logic.formula import Formula
 from .letters import Letter, LetterEncoder, project_letters
@@ -55,7 +56,7 @@ class Monitor:
         # One state more than the machine's: a copy of the initial state that only
         # reset() enters, so that "no letter read yet" costs the hot path no store.
         self._fresh_state = n = len(machine.verdicts)
-        if len(self.atoms) <= TABLE_ATOMS:
+        if len(self.atoms) <= TABLE_ATOMS and (n + 1) * self._width <= TABLE_CELLS:
             rows = machine.table()
             self._table = [t for row in [*rows, rows[0]] for t in row]
         else:  # no dense table: the same two methods on decision diagrams (instance attributes)
