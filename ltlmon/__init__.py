@@ -4,7 +4,7 @@ Everything a user needs is importable from here::
 
     import ltlmon
     f = ltlmon.parse("G(request -> F grant)")
-    aut = ltlmon.translate(f, "tba")          # "buchi", "tba", "tgba", "ldba", "monitor"
+    aut = ltlmon.translate(f, "tba")          # "buchi", "tba", "tgba", "ldba", "monitor", "dfa"
     print(aut.to_str("hoa"))                  # or "dot", "json"; aut.save("a.hoa")
     m = ltlmon.monitor("G !crash")            # a running LTL3 monitor
     m.step({"crash"})                         # Verdict.VIOLATED
@@ -21,6 +21,7 @@ from .algorithms.hierarchy import Classification, classify
 from .algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton, monitor_from_automaton
 from .algorithms.translate import translate
 from .automata.automaton import Automaton, Edge
+from .automata.dfa import DFA
 from .automata.guards import Alphabet
 from .errors import (
     EmptyTraceError,
@@ -54,7 +55,7 @@ __all__ = [
     # formulas
     "Formula", "parse", "as_formula", "simplify", "nnf", "negate", "holds", "holds_finite",
     # automata and constructions
-    "Alphabet", "Automaton", "Edge", "MonitorAutomaton", "Verdict", "translate", "monitor_automaton",
+    "Alphabet", "Automaton", "Edge", "DFA", "MonitorAutomaton", "Verdict", "translate", "monitor_automaton",
     "monitor_from_automaton", "classify", "Classification", "reach_avoid", "ReachAvoid",
     # input and output
     "read_hoa", "read_hoa_all", "from_json", "render",

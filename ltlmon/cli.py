@@ -248,6 +248,9 @@ def _describe(f: Formula) -> str:
     m = monitor_automaton(f)
     kinds = ', '.join(sorted({str(v) for v in m.verdicts}))
     lines.append(f"{'monitor:':13} {plural(m.num_states(), 'state')} ({kinds})")
+    d = translate(f, "dfa")
+    lines.append(f"{'dfa:':13} {plural(d.num_states(), 'state')}, {sum(d.accepting)} accepting "
+                 "(finite traces, LTLf)")
     return "\n".join(lines) + "\n"
 
 
@@ -307,7 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("info", help="atoms, class and sizes of formulas",
                        description="For each formula (or each rule of a spec, named): its atoms, size, "
                                    "Manna-Pnueli class, and the states, edges, determinism and acceptance "
-                                   "of its buchi, tba, tgba and ldba automata and of its LTL3 monitor.")
+                                   "of its buchi, tba, tgba and ldba automata, of its LTL3 monitor and "
+                                   "of its finite-trace (LTLf) DFA.")
     _add_inputs(p)
     p.set_defaults(run=cmd_info)
 

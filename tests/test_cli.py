@@ -29,7 +29,7 @@ def test_version_and_help():
         assert result.returncode == 0 and b"usage: ltlmon " + command.encode() in result.stdout
 
 
-@pytest.mark.parametrize("kind", ["buchi", "tba", "tgba", "ldba", "monitor"])
+@pytest.mark.parametrize("kind", ["buchi", "tba", "tgba", "ldba", "monitor", "dfa"])
 def test_compile_each_type_to_hoa(kind):
     result = ltlmon("compile", "G(a -> F b)", "--type", kind)
     out, err = text(result)

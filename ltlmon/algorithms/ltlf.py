@@ -34,11 +34,14 @@ progression is computed once for all letters, as a partition of them
 
 from __future__ import annotations
 
+from ..automata.dfa import DFA
 from ..automata.explore import Exploration
 from ..automata.guards import TRUE, Alphabet, Guard
 from ..logic.formula import Formula
+from ..logic.parser import as_formula
 from .ltlf_nnf import AND, FALSE, G, LIT, N, OR, U, M, W, X, F, Nodes
 from .ltlf_nnf import TRUE as TRUE_NODE
+from .minimize import minimize_moore, quotient
 
 Cube = frozenset  # of elements: node id * 2 + 1 for S(node), node id * 2 for W(node)
 Dnf = frozenset  # of cubes; frozenset() is false, {frozenset()} is true
@@ -233,3 +236,27 @@ def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int
         delta.append([(g, states.number(d)) for g, d in row])
     accepting: list[bool | None] = [None] + [accepts_at_end(s) for s in states.keys[1:]]
     return delta, accepting
+
+
+def minimal_dfa(formula: Formula | str) -> DFA:
+    """The minimal complete DFA of ``formula`` under LTLf (strong ``X``), over
+    the formula's atoms in order of appearance.
+
+    LTLf gives the empty trace no verdict, so the initial state's acceptance
+    is free as long as no non-empty trace returns to it: of the two minimal
+    machines (empty trace rejected or accepted) the smaller is returned, the
+    rejecting one on a tie.  MONA's DFAs (``ltlf2dfa``) accept or reject the
+    empty trace by their own encoding, so their sizes can differ by that state.
+    """
+    f = as_formula(formula)
+    alphabet = Alphabet(f.atoms())
+    delta, accepting = ltlf_dfa(f, alphabet)
+    best = None
+    for empty in (False, True):
+        outputs = [empty if a is None else a for a in accepting]
+        classes = minimize_moore(delta, outputs)
+        if best is None or max(classes) < max(best[0]):
+            best = classes, outputs
+    classes, outputs = best
+    new_delta, new_outputs, _ = quotient(delta, outputs, classes)
+    return DFA(alphabet, new_delta, [bool(a) for a in new_outputs], str(f))

@@ -14,9 +14,10 @@ per state on the long chains of counter states that bounded operators give
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Hashable, Sequence
 
-from ..automata.guards import Guard
+from ..automata.guards import FALSE, Guard
 
 
 def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequence[Hashable]) -> list[int]:
@@ -72,3 +73,30 @@ def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequenc
 def _renumber(keys: list[Hashable]) -> list[int]:
     ids: dict[Hashable, int] = {}
     return [ids.setdefault(k, len(ids)) for k in keys]
+
+
+def quotient(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequence, classes: Sequence[int]
+             ) -> tuple[list[list[tuple[Guard, int]]], list, list[int]]:
+    """The machine of ``classes`` (from :func:`minimize_moore`): ``(delta, output,
+    representatives)``, its states numbered in breadth-first order from the initial
+    state's class (unreachable classes dropped), each one's guards to a class merged;
+    ``representatives[i]`` is a state of the original machine in class ``i``."""
+    order = {classes[0]: 0}
+    representative = [0]
+    queue = deque([0])
+    while queue:
+        q = queue.popleft()
+        for _, t in delta[q]:
+            c = classes[t]
+            if c not in order:
+                order[c] = len(order)
+                representative.append(t)
+                queue.append(t)
+    new_delta: list[list[tuple[Guard, int]]] = []
+    for q in representative:
+        merged: dict[int, Guard] = {}
+        for guard, t in delta[q]:
+            d = order[classes[t]]
+            merged[d] = merged.get(d, FALSE) | guard
+        new_delta.append([(g, d) for d, g in merged.items()])
+    return new_delta, [output[q] for q in representative], representative

@@ -19,7 +19,6 @@ must tell apart prefixes with the same LTL3 verdict but different LTLf ones).
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 from enum import Enum
 
@@ -30,7 +29,7 @@ from ..automata.moore import MooreMachine
 from ..logic.formula import Formula, Not
 from ..logic.parser import as_formula
 from .ltlf import ltlf_dfa
-from .minimize import minimize_moore
+from .minimize import minimize_moore, quotient
 from .pipeline import omega_automaton
 from .powerset import split_letters, subset_construction
 from .reduce import prune
@@ -213,28 +212,8 @@ def _verdict(pos: frozenset[int], neg: frozenset[int]) -> Verdict:
 
 
 def _quotient(alphabet, delta, verdicts, classes, text, finite=None) -> MonitorAutomaton:
-    # Number classes in BFS order from the initial state.
-    order = {classes[0]: 0}
-    representative = {classes[0]: 0}
-    queue = deque([0])
-    while queue:
-        q = queue.popleft()
-        for _, t in delta[q]:
-            c = classes[t]
-            if c not in order:
-                order[c] = len(order)
-                representative[c] = t
-                queue.append(t)
-    new_delta: list[list[tuple[Guard, int]]] = [[] for _ in order]
-    new_verdicts: list[Verdict] = [Verdict.UNDECIDED] * len(order)
-    for c, q in representative.items():
-        merged: dict[int, int] = {}
-        for guard, t in delta[q]:
-            d = order[classes[t]]
-            merged[d] = merged.get(d, FALSE) | guard
-        new_delta[order[c]] = [(g, d) for d, g in merged.items()]
-        new_verdicts[order[c]] = verdicts[q]
-    new_finite = None if finite is None else [bool(finite[representative[c]]) for c in order]
+    new_delta, new_verdicts, representative = quotient(delta, verdicts, classes)
+    new_finite = None if finite is None else [bool(finite[q]) for q in representative]
     return MonitorAutomaton(alphabet, new_delta, new_verdicts, text, new_finite)
 
 

@@ -5,7 +5,7 @@ automata), an arrow from nowhere marks the initial state, guards are
 simplified Boolean formulas over atom names, acceptance marks are written
 ``{0,1}`` after the guard (or in bold for Büchi), ε-jumps are dashed, and
 monitor states are coloured by verdict (green satisfied, red violated, grey
-undecided).
+undecided); a DFA's accepting states are double circles.
 """
 
 from __future__ import annotations
@@ -14,9 +14,10 @@ from typing import Union
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict
 from ..automata.automaton import Automaton
+from ..automata.dfa import DFA
 from ..errors import RenderError
 
-Exportable = Union[Automaton, MonitorAutomaton]
+Exportable = Union[Automaton, MonitorAutomaton, DFA]
 VERDICT_COLOURS = {Verdict.SATISFIED: "#b7e4c7", Verdict.VIOLATED: "#f4a6a6", Verdict.UNDECIDED: "#e9ecef"}
 
 
@@ -32,12 +33,25 @@ def to_dot(aut: Exportable) -> str:
     """Graphviz DOT text for an automaton or a monitor."""
     lines = ["digraph ltlmon {", "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];',
              '  edge [fontname="Helvetica"];']
-    name = aut.name if isinstance(aut, Automaton) else f"monitor for {aut.formula}"
+    if isinstance(aut, Automaton):
+        name = aut.name
+    elif isinstance(aut, DFA):
+        name = f"DFA for {aut.formula} (finite traces)" if aut.formula else None
+    else:
+        name = f"monitor for {aut.formula}"
     if name:
         lines.append(f"  label={_dot_string(name)}; labelloc=t;")
     lines.append('  init [shape=none, label="", width=0];')
     alpha = aut.alphabet
-    if isinstance(aut, MonitorAutomaton):
+    if isinstance(aut, DFA):
+        for q, accepting in enumerate(aut.accepting):
+            shape = ", shape=doublecircle" if accepting else ""
+            lines.append(f"  {q} [label={_dot_string(str(q))}{shape}];")
+        lines.append("  init -> 0;")
+        for q, row in enumerate(aut.delta):
+            for guard, t in row:
+                lines.append(f"  {q} -> {t} [label={_dot_string(alpha.to_text(guard))}];")
+    elif isinstance(aut, MonitorAutomaton):
         for q, verdict in enumerate(aut.verdicts):
             label = _dot_string(f"{q}\n{verdict}")
             lines.append(f'  {q} [label={label}, style=filled, fillcolor="{VERDICT_COLOURS[verdict]}"];')

@@ -9,12 +9,19 @@ HOA has no ε-transitions.  An automaton with ε-jumps (an LDBA built with
 and every ordinary edge requires it to be false.  (Owl marks ε-jumps in its
 own way; tools that do not know the convention read an automaton over one
 more atom.)
+
+A :class:`~ltlmon.automata.dfa.DFA` (finite traces) is written as Spot writes
+finite automata: state-based ``Inf(0)`` acceptance whose marked states
+``{0}`` are the accepting ones, to be read as a finite automaton (a finite
+trace is accepted when it ends in a marked state); it is complete and
+deterministic, and its name says ``(finite traces)``.
 """
 
 from __future__ import annotations
 
 from ..algorithms.monitor import MonitorAutomaton
 from ..automata.automaton import Automaton
+from ..automata.dfa import DFA
 
 EPSILON_ATOM = "__epsilon__"
 
@@ -33,6 +40,8 @@ def to_hoa(aut: Automaton | MonitorAutomaton) -> str:
     written as its :meth:`~MonitorAutomaton.safety_automaton` (Spot's convention)."""
     if isinstance(aut, MonitorAutomaton):
         aut = aut.safety_automaton()
+    if isinstance(aut, DFA):
+        return _dfa_to_hoa(aut)
     alpha = aut.alphabet
     eps = aut.epsilon if aut.epsilon is not None and any(aut.epsilon) else None
     if eps is not None and EPSILON_ATOM in alpha.atoms:
@@ -73,5 +82,22 @@ def to_hoa(aut: Automaton | MonitorAutomaton) -> str:
             lines.append(f"[{label}] {e.dst}{marks}")
         for t in eps[q] if eps is not None else ():
             lines.append(f"[{len(alpha.atoms)}] {t}")
+    lines.append("--END--")
+    return "\n".join(lines) + "\n"
+
+
+def _dfa_to_hoa(dfa: DFA) -> str:
+    alpha = dfa.alphabet
+    lines = ["HOA: v1"]
+    if dfa.formula:
+        lines.append(f"name: {_quote(f'DFA for {dfa.formula} (finite traces)')}")
+    lines += [f"States: {dfa.num_states()}", "Start: 0",
+              " ".join([f"AP: {len(alpha.atoms)}"] + [_quote(a) for a in alpha.atoms]),
+              "acc-name: Buchi", "Acceptance: 1 Inf(0)",
+              "properties: trans-labels explicit-labels state-acc deterministic complete", "--BODY--"]
+    for q, row in enumerate(dfa.delta):
+        lines.append(f"State: {q}" + (" {0}" if dfa.accepting[q] else ""))
+        for guard, t in row:
+            lines.append(f"[{alpha.to_text(guard, style='hoa')}] {t}")
     lines.append("--END--")
     return "\n".join(lines) + "\n"

@@ -4,7 +4,7 @@ JSON schema (``"format": "ltlmon-automaton"``, ``"version": 1``)::
 
     {
       "format": "ltlmon-automaton", "version": 1,
-      "kind": "automaton" | "monitor",
+      "kind": "automaton" | "monitor" | "dfa",
       "name": str | null,
       "atoms": [str, ...],                      # atom i is bit i of a letter
       "acceptance": {"sets": k, "state_based": bool},   # automata only
@@ -12,6 +12,7 @@ JSON schema (``"format": "ltlmon-automaton"``, ``"version": 1``)::
       "states": [
         {"id": int, "name": str | null,
          "verdict": "undecided" | "satisfied" | "violated",   # monitors only
+         "accepting": bool,                                   # DFAs only (finite traces)
          "edges": [{"to": int, "guard": str,               # readable formula
                     "cubes": [[[atom index, bool], ...], ...],   # exact: a sum of products
                     "marks": [int, ...]}],                  # automata only
@@ -28,6 +29,7 @@ import json
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict
 from ..automata.automaton import Automaton, Edge
+from ..automata.dfa import DFA
 from ..automata.guards import Alphabet, Guard
 from ..errors import JSONFormatError
 from .dot import Exportable
@@ -46,7 +48,13 @@ def to_json(aut: Exportable) -> str:
             item["marks"] = [i for i in range(marks.bit_length()) if marks >> i & 1]
         return item
 
-    if isinstance(aut, MonitorAutomaton):
+    if isinstance(aut, DFA):
+        doc = {"format": FORMAT, "version": 1, "kind": "dfa", "name": aut.formula or None,
+               "atoms": list(alpha.atoms), "initial": 0,
+               "states": [{"id": q, "name": None, "accepting": bool(a),
+                           "edges": [edge(g, t, None) for g, t in aut.delta[q]]}
+                          for q, a in enumerate(aut.accepting)]}
+    elif isinstance(aut, MonitorAutomaton):
         doc = {"format": FORMAT, "version": 1, "kind": "monitor", "name": aut.formula or None,
                "atoms": list(alpha.atoms), "initial": 0,
                "states": [{"id": q, "name": None, "verdict": str(v),
@@ -90,6 +98,9 @@ def from_json(text: str) -> Exportable:
                 g |= term
             return g
 
+        if doc["kind"] == "dfa":
+            delta = [[(guard(e["cubes"]), int(e["to"])) for e in s["edges"]] for s in states]
+            return DFA(alpha, delta, [bool(s["accepting"]) for s in states], doc.get("name") or "")
         if doc["kind"] == "monitor":
             delta = [[(guard(e["cubes"]), int(e["to"])) for e in s["edges"]] for s in states]
             verdicts = [Verdict(s["verdict"]) for s in states]
