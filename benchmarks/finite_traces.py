@@ -4,7 +4,8 @@ Usage: python benchmarks/finite_traces.py [--limit SECONDS] [--quick]
 
 1. **Targets** (issue 33): ``ltlmon.monitor(f)`` (LTL3 verdicts plus the LTLf
    end verdict), ``CostModel([Rule(..., at_end="charge")])`` and the LTL3-only
-   ``monitor_automaton(f)`` for the bounded rules at n = 1000 (and 500).
+   ``monitor_automaton(f)`` for the bounded rules at n = 1000 (and 500), and
+   two past-time rules (issue 36's window target).
 2. **Overhead of the LTLf half**: ``ltlmon.monitor(f)`` against
    ``monitor_automaton(f)`` on every formula of the literature set and of the
    families below: the worst ratio, and every formula over 1.5x + 0.5 s.
@@ -78,7 +79,8 @@ def cell(result) -> str:
 
 
 # -- 1. targets ----------------------------------------------------------------------
-TARGETS = ["G(req -> F[0..1000] ack)", "G(a -> G[1..1000] !b)", "X[1000] a", "G(a -> X[500] b)"]
+TARGETS = ["G(req -> F[0..1000] ack)", "G(a -> G[1..1000] !b)", "X[1000] a", "G(a -> X[500] b)",
+           "G(a -> !Y O[0..1000] a)", "G(grant -> (!deny S req))"]  # the last two: past time
 
 
 def targets(limit: float) -> None:
@@ -178,7 +180,7 @@ def main() -> None:
     targets(args.limit)
     formulas = [line.strip() for line in LITERATURE.read_text().splitlines()
                 if line.strip() and not line.startswith("#")]
-    formulas += [make(n) for make, sizes in FAMILIES.values() for n in sizes[:4]]
+    formulas += [make(n) for make, sizes in FAMILIES.values() for n in sizes if n <= 100]
     overhead(args.limit, formulas[:10] if args.quick else formulas)
     scaling(args.limit, args.quick)
 

@@ -41,3 +41,34 @@ def lassos(atoms: tuple[str, ...] = ATOM_POOL, max_prefix: int = 4, max_loop: in
     """A lasso word (prefix, loop) over ``atoms``."""
     return st.tuples(st.lists(letters(atoms), max_size=max_prefix),
                      st.lists(letters(atoms), min_size=1, max_size=max_loop))
+
+
+PAST_UNARY = (fm.Y, fm.Z, fm.O, fm.H)
+PAST_BINARY = (fm.S, fm.T)
+
+
+def past_formulas(atoms: tuple[str, ...] = ATOM_POOL, max_leaves: int = 5) -> st.SearchStrategy[fm.Formula]:
+    """Pure-past formulas (Boolean operators and ``Y Z O H S T``) over ``atoms``."""
+    leaves = st.sampled_from([fm.Atom(a) for a in atoms] + [fm.TRUE])
+
+    def extend(children):
+        unary = st.tuples(st.sampled_from(PAST_UNARY + (fm.Not,)), children).map(lambda t: t[0](t[1]))
+        binary = st.tuples(st.sampled_from(PAST_BINARY + (fm.And, fm.Or, fm.Xor)), children,
+                           children).map(lambda t: t[0](t[1], t[2]))
+        return st.one_of(unary, binary)
+
+    return st.recursive(leaves, extend, max_leaves=max_leaves)
+
+
+def mixed_formulas(atoms: tuple[str, ...] = ATOM_POOL, max_size: int = 16) -> st.SearchStrategy[fm.Formula]:
+    """Future formulas whose leaves are atoms and pure-past formulas: past and future
+    mixed as far as ltlmon's constructions take them (no future under a past operator)."""
+    leaves = st.one_of(st.sampled_from([fm.Atom(a) for a in atoms]), past_formulas(atoms, 3),
+                       past_formulas(atoms, 3))
+
+    def extend(children):
+        unary = st.tuples(st.sampled_from(UNARY), children).map(lambda t: t[0](t[1]))
+        binary = st.tuples(st.sampled_from(BINARY), children, children).map(lambda t: t[0](t[1], t[2]))
+        return st.one_of(unary, binary)
+
+    return st.recursive(leaves, extend, max_leaves=5).filter(lambda f: f.has_past and f.size <= max_size)

@@ -42,6 +42,7 @@ from ..logic.parser import as_formula
 from .ltlf_nnf import AND, FALSE, G, LIT, N, OR, U, M, W, X, F, Nodes
 from .ltlf_nnf import TRUE as TRUE_NODE
 from .minimize import minimize_moore, quotient
+from .past import abstract_past, moore_product
 
 Cube = frozenset  # of elements: node id * 2 + 1 for S(node), node id * 2 for W(node)
 Dnf = frozenset  # of cubes; frozenset() is false, {frozenset()} is true
@@ -223,8 +224,12 @@ def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int
     exploration would; ``accepting[q]`` is whether a non-empty trace ending
     in ``q`` satisfies ``f`` under LTLf.  State 0 is the initial state, never
     re-entered, and its ``accepting`` is None: LTLf has no verdict on the
-    empty trace.  Not minimal: the caller minimises.
+    empty trace.  Not minimal: the caller minimises.  Past operators: the
+    future part's DFA in product with their observer (:mod:`.past`).
     """
+    if f.has_past:
+        abstraction = abstract_past(f, alphabet)
+        return moore_product(abstraction, *ltlf_dfa(abstraction.future, abstraction.extended))
     nodes = Nodes()
     root = nodes.convert(f, {a: 1 << i for i, a in enumerate(alphabet.atoms)})
     prog = _Progression(nodes, alphabet)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
 from ..errors import TranslationError
-from ..logic.formula import Formula
+from ..logic.formula import Formula, Not
 from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
@@ -18,6 +18,7 @@ from ..logic.syntactic import is_syntactic_obligation
 from .containment import drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
+from .past import abstract_past, omega_product
 from .product import product
 from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba, tableau_variants
@@ -34,12 +35,27 @@ def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "l
         raise ValueError(f"unknown automaton type {type!r}; expected one of {', '.join(TYPES)}")
     f = as_formula(formula)
     try:
+        if f.has_past:
+            return _with_past(f, type, jumps)
         return _translate(f, type, jumps)
     except RecursionError:
         raise TranslationError(f"formula nested too deeply to translate (size {f.size})") from None
 
 
-def _translate(f: Formula, type: str, jumps: str) -> Automaton:
+def _with_past(f: Formula, type: str, jumps: str) -> Automaton:
+    """A formula with past operators: its future part's automaton in product with
+    the observer of its past subformulas (:mod:`.past`), then reduced as the
+    pipeline reduces (an LDBA only pruned of unreachable states: the product's)."""
+    abstraction = abstract_past(f)
+    aut = omega_product(abstraction, _translate(abstraction.future, type, jumps, abstraction.extended))
+    if type != "ldba":
+        aut = merge_edges(prune(aut))
+        aut = reduce_tgba(aut) if type == "tgba" else simulation_reduce(aut)
+    aut.name = str(f)
+    return aut
+
+
+def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = None) -> Automaton:
     if type == "ldba":
         # Any candidate that is already semi-deterministic is kept as it is;
         # the others are semi-determinised; the smallest result wins.
@@ -47,12 +63,12 @@ def _translate(f: Formula, type: str, jumps: str) -> Automaton:
         # (the breakpoint construction degeneralises them itself).
         # (only those smaller than every TBA: on the benchmark set the others
         # never gave the smallest LDBA).
-        tbas, tgbas = _candidates(f, "tba", every_variant=True)   # more inputs, smaller LDBAs
+        tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet)  # more inputs, smaller LDBAs
         fewest = min(a.num_states() for a in tbas)
         inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
-        candidates, _ = _candidates(f, type)
+        candidates, _ = _candidates(f, type, alphabet=alphabet)
     result = min(candidates, key=_size)
     result.name = str(f)
     return result
@@ -75,13 +91,14 @@ def _distinct(automata: list[Automaton]) -> list[Automaton]:
     return kept
 
 
-def _candidates(f: Formula, type: str,
-                every_variant: bool = False) -> tuple[list[Automaton], list[Automaton]]:
+def _candidates(f: Formula, type: str, every_variant: bool = False,
+                alphabet: Alphabet | None = None) -> tuple[list[Automaton], list[Automaton]]:
     """Correct automata of the requested type from the construction variants
     (the minimal WDBA, when there is one, first: preferred on ties), and the
     reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
-    variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`)."""
-    alphabet = Alphabet(f.atoms())
+    variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`).
+    ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s)."""
+    alphabet = alphabet or Alphabet(f.atoms())
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet)
     if type == "tgba":
@@ -166,6 +183,14 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
     """The minimal weak DBA of ``formula``, or None when the formula is not
     an obligation property (or its subset construction is too large)."""
     f = as_formula(formula)
+    if f.has_past:  # exactness by products with both automata, as below
+        tgba = omega_automaton(f, "tgba")
+        wdba = weak_dba(tgba, limit=WDBA_LIMIT)
+        if (wdba is None or not wdba.is_weak()
+                or not product(tgba, wdba.to_automaton(complement=True)).is_empty()
+                or not product(wdba.to_automaton(), omega_automaton(Not(f), "tgba")).is_empty()):
+            return None
+        return wdba
     alphabet = Alphabet(f.atoms())
     g = simplified(f, alphabet)
     return _checked_wdba(g, min(_tgbas(g, alphabet), key=_size))

@@ -23,8 +23,16 @@ from .operators import (  # noqa: F401  (re-exported: fm.AND, fm.U_OP, ...)
     M_OP,
     NARY_OPS,
     NOT,
+    O_OP,
     OR,
+    PAST_OPS,
+    FUTURE_OPS,
+    H_OP,
     R_OP,
+    S_OP,
+    T_OP,
+    Y_OP,
+    Z_OP,
     TEMPORAL_BINARY_OPS,
     TRUE_OP,
     U_OP,
@@ -157,6 +165,11 @@ class Formula:
         return self.op == AP or (self.op == NOT and self.children[0].op == AP)
 
     @property
+    def has_past(self) -> bool:
+        """True when the formula contains a past-time operator (``Y Z O H S T``)."""
+        return any(n.op in PAST_OPS for n in self.subformulas())
+
+    @property
     def is_boolean(self) -> bool:
         """True when the formula contains no temporal operator."""
         return all(n.op not in _TEMPORAL for n in self.subformulas())
@@ -194,7 +207,7 @@ class Formula:
         return tuple(names)
 
 
-_TEMPORAL = frozenset({X_OP, F_OP, G_OP}) | TEMPORAL_BINARY_OPS
+_TEMPORAL = frozenset({X_OP, F_OP, G_OP}) | TEMPORAL_BINARY_OPS | PAST_OPS
 
 TRUE = Formula(TRUE_OP)
 FALSE = Formula(FALSE_OP)
@@ -286,9 +299,40 @@ def M(a: Formula, b: Formula) -> Formula:
     return Formula(M_OP, (a, b))
 
 
+def Y(f: Formula) -> Formula:
+    """Yesterday: ``Y f`` (false at the first position)."""
+    return Formula(Y_OP, (f,))
+
+
+def Z(f: Formula) -> Formula:
+    """Weak yesterday: ``Z f`` (true at the first position)."""
+    return Formula(Z_OP, (f,))
+
+
+def O(f: Formula) -> Formula:
+    """Once: ``O f`` (at some position up to this one)."""
+    return Formula(O_OP, (f,))
+
+
+def H(f: Formula) -> Formula:
+    """Historically: ``H f`` (at every position up to this one)."""
+    return Formula(H_OP, (f,))
+
+
+def S(a: Formula, b: Formula) -> Formula:
+    """Since: ``a S b`` (``b`` at some position up to this one, ``a`` at every one after it)."""
+    return Formula(S_OP, (a, b))
+
+
+def T(a: Formula, b: Formula) -> Formula:
+    """Triggered, the dual of since: ``a T b`` is ``!(!a S !b)``."""
+    return Formula(T_OP, (a, b))
+
+
 CONSTRUCTORS = {
     NOT: Not, X_OP: X, F_OP: F, G_OP: G, AND: And, OR: Or, XOR: Xor,
     IMPLIES: Implies, EQUIV: Equiv, U_OP: U, R_OP: R, W_OP: W, M_OP: M,
+    Y_OP: Y, Z_OP: Z, O_OP: O, H_OP: H, S_OP: S, T_OP: T,
 }
 
 

@@ -1,7 +1,9 @@
 """Negation normal form: negations only on atoms, no ``->``, ``<->`` or ``xor``.
 
 NNF keeps ``X F G U R W M``, which are closed under negation:
-``!X a = X !a``, ``!F a = G !a``, ``!(a U b) = !a R !b``, ``!(a W b) = !a M !b``.
+``!X a = X !a``, ``!F a = G !a``, ``!(a U b) = !a R !b``, ``!(a W b) = !a M !b``;
+and the past operators, closed under negation too:
+``!Y a = Z !a``, ``!O a = H !a``, ``!(a S b) = !a T !b``.
 """
 
 from __future__ import annotations
@@ -9,7 +11,8 @@ from __future__ import annotations
 from . import formula as fm
 from .formula import Formula
 
-_DUAL = {fm.F_OP: fm.G, fm.G_OP: fm.F, fm.U_OP: fm.R, fm.R_OP: fm.U, fm.W_OP: fm.M, fm.M_OP: fm.W}
+_DUAL = {fm.F_OP: fm.G, fm.G_OP: fm.F, fm.U_OP: fm.R, fm.R_OP: fm.U, fm.W_OP: fm.M, fm.M_OP: fm.W,
+         fm.Y_OP: fm.Z, fm.Z_OP: fm.Y, fm.O_OP: fm.H, fm.H_OP: fm.O, fm.S_OP: fm.T, fm.T_OP: fm.S}
 
 
 def nnf(f: Formula) -> Formula:

@@ -13,14 +13,16 @@ from ..errors import LTLSyntaxError
 from . import formula as fm
 from .formula import Formula
 
-# Past-time operators of NuSMV and friends.  They are valid atom names, so
-# they only get their own message when they cause a syntax error.
-PAST_OPERATORS = {
-    "Y": "yesterday", "Z": "weak yesterday", "O": "once", "H": "historically",
-    "S": "since", "T": "trigger",
-}
-RESERVED_ATOMS = {"U", "R", "V", "W", "M", "xor"}
+# Operator letters that are no atom names (quote them to use them as atoms).  The
+# past operators (NuSMV's Y Z O H S T) are operators only when they stand alone.
+RESERVED_ATOMS = {"U", "R", "V", "W", "M", "xor", "S", "T", "Y", "Z", "O", "H"}
 MAX_BOUND = 10_000
+#: the largest formula the parser builds, in nodes written out (:attr:`Formula.size`: a shared
+#: subformula counts at each of its occurrences, as in the formula's text, which printing
+#: writes and the tableau and progression walk).  Bounded operators are expanded when parsed
+#: and nested ones multiply: ``G[0..10000] a`` has 30001 nodes, ``G[0..1000] F[0..1000] a``
+#: about 3 million (refused).  A window's size is computed from its bounds before it is built.
+MAX_SIZE = 1_000_000
 
 _TOKEN_NAMES = {
     "IDENT": "an atomic proposition", "STRING": "a quoted atomic proposition",
@@ -30,9 +32,13 @@ _TOKEN_NAMES = {
     "XOR": "'xor'", "IMPLIES": "'->'", "EQUIV": "'<->'", "LPAR": "'('",
     "RPAR": "')'", "NUMBER": "a number", "RANGE_SEP": "'..'", "LSQB": "'['",
     "RSQB": "']'", "$END": "end of formula", "STRONG_MARK": "'[!]'",
+    "YESTERDAY": "'Y'", "WEAK_YESTERDAY": "'Z'", "ONCE": "'O'", "HISTORICALLY": "'H'", "SINCE": "'S'",
+    "TRIGGERED": "'T'",
 }
-_OPERAND_STARTS = {"IDENT", "STRING", "TRUE", "FALSE", "NOT", "NEXT", "EVENTUALLY", "ALWAYS", "LPAR"}
-_BINARY_TOKENS = {"UNTIL", "RELEASE", "WEAK_UNTIL", "STRONG_RELEASE", "AND", "OR", "XOR", "IMPLIES", "EQUIV"}
+_OPERAND_STARTS = {"IDENT", "STRING", "TRUE", "FALSE", "NOT", "NEXT", "EVENTUALLY", "ALWAYS", "LPAR",
+                   "YESTERDAY", "WEAK_YESTERDAY", "ONCE", "HISTORICALLY"}
+_BINARY_TOKENS = {"UNTIL", "RELEASE", "WEAK_UNTIL", "STRONG_RELEASE", "AND", "OR", "XOR", "IMPLIES", "EQUIV",
+                  "SINCE", "TRIGGERED"}
 
 
 class _SemanticError(Exception):
@@ -43,9 +49,27 @@ class _SemanticError(Exception):
         self.token = token
 
 
-def _nest_x(f: Formula, n: int) -> Formula:
+def _expanded_size(low: int, high: int | None, operand: int) -> int:
+    """:attr:`Formula.size` of what :func:`_bounded` builds over an operand of ``operand``
+    nodes: ``low`` steps, then ``high - low`` links ``f | X(...)`` (each the operand, a step
+    and a junction); ``[low..]``: ``low`` steps over the unbounded operator."""
+    if high is None:
+        return low + 1 + operand
+    return low + operand + (high - low) * (operand + 2)
+
+
+def _check_size(size: int, what: str, op: Token | None) -> None:
+    """Refuse, at the operator ``op``, a formula of more than :data:`MAX_SIZE` nodes."""
+    if size > MAX_SIZE and op is not None:
+        raise _SemanticError(f"{what} has {size} nodes written out, more than the supported maximum {MAX_SIZE} "
+                             "(bounded operators expand into nested steps, and nested ones multiply: use "
+                             "smaller bounds)", op)
+
+
+def _nest_x(f: Formula, n: int, step=fm.X, op: Token | None = None) -> Formula:
+    _check_size(n + f.size, f"{op}[{n}]", op)
     for _ in range(n):
-        f = fm.X(f)
+        f = step(f)
     return f
 
 
@@ -87,8 +111,8 @@ class _ToFormula(Transformer):
     def next(self, _op, *rest):
         return fm.X(rest[-1])
 
-    def next_n(self, _op, n, f):
-        return _nest_x(f, _check_bound(n))
+    def next_n(self, op, n, f):
+        return _nest_x(f, _check_bound(n), op=op)
 
     def eventually(self, _op, f):
         return fm.F(f)
@@ -105,11 +129,11 @@ class _ToFormula(Transformer):
             raise _SemanticError(f"empty interval [{low}..{high}]: the upper bound is below the lower bound", hi)
         return (low, high)
 
-    def eventually_range(self, _op, bounds, f):
-        return _bounded(fm.F, fm.Or, bounds, f)
+    def eventually_range(self, op, bounds, f):
+        return _bounded(fm.F, fm.Or, bounds, f, op=op)
 
-    def always_range(self, _op, bounds, f):
-        return _bounded(fm.G, fm.And, bounds, f)
+    def always_range(self, op, bounds, f):
+        return _bounded(fm.G, fm.And, bounds, f, op=op)
 
     def and_(self, *items):
         return fm.And(*items[::2])  # operands at even positions, '&' tokens between
@@ -138,16 +162,49 @@ class _ToFormula(Transformer):
     def strong_release(self, a, _op, b):
         return fm.M(a, b)
 
+    def since(self, a, _op, b):
+        return fm.S(a, b)
 
-def _bounded(unbounded, combine, bounds: tuple[int, int | None], f: Formula) -> Formula:
-    """``F[n..m] f`` is ``X^n (f | X(f | ... X f))`` with m-n nested X; ``G`` with ``&``."""
+    def triggered(self, a, _op, b):
+        return fm.T(a, b)
+
+    def yesterday(self, _op, f):
+        return fm.Y(f)
+
+    def yesterday_n(self, op, n, f):
+        return _nest_x(f, _check_bound(n), fm.Y, op=op)
+
+    def weak_yesterday(self, _op, f):
+        return fm.Z(f)
+
+    def once(self, _op, f):
+        return fm.O(f)
+
+    def historically(self, _op, f):
+        return fm.H(f)
+
+    def once_range(self, op, bounds, f):
+        # some position of the window, which must exist: strong yesterday
+        return _bounded(fm.O, fm.Or, bounds, f, fm.Y, op=op)
+
+    def historically_range(self, op, bounds, f):
+        # every position of the window that exists: weak yesterday
+        return _bounded(fm.H, fm.And, bounds, f, fm.Z, op=op)
+
+
+def _bounded(unbounded, combine, bounds: tuple[int, int | None], f: Formula, step=fm.X,
+             op: Token | None = None) -> Formula:
+    """``F[n..m] f`` is ``X^n (f | X(f | ... X f))`` with m-n nested X; ``G`` with ``&``.
+    Past windows step back instead: ``O[n..m] f`` with ``Y``, ``H[n..m] f`` with ``Z``.
+    Refused at the operator ``op``, before anything is built, above :data:`MAX_SIZE` nodes."""
     low, high = bounds
+    _check_size(_expanded_size(low, high, f.size), f"{op}[{low}..{'' if high is None else high}]", op)
     if high is None:
-        return _nest_x(unbounded(f), low)
+        return _nest_x(unbounded(f), low, step)
     body = f
     for _ in range(high - low):
-        body = combine(f, fm.X(body))
-    return _nest_x(body, low)
+        body = combine(f, step(body))
+    return _nest_x(body, low, step)
 
 
 def grammar_text() -> str:
@@ -184,7 +241,7 @@ def parse(text: str) -> Formula:
     if not text.strip():
         raise LTLSyntaxError("empty formula", text, 1, 1)
     try:
-        return _parser().parse(text)
+        f = _parser().parse(text)
     except _SemanticError as err:
         raise LTLSyntaxError(err.message, text, err.token.line, err.token.column) from None
     except VisitError as err:  # pragma: no cover - transformer errors are _SemanticError
@@ -194,6 +251,11 @@ def parse(text: str) -> Formula:
         raise
     except UnexpectedInput as err:
         raise _explain(err, text) from None
+    if f.size > MAX_SIZE:   # windows within the cap joined by other operators: the whole formula
+        raise LTLSyntaxError(f"the formula has {f.size} nodes written out, more than the supported maximum "
+                             f"{MAX_SIZE} (bounded operators expand into nested steps: use smaller bounds)",
+                             text, 1, 1)
+    return f
 
 
 def as_formula(f: Formula | str) -> Formula:
@@ -273,13 +335,6 @@ def _expected(expected: set[str]) -> str:
     return " or ".join(names) if names else "something else"
 
 
-def _past_hint(tok: Token) -> str | None:
-    if tok.type == "IDENT" and tok.value in PAST_OPERATORS:
-        return (f"past-time operator '{tok.value}' ({PAST_OPERATORS[tok.value]}) is not supported: "
-                "ltlmon handles future-time LTL only")
-    return None
-
-
 def _explain(err: UnexpectedInput, text: str) -> LTLSyntaxError:
     if isinstance(err, UnexpectedCharacters):
         offset = err.pos_in_stream
@@ -290,7 +345,7 @@ def _explain(err: UnexpectedInput, text: str) -> LTLSyntaxError:
         elif ch == '"':
             msg = "unclosed string: the quoted atom has no closing '\"'"
         elif ch == "[":
-            msg = "'[' may only follow X, F or G (as in X[2] a or F[1..3] a)"
+            msg = "'[' may only follow X, F, G, Y, O or H (as in X[2] a, F[1..3] a or O[0..5] a)"
         elif ch == ")":
             msg = "unmatched ')'"
         elif not ch.isascii():
@@ -312,9 +367,6 @@ def _explain(err: UnexpectedInput, text: str) -> LTLSyntaxError:
         before = _tokens_before(text, offset)
         if before:
             last = before[-1]
-            hint = _past_hint(last)
-            if hint:
-                return LTLSyntaxError(hint, text, last.line, last.column)
             return LTLSyntaxError(f"formula ends after {_describe(last)}: missing operand",
                                   text, last.line, last.column)
         return LTLSyntaxError("unexpected end of formula", text, line, column)
@@ -329,13 +381,6 @@ def _explain(err: UnexpectedInput, text: str) -> LTLSyntaxError:
     if prev is not None and prev.type == "IDENT" and prev.value in RESERVED_ATOMS:
         return LTLSyntaxError(f"unexpected operator '{prev.value}': expected an operand",
                               text, prev.line, prev.column)
-    hint = _past_hint(tok) if prev is not None and prev.type in ("IDENT", "STRING", "RPAR", "TRUE", "FALSE") else None
-    if hint is None and prev is not None and tok.type in _OPERAND_STARTS:
-        hint = _past_hint(prev)
-        if hint:
-            return LTLSyntaxError(hint, text, prev.line, prev.column)
-    if hint:
-        return LTLSyntaxError(hint, text, line, column)
     if tok.type == "RPAR" and _unclosed_paren(text[:offset]) is None:
         return LTLSyntaxError("unmatched ')'", text, line, column)
     if prev is None:

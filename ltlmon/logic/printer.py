@@ -11,14 +11,14 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING
 
-from .operators import AP, FALSE_OP, NARY_OPS, TRUE_OP, UNARY_OPS
+from .operators import AP, FALSE_OP, NARY_OPS, PAST_OPS, TRUE_OP, UNARY_OPS
 from .traversal import fill_bottom_up
 
 if TYPE_CHECKING:  # pragma: no cover
     from .formula import Formula
 
 BARE_ATOM = re.compile(r"[A-Za-z_.][A-Za-z0-9_.]*\Z")
-_KEYWORDS = frozenset({"U", "R", "V", "W", "M", "xor"})
+_KEYWORDS = frozenset({"U", "R", "V", "W", "M", "xor", "Y", "Z", "O", "H", "S", "T"})
 
 
 def atom_needs_quotes(name: str) -> bool:
@@ -62,7 +62,12 @@ def _render(node: Formula, memo: dict[Formula, str]) -> str:
         child = node.children[0]
         text = _operand(child, memo)
         # "F green", "G !collision", but "GF a" and "X(a U b)": a space only
-        # where it helps reading; Spot reads both forms.
+        # where it helps reading; Spot reads both forms.  A past operator is a
+        # letter only when it stands alone ("Yes" is an atom): always "Y a", "G Y a".
+        if op in PAST_OPS:
+            return op + text if text.startswith("(") else f"{op} {text}"
+        if child.op in PAST_OPS and op != "!":
+            return f"{op} {text}"
         if op != "!" and not (child.op in UNARY_OPS and child.op != "!") and not text.startswith("("):
             return f"{op} {text}"
         return op + text

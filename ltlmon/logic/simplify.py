@@ -91,6 +91,11 @@ class _Simplifier:
             return self._g(kids[0])
         if op in (fm.U_OP, fm.R_OP, fm.W_OP, fm.M_OP):
             return self._binary(op, kids[0], kids[1])
+        if op in fm.PAST_OPS:
+            # past operators stay as written (their operands simplified): the
+            # future rules below do not apply to them, and the translations
+            # treat each past subformula as one proposition anyway
+            return fm.CONSTRUCTORS[op](*kids)
         # ->, <->, xor never survive nnf(); rebuild defensively through nnf.
         return self.run(nnf(fm.CONSTRUCTORS[op](*kids)))
 

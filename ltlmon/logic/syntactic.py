@@ -4,7 +4,8 @@
   suspendable ones that are both (``GF a``, ``FG a``): their truth does not
   depend on any finite prefix;
 * the syntactic Manna-Pnueli classes of Černá & Pelánek (MFCS 2003): safety,
-  guarantee and obligation.
+  guarantee and obligation;
+* past operators over future ones (``O F a``), which no construction takes.
 """
 
 from __future__ import annotations
@@ -87,3 +88,17 @@ def is_syntactic_guarantee(f: Formula) -> bool:
 def is_syntactic_obligation(f: Formula) -> bool:
     """NNF ``f`` is a positive Boolean combination, under X, of safety and guarantee formulas."""
     return bool(_class_bits(f) & _OBLIGATION)
+
+
+def future_inside_past(f: Formula) -> Formula | None:
+    """A past subformula of ``f`` whose operand holds a future operator (``O F a``), or None.
+
+    Such operands are outside what :func:`holds` and the translations handle: a past
+    operator must look back on propositional or past formulas."""
+    has_future: dict[Formula, bool] = {}
+    for node in f.subformulas():  # children first
+        below = any(has_future[k] for k in node.children)
+        if node.op in fm.PAST_OPS and below:
+            return node
+        has_future[node] = below or node.op in fm.FUTURE_OPS
+    return None

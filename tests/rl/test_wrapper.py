@@ -172,3 +172,15 @@ def test_readme_rl_example_runs():
     info = namespace["info"]
     assert set(info["costs"]) == {"blue-until-green-then-yellow", "no-wall"}
     assert namespace["obs"].shape == namespace["env"].observation_space.shape
+
+
+def test_a_past_rule_charges_and_its_state_joins_the_observation():
+    # "no second blue visit": a blue step is violated when blue held at some earlier step
+    rule = Rule("blue-once", "G(blue -> !Y O blue)", weight=1.0)
+    env = LTLCostWrapper(GridWorldEnv(), [rule], observe_automaton=True)
+    steps = run(env, [RIGHT, RIGHT, LEFT, RIGHT])   # onto blue (step 2), off, onto blue again (step 4)
+    assert [info["cost"] for _, _, _, info in steps[1:]] == [0.0, 0.0, 0.0, 1.0]
+    states = [info["automaton_states"]["blue-once"] for _, _, _, info in steps[1:]]
+    assert states[0] != states[1]  # the monitor remembers the first visit
+    plain = LTLCostWrapper(GridWorldEnv(), [rule])
+    assert env.observation_space.shape[0] > plain.observation_space.shape[0]
