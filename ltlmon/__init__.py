@@ -45,7 +45,8 @@ from .logic.semantics import holds, holds_finite
 from .logic.simplify import simplify
 from .runtime.costs import CostModel, CostStep, Rule, VectorCostModel
 from .runtime.letters import LetterEncoder
-from .runtime.monitor import VERDICT_CODES, Monitor, MonitorBank, monitor
+from .runtime.bank import MonitorBank
+from .runtime.monitor import VERDICT_CODES, Monitor, monitor
 from .runtime.spec import Spec, load_spec, parse_spec
 
 _moved.install()  # the former flat module names (ltlmon.costs, ...) as deprecated aliases

@@ -8,7 +8,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "ltlmon"
 # lowest first; a module may import from its own layer and the ones before it
 LAYERS = ["errors", "logic", "automata", "algorithms", "io", "runtime", "cli"]
-OPTIONAL = {"numpy", "graphviz"}  # imported where used, so that ltlmon needs only lark, networkx and dd
+OPTIONAL = {"numpy", "graphviz", "torch", "jax"}  # imported where used: ltlmon needs only lark, networkx, dd
 
 
 def _modules():

@@ -6,7 +6,8 @@ from hypothesis import given, settings, strategies as st
 
 from ltlmon.algorithms.monitor import Verdict, monitor_automaton
 from ltlmon.logic.semantics import holds_finite
-from ltlmon.runtime.monitor import LetterError, Monitor, MonitorBank, EmptyTraceError, NoFiniteOutputError
+from ltlmon.runtime.bank import MonitorBank
+from ltlmon.runtime.monitor import LetterError, Monitor, EmptyTraceError, NoFiniteOutputError
 
 V, S, U = Verdict.VIOLATED, Verdict.SATISFIED, Verdict.UNDECIDED
 PAPER_RULES = ["G !collision", "(!blue U green) & F yellow", "G(intersection -> F green)"]

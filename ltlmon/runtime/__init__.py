@@ -9,7 +9,8 @@ from ``ltlmon``.
 
 from ..errors import EmptyTraceError, LetterError, NoFiniteOutputError
 from .letters import Letter, LetterEncoder
-from .monitor import VERDICT_CODES, Monitor, MonitorBank
+from .bank import MonitorBank
+from .monitor import VERDICT_CODES, Monitor
 
 __all__ = ["VERDICT_CODES", "EmptyTraceError", "Letter", "LetterEncoder", "LetterError", "Monitor",
            "MonitorBank", "NoFiniteOutputError"]

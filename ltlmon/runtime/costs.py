@@ -36,7 +36,8 @@ from ..errors import EmptyTraceError, TranslationError
 from ..logic.formula import Formula
 from ..logic.parser import as_formula
 from .letters import Letter, LetterEncoder, project_letters
-from .monitor import Monitor, MonitorBank
+from .bank import MonitorBank
+from .monitor import Monitor
 
 ON_VIOLATION = ("reset", "stay")
 AT_END = ("ignore", "charge")
@@ -300,7 +301,8 @@ def _projection(positions: list[int], width: int):
 
 
 class VectorCostModel:
-    """Per-rule costs for ``num_envs`` environments, with numpy arrays.
+    """Per-rule costs for ``num_envs`` environments, with numpy arrays (or torch
+    tensors on ``device`` with ``backend="torch"``; see :class:`MonitorBank`).
 
     :meth:`step` takes one bitmask over :attr:`atoms` per environment and
     returns ``(costs, violated, verdicts, states)``, each of shape
@@ -309,21 +311,23 @@ class VectorCostModel:
     :meth:`finish` gives the end-of-episode costs of the ``at_end="charge"`` rules.
     """
 
-    def __init__(self, rules: Sequence[Rule], num_envs: int):
+    def __init__(self, rules: Sequence[Rule], num_envs: int, *, backend: str = "numpy", device=None):
         import numpy as np
 
         self.rules = tuple(rules)
         machines = compile_rules(rules)
-        self.bank = MonitorBank(machines, num_envs=num_envs)
+        self.bank = MonitorBank(machines, num_envs=num_envs, backend=backend, device=device)
+        xp = self._xp = self.bank._xp
         self.atoms = self.bank.atoms
         self.num_envs = num_envs
-        self._weight = np.asarray([r.weight for r in rules], dtype=np.float64)
-        self._pending = np.asarray([r.pending for r in rules], dtype=np.float64)
-        self._any_pending = bool(self._pending.any())
-        self._reset_on_violation = np.asarray([r.on_violation == "reset" for r in rules])
-        self._charge_at_end = np.asarray([r.at_end == "charge" for r in rules])
-        self._was_violated = np.zeros((num_envs, len(rules)), dtype=bool)
-        self._charged = np.zeros((num_envs, len(rules)), dtype=bool)  # a violation charged since reset
+        self._weight = xp.const(np.asarray([r.weight for r in rules], dtype=np.float64))
+        self._pending = xp.const(np.asarray([r.pending for r in rules], dtype=np.float64))
+        self._any_pending = any(r.pending for r in rules)
+        self._reset_on_violation = xp.const(np.asarray([r.on_violation == "reset" for r in rules]))
+        self._charge_at_end = xp.const(np.asarray([r.at_end == "charge" for r in rules]))
+        flags = np.zeros((num_envs, len(rules)), dtype=bool)
+        self._was_violated = xp.const(flags.copy())
+        self._charged = xp.const(flags.copy())  # a violation charged since reset
 
     def encode(self, letters: Sequence[Letter]):
         """Bitmasks over :attr:`atoms`, one per environment."""
@@ -336,6 +340,7 @@ class VectorCostModel:
             self._was_violated[:] = False
             self._charged[:] = False
         else:
+            mask = self._xp.mask(mask, self.num_envs)
             self._was_violated[mask] = False
             self._charged[mask] = False
 
@@ -353,7 +358,7 @@ class VectorCostModel:
         if self._any_pending:
             costs += (verdicts == 0) * self._pending
         restart = events & self._reset_on_violation
-        if restart.any():
+        if bool(restart.any()):
             self.bank.restart(restart)
         # sticky, so that a "stay" rule costs once per episode even when restart_monitors()
         # took its monitor out of the violated sink (elsewhere violated is a sink anyway)
@@ -382,12 +387,12 @@ class VectorCostModel:
         import numpy as np
 
         bank = self.bank
-        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        selected = self._xp.mask(mask, self.num_envs)
         verdicts = bank.finite_codes(selected)
         empty = bank.empty_traces
         due = selected[:, None] & self._charge_at_end & ~self._charged
-        if (due & empty).any():  # uncharged, so never restarted: no step since reset
-            envs = sorted({int(e) for e in np.argwhere(due & empty)[:, 0]})
+        if bool((due & empty).any()):  # uncharged, so never restarted: no step since reset
+            envs = sorted({int(e) for e in np.argwhere(self._xp.host(due & empty))[:, 0]})
             raise EmptyTraceError(f"finish() before any step in envs {envs[:5]}: "
                                   "LTLf has no verdict on the empty trace")
         charged = due & (verdicts == 2)

@@ -9,8 +9,8 @@ not fit or take long to build, a step follows the current state's decision diagr
 bit test per atom on the path, :func:`~ltlmon.automata.guards.decision_diagram`).  Letters are an int bitmask over ``monitor.atoms`` (bit
 ``i`` is atom ``i``), a set of the true atoms, or a mapping atom → bool.
 
-:class:`MonitorBank` steps many monitors over many environments at once with
-numpy (imported lazily: ``ltlmon`` itself needs only lark and networkx).
+:class:`~ltlmon.runtime.bank.MonitorBank` (its own module) steps many
+monitors over many environments at once with numpy or torch.
 
 Both also give end-of-episode verdicts (``finish``): whether the finite trace
 read since the last reset satisfies the formula under finite-trace LTL
@@ -24,13 +24,13 @@ action: the initial state's labels are never read).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 
 from ..algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton
 from ..automata.guards import TABLE_ATOMS, TABLE_CELLS, decision_diagram
 from ..errors import EmptyTraceError, LetterError, NoFiniteOutputError
 from ..logic.formula import Formula
-from .letters import Letter, LetterEncoder, project_letters
+from .letters import Letter, LetterEncoder
 
 VERDICT_CODES = (Verdict.UNDECIDED, Verdict.SATISFIED, Verdict.VIOLATED)
 """Integer codes of verdicts in batch results: 0 undecided, 1 satisfied, 2 violated."""
@@ -166,173 +166,3 @@ def monitor(formula: Formula | str | MonitorAutomaton, *, allow_unknown: bool = 
             missing_as_false: bool = False) -> Monitor:
     """A running monitor of ``formula``: ``ltlmon.monitor("G !crash")``.  Same as :class:`Monitor`."""
     return Monitor(formula, allow_unknown=allow_unknown, missing_as_false=missing_as_false)
-
-
-class MonitorBank:
-    """Many monitors stepped together over ``num_envs`` parallel environments.
-
-    All monitors read letters as bitmasks over :attr:`atoms`, the union of
-    their atoms in order of first appearance.  ``states`` and ``verdicts`` are
-    numpy arrays of shape ``(num_envs, num_monitors)``; verdicts are coded as
-    in :data:`VERDICT_CODES`.  :meth:`finish` gives the LTLf verdicts of the
-    traces read so far, coded the same way.
-    """
-
-    def __init__(self, specs: Sequence[Formula | str | MonitorAutomaton | Monitor], num_envs: int = 1):
-        import numpy as np
-
-        machines = []
-        for spec in specs:
-            if isinstance(spec, Monitor):
-                spec = spec.machine
-            if not isinstance(spec, MonitorAutomaton):
-                spec = monitor_automaton(spec, finite=True)
-            machines.append(spec)
-        if not machines:
-            raise ValueError("a MonitorBank needs at least one monitor")
-        atoms: dict[str, None] = {}
-        for m in machines:
-            atoms.update(dict.fromkeys(m.atoms))
-        self.atoms = tuple(atoms)
-        self.machines = machines
-        self.num_envs = num_envs
-        self.encoder = LetterEncoder(self.atoms)
-        position = {a: i for i, a in enumerate(self.atoms)}
-        # One flat table for all monitors.  A monitor state is identified by
-        # the start of its row; a step is ``row = next[row + local letter]``.
-        tables, offsets, widths = [], [], []
-        total = 0
-        for m in machines:
-            dense = np.asarray(m.table(), dtype=np.int64)  # (states, letters)
-            offsets.append(total)
-            widths.append(dense.shape[1])
-            tables.append((total + dense * dense.shape[1]).reshape(-1))
-            total += dense.size
-        self._next = np.concatenate(tables)
-        self._verdict_at = np.zeros(total, dtype=np.int8)
-        for m, offset, width in zip(machines, offsets, widths):
-            codes = [VERDICT_CODES.index(v) for v in m.verdicts]
-            self._verdict_at[offset + width * np.arange(len(codes))] = codes
-        # LTLf verdict code per row start: 1 satisfied, 2 violated, 0 without LTLf output
-        self._finite_at = np.zeros(total, dtype=np.int8)
-        for m, offset, width in zip(machines, offsets, widths):
-            if m.finite is not None:
-                rows = offset + width * np.arange(len(m.finite))
-                self._finite_at[rows] = [1 if ok else 2 for ok in m.finite]
-        self._has_finite = np.asarray([m.finite is not None for m in machines])
-        self._offset = np.asarray(offsets, dtype=np.int64)
-        self._width = np.asarray(widths, dtype=np.int64)
-        self.num_states = np.asarray([m.num_states() for m in machines], dtype=np.int64)
-        # Projection of a global letter onto each monitor's own atoms.
-        self._positions = [[position[a] for a in m.atoms] for m in machines]
-        n = len(self.atoms)
-        self._projection = None
-        if n <= 16:
-            letters = np.arange(1 << n, dtype=np.int64)
-            self._projection = np.stack([project_letters(letters, p) for p in self._positions], axis=1)
-        self._rows = np.empty((num_envs, len(machines)), dtype=np.int64)
-        self._fresh = np.ones((num_envs, len(machines)), dtype=bool)  # nothing read since (re)start
-        self._some_fresh = True     # whether _fresh may hold a True (step clears it only then)
-        self.reset()
-
-    def reset(self, mask=None) -> None:
-        """Reset all environments, or those where the boolean ``mask`` is true."""
-        if mask is None:
-            self._rows[:] = self._offset
-            self._fresh[:] = True
-        else:
-            self._rows[mask] = self._offset
-            self._fresh[mask] = True
-        self._some_fresh = True
-
-    def restart(self, which) -> None:
-        """Put single monitors back to their initial state: ``which`` is a
-        boolean array of shape ``(num_envs, num_monitors)``."""
-        import numpy as np
-
-        self._rows = np.where(which, self._offset, self._rows)
-        self._fresh |= which
-        self._some_fresh = True
-
-    @property
-    def empty_traces(self):
-        """Boolean array ``(num_envs, num_monitors)``: true where a monitor has
-        read no letter since its last (re)start."""
-        return self._fresh
-
-    def finite_codes(self, mask=None):
-        """LTLf verdict codes (1 satisfied, 2 violated) of the monitors that
-        have read a letter since their (re)start and have that output, in the
-        environments where the boolean ``mask`` is true (all by default); 0
-        elsewhere.  Shape ``(num_envs, num_monitors)``; raises nothing, changes
-        nothing (:meth:`finish` is the checked version)."""
-        import numpy as np
-
-        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-        judged = selected[:, None] & ~self._fresh
-        return np.where(judged, self._finite_at[self._rows], 0).astype(np.int8)
-
-    @property
-    def states(self):
-        """Local state numbers, shape ``(num_envs, num_monitors)``."""
-        return (self._rows - self._offset) // self._width
-
-    @property
-    def verdicts(self):
-        """Verdict codes, shape ``(num_envs, num_monitors)``."""
-        return self._verdict_at[self._rows]
-
-    def encode(self, letters: Sequence[Letter]):
-        """Bitmasks over :attr:`atoms` for one letter per environment."""
-        import numpy as np
-
-        return np.asarray([self.encoder.encode(x) for x in letters], dtype=np.int64)
-
-    def step(self, letters, check: bool = True):
-        """Advance every monitor in every environment.
-
-        ``letters``: numpy int array of shape ``(num_envs,)`` with bitmasks over
-        :attr:`atoms` (see :meth:`encode`).  Returns the verdict codes.
-        ``check=False`` skips the range check, for letters from :meth:`encode` or
-        a :class:`LetterEncoder` over :attr:`atoms` (the check is a third of a step).
-        """
-        import numpy as np
-
-        letters = np.asarray(letters, dtype=np.int64)
-        if letters.shape != (self.num_envs,):
-            raise LetterError(f"expected {self.num_envs} letters, got an array of shape {letters.shape}")
-        if check and letters.size and (letters.min() < 0 or letters.max() >= 1 << len(self.atoms)):
-            raise LetterError(f"letter bitmasks must lie in [0, {1 << len(self.atoms)})")
-        if self._projection is not None:
-            local = self._projection[letters]
-        else:
-            local = np.stack([project_letters(letters, p) for p in self._positions], axis=1)
-        self._rows = self._next[self._rows + local]
-        if self._some_fresh:
-            self._fresh[:] = False
-            self._some_fresh = False
-        return self._verdict_at[self._rows]
-
-    def finish(self, mask=None):
-        """LTLf verdict codes of the traces read since each monitor's last
-        (re)start, shape ``(num_envs, num_monitors)``: 1 satisfied, 2
-        violated (:data:`VERDICT_CODES`); rows of environments outside the
-        boolean ``mask`` are 0.  Changes nothing.
-
-        Raises :class:`EmptyTraceError` if a selected monitor has read no
-        letter since its (re)start, :class:`NoFiniteOutputError` if some
-        machine has no LTLf output.
-        """
-        import numpy as np
-
-        if not self._has_finite.all():
-            missing = [m.formula for m, ok in zip(self.machines, self._has_finite) if not ok]
-            raise NoFiniteOutputError(f"no LTLf output in the machines of {missing}; "
-                                      "build them with monitor_automaton(f, finite=True)")
-        selected = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
-        empty = self._fresh & selected[:, None]
-        if empty.any():
-            pairs = [tuple(map(int, p)) for p in np.argwhere(empty)[:5]]
-            raise EmptyTraceError(f"finish() on empty traces (env, monitor) {pairs}: "
-                                  "LTLf has no verdict on the empty trace")
-        return np.where(selected[:, None], self._finite_at[self._rows], 0).astype(np.int8)
