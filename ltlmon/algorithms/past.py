@@ -121,10 +121,15 @@ def _observer(pasts: tuple[Formula, ...], alphabet: Alphabet) -> tuple[list, lis
             if node not in seen:
                 seen.add(node)
                 order.append(node)
-    # What a state remembers of the last position: every past subformula's value,
-    # and the value of every operand of Y and Z (what "yesterday" reads back).
+    # What a state remembers of the last position: the values that the next step
+    # reads back (each operand of Y and Z, each O H S T node's own value) and the
+    # outputs.  A Y or Z node itself is never read back: remembering it too would
+    # tell apart states that agree on everything to come (twice the raw states of
+    # a window O[0..n] a, all merged again by minimisation).
     operands = {n.children[0] for n in order if n.op in (fm.Y_OP, fm.Z_OP)}
-    memory = [n for n in order if n.op in fm.PAST_OPS or n in operands]
+    outputs_of = set(pasts)
+    memory = [n for n in order if n in operands or n in outputs_of
+              or n.op in (fm.O_OP, fm.H_OP, fm.S_OP, fm.T_OP)]
     program = _compile(order, memory, alphabet)
     where = {n: i for i, n in enumerate(order)}
     remembered = [where[n] for n in memory]
