@@ -7,8 +7,9 @@ syntax, atoms renamed) → ltlf2dfa's own parser and :class:`ltlf2dfa.base.MonaP
 binary (``mona -w -u -q``, the flags ltlf2dfa uses) → MONA's textual DFA, parsed
 here into a :class:`MonaDFA`.  ltlf2dfa's DOT/sympy conversion is not used, and
 neither is :func:`ltlf2dfa.ltlf2dfa.to_dfa` (it writes ``automa.mona`` into its own
-package directory and turns failures into a silent ``False``).  Only the LTLf
-parser is used: PPLTL (past operators) is never involved.
+package directory and turns failures into a silent ``False``).  :func:`mona_dfa` uses
+only the LTLf parser; pure-past formulas have their own pipeline, :func:`mona_ppltl_dfa`
+(see "Pure-past formulas (PPLTL)" below).
 
 How MONA's DFA relates to LTLf
 ------------------------------
@@ -35,6 +36,26 @@ is false, every ``all1 .. in $`` true, ``0 in A`` false and ltlf2dfa's weak next
 ``X a``, ``false`` reject it.  LTLf (and :func:`ltlmon.holds_finite`) gives the
 empty trace no meaning, so comparisons with ltlmon are on non-empty traces only,
 and sizes are compared "up to the empty trace" (:meth:`MonaDFA.minimal_size`).
+
+Pure-past formulas (PPLTL)
+--------------------------
+:func:`mona_ppltl_dfa` takes an ltlmon formula made of atoms, constants, Boolean
+operators and ``Y Z O H S T`` (bounded ``Y[n] O[a..b] H[a..b]`` are already
+``Y``/``Z`` chains in ltlmon's formulas) and runs it through ltlf2dfa's *PPLTL*
+parser and encoding instead: :func:`to_ppltl` writes it in ltlf2dfa's PPLTL syntax
+(``! & | -> <-> Y WY O H S P true false start``; ``P`` is the past release, ``WY`` the
+weak yesterday).  By default ``Z`` and ``T`` are rewritten by duality (``Z a = !Y !a``,
+``a T b = !(!a S !b)``) and ``xor`` as ``!(a <-> b)``; ``native=True`` writes ltlf2dfa's
+own ``WY`` and ``P`` instead (the tests check that both give the same automaton).
+
+A PPLTL formula is evaluated at the **last** position of the trace (ltlf2dfa's
+encoding starts at ``max($)``: atom ``a`` is ``max($) in A``, ``Y`` steps to
+``max($)-1`` and needs ``max($)>0``, ``S`` quantifies over ``0 .. max($)``), whereas
+ltlmon evaluates every formula at position 0, past operators looking back from
+there.  So the ltlmon formula with the same language as the PPLTL formula ``f`` is
+:func:`at_last_position` ``(f) = F(f & !X true)``: "at the position that has no next
+one, f" (``X`` is the strong next).  On the empty trace ``max($)`` does not exist and
+MONA's answer is again an artifact; compare sizes up to the empty trace.
 """
 
 from __future__ import annotations
@@ -190,9 +211,9 @@ def _ltlf_parser():
 MAX_COMMENT = 200
 
 
-def _program_from_text(text: str) -> str:
+def _program_from_text(text: str, parser=None) -> str:
     from ltlf2dfa.base import MonaProgram
-    program = MonaProgram(_ltlf_parser()(text)).mona_program()
+    program = MonaProgram((parser or _ltlf_parser())(text)).mona_program()
     first, newline, rest = program.partition("\n")
     if first.startswith("#") and len(first) > MAX_COMMENT:
         program = first[:MAX_COMMENT] + " ..." + newline + rest
@@ -424,4 +445,103 @@ def mona_dfa(f: Formula | str, timeout: float = DEFAULT_TIMEOUT) -> MonaDFA:
     ``timeout`` seconds, :class:`MonaError` if ltlf2dfa or MONA fails."""
     f = as_formula(f)
     program, variable_atoms = mona_program(f)
+    return parse_mona_output(run_mona(program, timeout), f, variable_atoms)
+
+
+# -- pure-past formulas (PPLTL) ---------------------------------------------------------
+
+#: the operators :func:`to_ppltl` accepts (besides atoms and constants)
+PPLTL_OPS = frozenset({fm.NOT, fm.AND, fm.OR, fm.IMPLIES, fm.EQUIV, fm.XOR,
+                       fm.Y_OP, fm.Z_OP, fm.O_OP, fm.H_OP, fm.S_OP, fm.T_OP})
+
+
+def is_pure_past(f: Formula | str) -> bool:
+    """Whether ``f`` has no future operator (atoms, constants, Boolean and past ones)."""
+    return all(n.op in PPLTL_OPS or not n.children for n in as_formula(f).subformulas())
+
+
+def at_last_position(f: Formula | str) -> Formula:
+    """``F(f & !X true)``: the ltlmon (LTLf) formula that says what the PPLTL formula
+    ``f`` says, "f holds at the last position of the trace" (see the module)."""
+    return fm.F(fm.And(as_formula(f), fm.Not(fm.X(fm.TRUE))))
+
+
+def to_ppltl(f: Formula | str, renaming: Mapping[str, str] | None = None, native: bool = False) -> str:
+    """The pure-past ``f`` in ltlf2dfa's PPLTL syntax, atoms renamed by ``renaming``
+    (default :func:`atom_renaming`), every operator application and operand
+    parenthesised (ltlf2dfa's PPLTL grammar puts ``S`` below ``P`` and binds ``S``'s
+    right operand as a unary formula: parentheses make all of that moot).
+
+    ``native=False`` (default): ``Z a`` as ``!Y !a`` and ``a T b`` as ``!(!a S !b)``;
+    ``native=True``: ltlf2dfa's ``WY a`` and ``a P b``.  ``a xor b`` is ``!(a <-> b)``.
+    ValueError for a formula with a future operator.  Iterative, like :func:`to_ltlf2dfa`."""
+    f = as_formula(f)
+    names = atom_renaming(f) if renaming is None else renaming
+    text: dict[Formula, str] = {}
+    for node in f.subformulas():  # post-order
+        op = node.op
+        k = [text[c] for c in node.children]
+        if op == fm.TRUE_OP:
+            s = "true"
+        elif op == fm.FALSE_OP:
+            s = "false"
+        elif op == fm.AP:
+            s = names[node.name]
+        elif op == fm.NOT:
+            s = f"!({k[0]})"
+        elif op == fm.AND:
+            s = "(" + " & ".join(f"({x})" for x in k) + ")"
+        elif op == fm.OR:
+            s = "(" + " | ".join(f"({x})" for x in k) + ")"
+        elif op == fm.IMPLIES:
+            s = f"(({k[0]}) -> ({k[1]}))"
+        elif op == fm.EQUIV:
+            s = f"(({k[0]}) <-> ({k[1]}))"
+        elif op == fm.XOR:
+            s = f"!(({k[0]}) <-> ({k[1]}))"
+        elif op == fm.Y_OP:
+            s = f"Y({k[0]})"
+        elif op == fm.Z_OP:
+            s = f"WY({k[0]})" if native else f"!(Y(!({k[0]})))"
+        elif op == fm.O_OP:
+            s = f"O({k[0]})"
+        elif op == fm.H_OP:
+            s = f"H({k[0]})"
+        elif op == fm.S_OP:
+            s = f"(({k[0]}) S ({k[1]}))"
+        elif op == fm.T_OP:
+            s = f"(({k[0]}) P ({k[1]}))" if native else f"!((!({k[0]})) S (!({k[1]})))"
+        else:
+            raise ValueError(f"not a pure-past formula: {op!r} in {f}")
+        text[node] = s
+    return text[f]
+
+
+@functools.lru_cache(maxsize=1)
+def _ppltl_parser():
+    from ltlf2dfa.parser.ppltl import PPLTLParser
+    return PPLTLParser()
+
+
+def mona_ppltl_program(f: Formula | str, native: bool = False) -> tuple[str, dict[str, str]]:
+    """The MONA program ltlf2dfa writes for the pure-past ``f`` (parsed from
+    :func:`to_ppltl`'s text by ltlf2dfa's PPLTL parser), and the renaming MONA
+    variable → ltlmon atom."""
+    f = as_formula(f)
+    renaming = atom_renaming(f)
+    text = to_ppltl(f, renaming, native)
+    try:
+        program = _with_deep_stack(_program_from_text, text, _ppltl_parser())
+    except Exception as e:
+        raise MonaError(f"ltlf2dfa could not translate {f}: {type(e).__name__}: {e}") from e
+    return program, {safe.upper(): name for name, safe in renaming.items()}
+
+
+def mona_ppltl_dfa(f: Formula | str, timeout: float = DEFAULT_TIMEOUT, native: bool = False) -> MonaDFA:
+    """MONA's minimal DFA for the pure-past formula ``f`` read as PPLTL: it accepts
+    the traces at whose *last* position ``f`` holds, the language of
+    :func:`at_last_position` ``(f)`` in ltlmon (the DFA's :attr:`MonaDFA.formula` is
+    ``f`` itself).  Errors as :func:`mona_dfa`; ValueError for a future operator."""
+    f = as_formula(f)
+    program, variable_atoms = mona_ppltl_program(f, native)
     return parse_mona_output(run_mona(program, timeout), f, variable_atoms)

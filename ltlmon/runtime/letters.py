@@ -10,6 +10,7 @@ A letter is an int bitmask over an ordered tuple of atoms (bit ``i`` is atom
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from operator import itemgetter
 from typing import Union
 
 from ..errors import LetterError, did_you_mean
@@ -49,9 +50,25 @@ class LetterEncoder:
         self.allow_unknown = allow_unknown
         self.missing_as_false = missing_as_false
         self.known = frozenset(self.atoms) | frozenset(ignored)
+        # The dict hot path (also Monitor.step's): ``values_of(d)``, our atoms' values
+        # in one C call, and ``known_codes``, the bitmask of each tuple of values seen
+        # (labels are mostly bools: a few tuples; at most 4096 kept).
+        n = len(self.atoms)
+        self.values_of = itemgetter(*self.atoms) if n > 1 else (
+            (lambda d, a=self.atoms[0]: (d[a],)) if n == 1 else (lambda d: ()))
+        self.known_codes: dict[tuple, int] = {}
 
     def encode(self, letter: Letter) -> int:
         """The bitmask of ``letter``; raises :class:`LetterError` on bad input."""
+        if type(letter) is dict:
+            try:
+                code = self.known_codes.get(self.values_of(letter))
+            except (KeyError, TypeError):  # a missing atom, unhashable values: the full path
+                code = None
+            if code is not None and (len(letter) == len(self.atoms) or self.allow_unknown
+                                     or self.known.issuperset(letter)):
+                return code
+            return self._encode_dict(letter)
         if isinstance(letter, bool):
             raise LetterError(f"a letter cannot be a bool ({letter!r}); use a set, mapping or int bitmask")
         if isinstance(letter, int):
@@ -59,30 +76,45 @@ class LetterEncoder:
                 raise LetterError(f"letter bitmask {letter} out of range for {len(self.atoms)} atoms "
                                   f"{list(self.atoms)}")
             return letter
-        bit = self.bit
-        value = 0
-        if isinstance(letter, dict):
-            # hot path (the RL wrappers' labels): look up our atoms only, then check the other keys
-            try:
-                for name, b in bit.items():
-                    if letter[name]:
-                        value |= b
-            except KeyError:
-                if not self.allow_unknown and not self.known.issuperset(letter):
-                    self._unknown(letter)  # a typo is the likelier cause of a missing atom
-                if not self.missing_as_false:
-                    missing = [a for a in self.atoms if a not in letter]
-                    raise LetterError(f"missing atoms {missing} in letter {letter!r} "
-                                      "(pass missing_as_false=True to treat them as false)") from None
-                value = sum(b for name, b in bit.items() if letter.get(name))
-            else:
-                if len(letter) == len(bit):  # every atom found and nothing else
-                    return value
-            if not self.allow_unknown and not self.known.issuperset(letter):
-                self._unknown(letter)
-            return value
         if isinstance(letter, Mapping):
             return self.encode(dict(letter))
+        return self._encode_atoms(letter)
+
+    def _encode_dict(self, letter: dict) -> int:
+        """:meth:`encode` of a dict, checked, and its bitmask remembered for its values."""
+        bit = self.bit
+        value = 0
+        try:  # look up our atoms only, then check the other keys
+            for name, b in bit.items():
+                if letter[name]:
+                    value |= b
+        except KeyError:
+            if not self.allow_unknown and not self.known.issuperset(letter):
+                self._unknown(letter)  # a typo is the likelier cause of a missing atom
+            if not self.missing_as_false:
+                missing = [a for a in self.atoms if a not in letter]
+                raise LetterError(f"missing atoms {missing} in letter {letter!r} "
+                                  "(pass missing_as_false=True to treat them as false)") from None
+            value = sum(b for name, b in bit.items() if letter.get(name))
+        else:
+            self._remember(letter, value)
+            if len(letter) == len(bit):  # every atom found and nothing else
+                return value
+        if not self.allow_unknown and not self.known.issuperset(letter):
+            self._unknown(letter)
+        return value
+
+    def _remember(self, letter: dict, value: int) -> None:
+        if len(self.known_codes) < 4096:
+            try:
+                self.known_codes[self.values_of(letter)] = value
+            except TypeError:  # unhashable values: not remembered
+                pass
+
+    def _encode_atoms(self, letter) -> int:
+        """:meth:`encode` of an iterable of true atoms."""
+        bit = self.bit
+        value = 0
         if isinstance(letter, str):
             raise LetterError(f"a letter is a set of true atoms, not the string {letter!r}")
         try:

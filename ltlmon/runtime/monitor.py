@@ -53,6 +53,7 @@ class Monitor:
         self.atoms: tuple[str, ...] = machine.atoms
         self.encoder = LetterEncoder(self.atoms, allow_unknown, missing_as_false)
         self._width = machine.alphabet.num_letters
+        self._num_atoms = len(self.atoms)
         # One state more than the machine's: a copy of the initial state that only
         # reset() enters, so that "no letter read yet" costs the hot path no store.
         self._fresh_state = n = len(machine.verdicts)
@@ -111,6 +112,13 @@ class Monitor:
         """Read one letter; return the verdict of the prefix read so far."""
         if type(letter) is int and 0 <= letter < self._width:
             state = self._table[self._state * self._width + letter]
+        elif type(letter) is dict and (len(letter) == self._num_atoms or self.encoder.allow_unknown):
+            # the labels' hot path: the bitmask of these values, seen before (LetterEncoder)
+            try:
+                code = self.encoder.known_codes[self.encoder.values_of(letter)]
+            except (KeyError, TypeError):
+                code = self.encoder.encode(letter)
+            state = self._table[self._state * self._width + code]
         else:
             state = self._table[self._state * self._width + self.encoder.encode(letter)]
         self._state = state
