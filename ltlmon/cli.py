@@ -23,7 +23,7 @@ from .algorithms.monitor import monitor_automaton
 from .algorithms.translate import TYPES, translate
 from .errors import LTLError, LTLSyntaxError, TranslationError
 from .io import render, to_dot, to_json
-from .io.textfile import read_lines, read_raw_lines
+from .io.textfile import MAX_FILE, read_lines, read_raw_lines
 from .logic.formula import Formula
 from .logic.parser import parse
 from .runtime.costs import CostModel
@@ -98,7 +98,7 @@ def _items(args: argparse.Namespace) -> list[Item]:
         items.append(Item(_parse_at(text, "formula"), text))
     for path in args.file or ():
         name = "<stdin>" if path == "-" else path
-        for number, line in read_lines(path):
+        for number, line in read_lines(path, limit=MAX_FILE):
             text = line.strip()
             if text and not text.startswith("#"):
                 items.append(Item(_parse_at(text, f"{name}:{number}"), text, f"{name}:{number}"))

@@ -11,8 +11,9 @@ from typing import Sequence
 
 from ltlmon import LTLError
 
+from .paths import check_inside
 from .registry import ENVS, METHODS
-from .evaluation import evaluate, format_table, save_evaluation
+from .evaluation import MANUAL_EVAL, evaluate, format_table, plain_eval_stem, save_evaluation
 from .training import VEC_ENVS, RunConfig, TrainingInterrupted, train
 
 
@@ -33,9 +34,30 @@ def _key_values(items: list[str] | None, flag: str) -> dict:
     return options
 
 
+def _at_least(value: int | None, least: int, flag: str) -> None:
+    """Refuse ``flag``'s ``value`` below ``least`` (None: not given), as one line naming the flag."""
+    if value is not None and value < least:
+        what = "positive" if least == 1 else f"{least} or more"
+        raise ValueError(f"{flag} must be {what}, not {value}")
+
+
+def _writable_folder(path: Path, flag: str) -> Path:
+    """``path`` as an output folder (created): a one-line error when it is a file or cannot be made."""
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{flag} {path}: not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"{flag} {path}: cannot create the folder: {error.strerror or error}") from None
+    return path
+
+
 def cmd_train(args: argparse.Namespace) -> int:
     from .registry import resolve_spec
 
+    for value, least, flag in ((args.steps, 1, "--steps"), (args.seed, 0, "--seed"), (args.n_envs, 1, "--n-envs"),
+                               (args.checkpoint_every, 0, "--checkpoint-every"), (args.threads, 1, "--threads")):
+        _at_least(value, least, flag)
     spec = str(resolve_spec(args.spec)) if args.spec else ""
     limits = {k: float(v) for k, v in _key_values(args.limit, "--limit").items()}
     config = RunConfig(env=args.env, method=args.method, spec=spec, steps=args.steps, seed=args.seed,
@@ -58,24 +80,37 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
+    _at_least(args.episodes, 1, "--episodes")
     result = evaluate(args.run_dir, episodes=args.episodes, deterministic=not args.stochastic,
                       policy="random" if args.random else "model", unsafe_load=args.unsafe_load)
     print(format_table(result))
-    save_evaluation(args.run_dir, result, "eval-random" if args.random else "eval")
+    stem = "eval-random" if args.random else plain_eval_stem(args.run_dir)
+    path = save_evaluation(args.run_dir, result, stem)
+    if stem != "eval":
+        print(f"wrote {path}" + (" (the sweep's eval.json is kept: its figures are the experiment's)"
+                                 if stem == MANUAL_EVAL else ""))
     return 0
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
     from .sweep.backends import make_backend
 
+    _at_least(args.jobs, 1, "--jobs")
+    _at_least(args.cpus_per_run, 1, "--cpus-per-run")
+    if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise ValueError(f"--out {args.out}: not a directory")
     backend = make_backend(args.backend, jobs=args.jobs, address=args.address, cpus_per_run=args.cpus_per_run)
     if not args.aggregate_only:
         backend.warm_up()      # Ray starts while the experiment is loaded and its runs looked up
     from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
 
     exp = Experiment.load(args.config)
-    out = Path(args.out or Path("results") / exp.name)
-    out.mkdir(parents=True, exist_ok=True)
+    if args.out:
+        out = Path(args.out)
+    else:   # the name is a plain name (checked at load): results/<name> stays in results/
+        out = Path("results") / exp.name
+        check_inside(out, "results", "the experiment's folder")
+    _writable_folder(out, "--out")
     failed = None
     if not args.aggregate_only:
         try:
@@ -99,11 +134,16 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from .compare import compare_rows, format_comparison, load_row, tests_json
 
+    if args.json and Path(args.json).is_dir():
+        raise ValueError(f"--json {args.json}: is a directory; give a file name")
     row, baselines = load_row(args.row), [load_row(b) for b in args.baselines]
     tests = compare_rows(row, baselines)
     print(format_comparison(row, baselines, tests), end="")
     if args.json:
-        Path(args.json).write_text(tests_json(tests))
+        try:
+            Path(args.json).write_text(tests_json(tests))
+        except OSError as error:
+            raise ValueError(f"--json {args.json}: cannot write: {error.strerror or error}") from None
     return 0
 
 

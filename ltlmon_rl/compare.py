@@ -13,7 +13,9 @@ each of the others on every metric both have (reward, task progress, each
 measured rule's violation rate).  Rows evaluated on another environment, or on
 other evaluation episodes, are refused: their means would not measure the same
 thing.  Budgets may differ (a longer run against a shorter one); the header
-shows each row's.
+shows each row's.  A seed whose ``eval.json`` is damaged, lacks a key the tests
+read, or does not verify (:func:`ltlmon_rl.evaluation.read_evaluation`) is refused
+with one line naming the file and key, rather than dropped from a mean.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .evaluation import read_evaluation
 from .statistics import t_cell, welch_test
 
 __all__ = ["Row", "compare_rows", "format_comparison", "load_row", "tests_json", "welch_pair"]
@@ -34,6 +37,10 @@ __all__ = ["Row", "compare_rows", "format_comparison", "load_row", "tests_json",
 PROGRESS = {"goals_mean": "goals", "collision_rate": "collision rate", "distance_mean": "distance (m)",
             "route_completion_mean": "route completion", "mean_speed_mean": "speed (m/s)",
             "mean_lane_deviation_mean": "lane deviation (m)", "collisions_mean": "collisions"}
+
+
+#: what a row's every ``eval.json`` must hold
+ROW_KEYS = ("env", "seed", "train_steps", "episodes", "reward_mean", "violation_rate")
 
 
 def _values(evals: Sequence[dict], key: str, rule: str | None) -> list[float]:
@@ -96,7 +103,7 @@ def load_row(path: str | Path) -> Row:
     if not found:
         raise ValueError(f"{path}: no finished run of {label!r} in {folder} "
                          f"(no runs/{label}-s<seed>/eval.json)")
-    return Row(folder, label, [json.loads((d / "eval.json").read_text()) for _, d in found])
+    return Row(folder, label, [read_evaluation(d / "eval.json", ROW_KEYS) for _, d in found])
 
 
 def _episode_seeds(row: Row) -> list[int] | None:

@@ -7,11 +7,24 @@ scripted controller) on an environment built by
 :func:`evaluate` does both for a trained run directory.  Episode ``i`` starts
 from ``reset(seed=seed + i)``, so every policy evaluated with the same seed
 meets the same layouts (Zones) or traffic (driving).
+
+Results that verify: :func:`save_evaluation` writes ``eval.json`` atomically
+(:mod:`ltlmon_rl.atomic`) with the sha256 of its per-episode records
+(:data:`DIGEST`), and :func:`read_evaluation` reads one back only if its records
+still match the digest and its summary (``reward_mean``, the violation rates, ...)
+is what :func:`summarise` computes from them; anything else is a one-line
+:class:`UnverifiedResult` naming the file and the key.  An ``eval.json`` written
+before digests is read by recomputation only: where its records carry what
+:func:`run_episodes` records, its summary is recomputed from them and compared;
+others (hand-made summaries) are read as they are.  The run cache
+(:mod:`ltlmon_rl.sweep.cache`) reuses none without a digest.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import json
 import math
 from collections.abc import Callable, Sequence
@@ -24,11 +37,19 @@ import numpy as np
 from ltlmon import CostModel, Rule, as_formula
 
 from .normalization import FILE as NORMALIZE_FILE
-from .training import RunConfig, Settings, dropped_rules, make_env, rules_of
+from .training import RunConfig, Settings, dropped_rules, make_env, read_config, rules_of
 from .wrapper import LTLCostWrapper, charge, layers
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
+
+#: the key of ``eval.json`` holding the sha256 of its ``per_episode`` records (:func:`episodes_digest`)
+DIGEST = "per_episode_sha256"
+#: what a table row needs of an ``eval.json`` (what :func:`evaluate` always writes)
+SUMMARY_KEYS = ("train_steps", "episodes", "reward_mean", "length_mean", "cost_mean", "violation_rate", "lambda")
+#: the fields of a per-episode record other than the env's own episode metrics
+_RECORD_FIELDS = {"seed", "reward", "length", "goals", "collision", "blocked_start", "green_start", "violated",
+                  "shield_interventions", "cost"}
 
 
 def run_episodes(env: Any, policy: Policy, rules: list[str], episodes: int, seed: int,
@@ -123,8 +144,19 @@ def summarise(records: list[dict], rules: list[str], env: str, watched: Sequence
 
 def run_settings(run: Path, config: RunConfig) -> Settings:
     """The effective settings a run trained with (its ``settings.json``), else the config's today."""
-    path = run / "settings.json"
-    return Settings(**json.loads(path.read_text())) if path.exists() else config.settings()
+    from .atomic import DamagedFile, read_json_object
+
+    path = Path(run) / "settings.json"
+    if not path.exists():
+        return config.settings()
+    data = read_json_object(path, ("n_envs", "vec_env", "normalize", "algo"), "the run's settings")
+    unknown = sorted(set(data) - {"n_envs", "vec_env", "normalize", "algo"})
+    if unknown:
+        raise DamagedFile(f"{path}: unknown key {unknown[0]!r}")
+    if not isinstance(data["normalize"], dict) or not isinstance(data["algo"], dict):
+        raise DamagedFile(f"{path}: {'normalize' if not isinstance(data['normalize'], dict) else 'algo'} "
+                          "must be an object")
+    return Settings(**data)
 
 
 def load_trained(run: str | Path, seed: int = 10_000, unsafe_load: bool = False
@@ -133,15 +165,29 @@ def load_trained(run: str | Path, seed: int = 10_000, unsafe_load: bool = False
     env, and the observation normaliser with the run's frozen training statistics (the
     identity when it trained without); the model is loaded without unpickling unless
     ``unsafe_load`` (:func:`ltlmon_rl.model_io.load_model`)."""
-    from .model_io import load_model
+    from .atomic import DamagedFile
+    from .model_io import load_model, saved_stats
     from .normalization import FrozenObsNormalizer
 
     run = Path(run)
-    config = RunConfig(**json.loads((run / "config.json").read_text()))
+    config = read_config(run)
+    settings = run_settings(run, config)
+    model_path = run / "model.zip"
     env = make_env(RunConfig(**{**asdict(config), "seed": seed}), evaluation=True)
-    model = load_model(run / "model.zip", env, config, settings=run_settings(run, config), unsafe=unsafe_load)
-    stats = run / NORMALIZE_FILE
-    normalize = FrozenObsNormalizer(stats) if stats.exists() else (lambda obs: obs)
+    model = load_model(model_path, env, config, settings=settings, unsafe=unsafe_load)
+    stats = saved_stats(model_path)       # the zip's own, else normalize.json beside it (older runs)
+    if stats is None:
+        if settings.normalize.get("observations"):
+            # without them the policy would see raw observations: wrong figures, without a word
+            raise FileNotFoundError(f"{run / NORMALIZE_FILE}: missing; {run} was trained on normalised "
+                                    "observations and cannot be evaluated without the statistics it was trained "
+                                    "with (restore the file, or train the run again)")
+        return config, env, model, (lambda obs: obs)
+    normalize = FrozenObsNormalizer(*stats)
+    size = int(np.prod(env.observation_space.shape))
+    if normalize.enabled and len(normalize.mean) > size:
+        raise DamagedFile(f"{stats[1]}: statistics of {len(normalize.mean)} observation entries do not fit the "
+                          f"run's {size}")
     return config, env, model, normalize
 
 
@@ -194,20 +240,161 @@ def _measurable(rules: Sequence[Rule], env: Any) -> tuple[list[Rule], list[str]]
 
 
 def save_evaluation(run: str | Path, result: dict, stem: str = "eval") -> Path:
-    """Write ``result`` (from :func:`evaluate`) into ``run`` as ``<stem>.json`` and a one-row
-    ``<stem>.csv`` (the scalars, and per rule its violation rate, cost and λ); returns the JSON path."""
+    """Write ``result`` (from :func:`evaluate`) into ``run`` as ``<stem>.json``, with the digest of
+    its per-episode records (:data:`DIGEST`, added to ``result``), and a one-row ``<stem>.csv``
+    (the scalars, and per rule its violation rate, cost and λ); returns the JSON path.  Both
+    are replaced atomically, the JSON last: a run counts as evaluated once it is in place."""
+    from .atomic import write_text_atomic
+
     run = Path(run)
     path = run / f"{stem}.json"
-    path.write_text(json.dumps(result, indent=2) + "\n")
+    if "per_episode" in result:
+        result[DIGEST] = episodes_digest(result["per_episode"])
     flat = {k: v for k, v in result.items() if not isinstance(v, (dict, list))}
     for group in ("violation_rate", "rule_cost", "lambda"):
         for rule, value in result[group].items():
             flat[f"{group}/{rule}"] = value
-    with (run / f"{stem}.csv").open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(flat))
-        writer.writeheader()
-        writer.writerow(flat)
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=list(flat))
+    writer.writeheader()
+    writer.writerow(flat)
+    write_text_atomic(run / f"{stem}.csv", table.getvalue())
+    write_text_atomic(path, json.dumps(result, indent=2) + "\n")
     return path
+
+
+#: the stem a plain ``ltlmon-rl eval`` of a sweep's run writes instead of ``eval`` (:func:`plain_eval_stem`)
+MANUAL_EVAL = "eval-manual"
+
+
+def plain_eval_stem(run: str | Path) -> str:
+    """Where a plain ``ltlmon-rl eval`` of ``run`` writes: ``eval``, or :data:`MANUAL_EVAL`
+    beside it when ``run`` belongs to a sweep (its ``eval.json`` has a ``run_key`` or
+    ``cached_from``, or a sweep's status file is there): the sweep's ``eval.json`` is what
+    its tables and run cache read, and another evaluation (other episodes, a stochastic
+    policy) written over it, without its key, would be taken for it."""
+    from .atomic import DamagedFile, read_json
+
+    run = Path(run)
+    if (run / ".sweep-status.json").exists():
+        return MANUAL_EVAL
+    try:
+        existing = read_json(run / "eval.json")
+    except FileNotFoundError:
+        return "eval"
+    except DamagedFile:
+        return MANUAL_EVAL if (run / "train.log").exists() else "eval"
+    return MANUAL_EVAL if isinstance(existing, dict) and ("run_key" in existing or "cached_from" in existing) \
+        else "eval"
+
+
+def episodes_digest(records: Any) -> str:
+    """The sha256 (hex) of per-episode records, as canonical JSON (sorted keys, no spaces)."""
+    text = json.dumps(records, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+class UnverifiedResult(ValueError):
+    """An ``eval.json`` that does not verify (see the module docstring); the message names the file and key."""
+
+
+def read_evaluation(path: str | Path, required: Sequence[str] = (), require_digest: bool = False) -> dict:
+    """The ``eval.json`` at ``path`` if it verifies (:func:`check_evaluation`) and has the keys
+    ``required``; else :class:`ltlmon_rl.atomic.DamagedFile` (unreadable, truncated, no JSON
+    object, a key missing) or :class:`UnverifiedResult`, one line naming the file and key."""
+    from .atomic import read_json_object
+
+    result = read_json_object(path, required, "the evaluation")
+    check_evaluation(result, path, require_digest=require_digest)
+    return result
+
+
+def check_evaluation(result: dict, where: str | Path, require_digest: bool = False) -> str:
+    """Check an ``eval.json``'s contents (read from ``where``): ``"verified"`` when its records
+    match its digest and its summary is recomputed from them, ``"recomputed"`` for one written
+    before digests whose summary is recomputed from its records, ``"unchecked"`` for one whose
+    records (if any) do not carry what :func:`run_episodes` records; else
+    :class:`UnverifiedResult`.  ``require_digest``: refuse one without a digest."""
+    from .atomic import DamagedFile
+
+    if "train_steps" in result and (isinstance(result["train_steps"], bool)
+                                    or not isinstance(result["train_steps"], int)):
+        raise DamagedFile(f"{where}: train_steps must be an integer, not {result['train_steps']!r}")
+    for key in ("violation_rate", "rule_cost", "lambda"):
+        if key in result and not isinstance(result[key], dict):
+            raise DamagedFile(f"{where}: {key} must be an object of rules, not {type(result[key]).__name__}")
+    records = result.get("per_episode")
+    if records is not None and not (isinstance(records, list) and all(isinstance(r, dict) for r in records)):
+        raise DamagedFile(f"{where}: per_episode must be a list of records")
+    if DIGEST in result:
+        if records is None:
+            raise UnverifiedResult(f"{where}: it has a {DIGEST} but no per_episode records")
+        if result[DIGEST] != episodes_digest(records):
+            raise UnverifiedResult(f"{where}: its per_episode records do not match their digest ({DIGEST}): "
+                                   "edited or damaged")
+        state = "verified"
+    elif require_digest:
+        raise UnverifiedResult(f"{where}: no {DIGEST} (written before results carried digests, or edited)")
+    elif records is not None and records and all({"reward", "length", "cost", "violated"} <= set(r)
+                                                   for r in records):
+        state = "recomputed"
+    else:
+        return "unchecked"
+    for key, stored, computed in _recomputed(result):
+        if not _same(stored, computed):
+            shown = f"{computed:.6g}" if isinstance(computed, float) else repr(computed)
+            raise UnverifiedResult(f"{where}: {key} is {stored!r} but its per_episode records give {shown}")
+    return state
+
+
+def _same(stored: Any, computed: Any) -> bool:
+    if isinstance(stored, bool) or not isinstance(stored, (int, float)):
+        return False
+    if isinstance(computed, float) and math.isnan(computed):
+        return isinstance(stored, float) and math.isnan(stored)
+    return math.isclose(stored, computed, rel_tol=1e-9, abs_tol=1e-12)
+
+
+def _recomputed(result: dict):
+    """``(key, stored, recomputed)`` for each summary value of ``result`` that its
+    ``per_episode`` records determine (as :func:`summarise` computes it); a dict-valued key
+    (``violation_rate``) as ``violation_rate[rule]``."""
+    import warnings
+
+    records = result["per_episode"]
+    if "episodes" in result:
+        yield "episodes", result["episodes"], len(records)
+    if not records:
+        return
+
+    def column(field: str):
+        return [r[field] for r in records] if all(field in r for r in records) else None
+
+    def mean(values) -> float:
+        with warnings.catch_warnings():       # a metric no episode reported: NaN, as summarise wrote it
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return float(np.mean(values))
+
+    scalars = [("reward_mean", "reward", mean), ("reward_std", "reward", lambda v: float(np.std(v))),
+               ("length_mean", "length", mean), ("shield_interventions_mean", "shield_interventions", mean),
+               ("collision_rate", "collision", mean), ("goals_mean", "goals", mean)]
+    for key, field, statistic in scalars:
+        values = column(field)
+        if key in result and values is not None:
+            yield key, result[key], statistic(values)
+    costs, violated = column("cost"), column("violated")
+    if costs is not None and "lambda" in result and "cost_mean" in result and all(
+            isinstance(c, dict) and set(result["lambda"]) <= set(c) for c in costs):
+        yield "cost_mean", result["cost_mean"], mean([sum(c[k] for k in result["lambda"]) for c in costs])
+    for group, values in (("rule_cost", costs), ("violation_rate", violated)):
+        if values is None or not isinstance(result.get(group), dict):
+            continue
+        for rule, stored in result[group].items():
+            if all(isinstance(v, dict) and rule in v for v in values):
+                yield f"{group}[{rule}]", stored, mean([v[rule] for v in values])
+    for field in records[0]:
+        if field not in _RECORD_FIELDS and f"{field}_mean" in result:
+            yield f"{field}_mean", result[f"{field}_mean"], mean([r[field] for r in records if field in r])
 
 
 def format_table(result: dict) -> str:

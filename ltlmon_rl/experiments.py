@@ -47,7 +47,6 @@ and ``pareto.png`` (reward and task progress against violations, per seed).
 from __future__ import annotations
 
 import csv
-import json
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,6 +55,7 @@ import numpy as np
 
 from ltlmon.io.textfile import read_text
 
+from .paths import check_inside, check_plain_name
 from .registry import METHODS, resolve_spec
 from .compare import PROGRESS, tests_json, welch_pair
 from .statistics import t_cell
@@ -120,7 +120,8 @@ _KIND_NAMES = {str: "a string", int: "an integer", dict: "a table", list: "a lis
 #: what the lists hold, and its name in an error
 _LIST_ITEMS: dict[str, tuple[type, str]] = {"seeds": (int, "integers"), "drop": (str, "rule names")}
 #: the least value of a count, and its name in an error
-_MINIMUM: dict[str, tuple[int, str]] = {"episodes": (1, "positive"), "checkpoint_every": (0, "0 or more")}
+_MINIMUM: dict[str, tuple[int, str]] = {"steps": (1, "positive"), "episodes": (1, "positive"),
+                                        "checkpoint_every": (0, "0 or more"), "n_envs": (1, "positive")}
 
 
 @dataclass
@@ -150,8 +151,19 @@ class Experiment:
         for key, (least, name) in _MINIMUM.items():
             if key in data and data[key] < least:
                 raise ValueError(f"{path}: {key} must be {name}, not {data[key]}")
+        # the name and the labels become folders: plain names only, so that nothing is written
+        # (or, with --force, deleted) outside the output folder
+        check_plain_name(data["name"], "name", str(path), "the folder results/<name>")
+        seeds = data["seeds"]
+        negative = [s for s in seeds if s < 0]
+        if negative:
+            raise ValueError(f"{path}: seeds must be 0 or more, not {negative[0]}")
+        twice = sorted({s for s in seeds if seeds.count(s) > 1})
+        if twice:
+            raise ValueError(f"{path}: seeds lists {twice[0]} twice (each seed is one run folder)")
         for i, m in enumerate(data["methods"]):
             _check_table(m, _METHOD_KEYS, ("label", "method"), f"{path}: methods[{i}]")
+            check_plain_name(m["label"], "label", f"{path}: methods[{i}]", "the folder runs/<label>-s<seed>")
         labels = [m["label"] for m in data["methods"]]
         twice = sorted({label for label in labels if labels.count(label) > 1})
         if twice:
@@ -192,7 +204,7 @@ def jobs_of(exp: Experiment, out: str | Path, labels: list[str] | None = None, t
                                algo=dict(entry.algo), limits={k: float(v) for k, v in entry.limits.items()},
                                drop_rules=list(entry.drop), shield=dict(entry.shield),
                                observe_automaton=entry.observe_automaton)
-            directory = run_dir(out, entry, seed)
+            directory = check_inside(run_dir(out, entry, seed), out / "runs", "the run folder")
             source = str(run_dir(Path(exp.continue_from), entry, seed)) if exp.continue_from else ""
             jobs.append(RunJob(name=directory.name, origin=f"{exp.name}'s {entry.label!r}", config=config,
                                directory=str(directory), episodes=exp.episodes,
@@ -210,7 +222,8 @@ def run_experiment(exp: Experiment, out: str | Path, jobs: int = 2, labels: list
     :class:`RunFailed` at the end if some runs failed (the others still ran)."""
     backend = backend if backend is not None else LocalBackend(jobs)
     sweep = jobs_of(exp, out, labels, threads=backend.cpus_per_run)
-    run_sweep(sweep, backend, cache_root=Path(out).resolve().parent if cache else None, force=force)
+    run_sweep(sweep, backend, cache_root=Path(out).resolve().parent if cache else None, force=force,
+              root=Path(out) / "runs")
 
 
 def _progress(directory: Path) -> list[dict[str, float]]:
@@ -252,14 +265,31 @@ def _row(cells: list[str]) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
-def load_runs(exp: Experiment, out: str | Path) -> list[tuple[MethodEntry, list[dict]]]:
+def load_runs(exp: Experiment, out: str | Path, required: tuple[str, ...] = (),
+              problems: list[str] | None = None) -> list[tuple[MethodEntry, list[dict]]]:
     """Per method (config order), the ``eval.json`` of each finished seed, with the
-    training wall time and training violation rates added; methods without one left out."""
+    training wall time and training violation rates added; methods without one left out.
+    An ``eval.json`` that is damaged, lacks a key of ``required`` or does not verify
+    (:func:`ltlmon_rl.evaluation.read_evaluation`) counts as unfinished: left out, and
+    the reason (one line naming the file and key) added to ``problems``."""
+    from .atomic import DamagedFile
+    from .evaluation import UnverifiedResult, read_evaluation
+
     out = Path(out)
     rows = []
     for entry in exp.methods:
-        done = [run_dir(out, entry, s) for s in exp.seeds if (run_dir(out, entry, s) / "eval.json").exists()]
-        evals = [json.loads((d / "eval.json").read_text()) for d in done]
+        done, evals = [], []
+        for seed in exp.seeds:
+            path = run_dir(out, entry, seed) / "eval.json"
+            if not path.exists():
+                continue
+            try:
+                evals.append(read_evaluation(path, required))
+            except (DamagedFile, UnverifiedResult) as error:
+                if problems is not None:
+                    problems.append(str(error))
+                continue
+            done.append(path.parent)
         for e, d in zip(evals, done):
             e["train_seconds"] = train_seconds(d)
             e["training_violation_rate"] = training_violation_rates(d)
@@ -312,8 +342,15 @@ def _test_cell(test: dict) -> str:
 def aggregate(exp: Experiment, out: str | Path) -> str:
     """``table.md``, ``results.csv`` and ``tests.json`` from the finished runs; returns the
     main table (Markdown).  Cells are the mean over seeds and its 95% Student-t interval."""
+    import sys
+
+    from .evaluation import SUMMARY_KEYS
+
     out = Path(out)
-    rows = load_runs(exp, out)
+    problems: list[str] = []
+    rows = load_runs(exp, out, SUMMARY_KEYS, problems)
+    for problem in problems:       # counted as unfinished (a sweep evaluates it anew): not a silent gap
+        print(f"ltlmon-rl: warning: {problem}; left out of the table", file=sys.stderr)
     rules = _rules(rows)
     extra = [k for k in PROGRESS if rows and k in rows[0][1][0]]
     header = ["method", "seeds", "steps", "train time (s)", "reward"] + [PROGRESS[k] for k in extra] + ["length", "cost"]
@@ -339,6 +376,9 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         training_lines.append(_row([label] + training))
         records.append(dict(zip(header, cells)) | {f"{r} training viol.": t for r, t in zip(rules, training)})
     table = "\n".join(lines) + "\n"
+    if problems:
+        table += ("\nLeft out (their eval.json is damaged or does not verify; the experiment run again "
+                  "evaluates them anew):\n\n" + "".join(f"- {problem}\n" for problem in problems))
     metrics = ["reward_mean"] + extra
     tests = comparisons(rows, rules, metrics, spec=exp.spec)
     test_keys = [f"{r} viol." for r in rules] + metrics
@@ -458,7 +498,9 @@ def plot(exp: Experiment, out: str | Path) -> list[Path]:
     out = Path(out)
     colours = {entry.label: f"C{i}" for i, entry in enumerate(exp.methods)}
     series = _curves(exp, out)
-    rows = load_runs(exp, out)   # every finished run's eval.json, read once for the rules and the Pareto plot
+    from .evaluation import SUMMARY_KEYS
+
+    rows = load_runs(exp, out, SUMMARY_KEYS)   # every finished run's eval.json, read once for the rules and Pareto plot
     rules = _plotted_rules(rows)
     keys = ["rollout/ep_rew_mean"] + [f"cost/{r}/violation_rate" for r in rules] + [f"lagrange/{r}" for r in rules]
     keys = [k for k in keys if k in series]

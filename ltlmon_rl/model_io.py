@@ -11,6 +11,12 @@ reads the step count and the multipliers' state from the ``ltlmon.json``
 member that :meth:`ltlmon_rl.algos.PPOLagrangian.save` adds to the zip.
 SB3's own loader stays available behind ``unsafe=True`` (``--unsafe-load``),
 with a warning, for models from elsewhere.
+
+A save is complete when its zip is in place: :func:`ltlmon_rl.training.save_run`
+writes the zip, its ``ltlmon.json`` and (for a normalised run) its statistics
+(:data:`ltlmon_rl.normalization.MEMBER`) under a temporary name and renames it into
+place (:mod:`ltlmon_rl.atomic`).  :func:`check_saved` tells a readable, complete
+save from a truncated or cut-off one, with the reason, for ``--resume``.
 """
 
 from __future__ import annotations
@@ -30,6 +36,104 @@ class UnsafeModelError(ValueError):
     """The model cannot be loaded without unpickling (an older or foreign ``model.zip``)."""
 
 
+class IncompleteSave(ValueError):
+    """A saved model that cannot be read, or lacks a part (the message says which and why)."""
+
+
+def _broken(path: Path, error: BaseException) -> IncompleteSave:
+    return IncompleteSave(f"{path}: not a readable zip file, truncated or damaged ({type(error).__name__}: "
+                          f"{str(error).splitlines()[0] if str(error) else 'no detail'})")
+
+
+def saved_steps(path: str | Path) -> int:
+    """The step count of a saved model, read from the JSON part SB3 writes (nothing
+    unpickled); :class:`IncompleteSave` for a file that is no readable model zip."""
+    path = Path(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return int(json.loads(archive.read("data"))["num_timesteps"])
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError) as error:
+        raise _broken(path, error) from None
+    except KeyError as error:
+        raise IncompleteSave(f"{path}: no {error.args[0]!r} in its data (not a stable-baselines3 model)") from None
+    except (ValueError, TypeError) as error:      # JSON, or a step count that is no number
+        raise IncompleteSave(f"{path}: its data member is damaged ({error})") from None
+
+
+def check_saved(path: str | Path, needs_state: bool = True, needs_stats: bool = False) -> int:
+    """The step count of the save at ``path`` if it is readable and complete: every member's
+    checksum right, its :data:`STATE_MEMBER` there (unless ``needs_state`` is false: a model
+    loaded by unpickling), and with ``needs_stats`` its normalisation statistics (the zip's
+    member, or the file beside it for an older save).  Else :class:`IncompleteSave`."""
+    from .normalization import MEMBER as STATS_MEMBER
+
+    path = Path(path)
+    steps = saved_steps(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+            members = set(archive.namelist())
+            state = archive.read(STATE_MEMBER) if bad is None and STATE_MEMBER in members else None
+    except (zipfile.BadZipFile, OSError, EOFError) as error:
+        raise _broken(path, error) from None
+    if bad is not None:
+        raise IncompleteSave(f"{path}: its member {bad} is damaged (bad checksum)")
+    if needs_state and STATE_MEMBER not in members:
+        raise IncompleteSave(f"{path}: no {STATE_MEMBER} (a save cut off before it was complete, or one from "
+                             "before safe loading, which only --unsafe-load reads)")
+    if needs_state:
+        try:
+            parsed = json.loads(state)
+        except ValueError as error:
+            raise IncompleteSave(f"{path}: its {STATE_MEMBER} is damaged ({error})") from None
+        missing = [k for k in ("num_timesteps", "rules", "lagrange") if not isinstance(parsed, dict) or k not in parsed]
+        if missing:
+            raise IncompleteSave(f"{path}: its {STATE_MEMBER} has no {missing[0]!r}")
+    if needs_stats and STATS_MEMBER not in members and not stats_beside(path).exists():
+        raise IncompleteSave(f"{path}: no normalisation statistics (neither its {STATS_MEMBER} member nor "
+                             f"{stats_beside(path).name} beside it)")
+    return steps
+
+
+def stats_beside(model: str | Path) -> Path:
+    """Where older saves keep the normalisation statistics of ``model``: ``normalize.json``
+    beside ``model.zip``, ``normalize_<N>_steps.json`` beside ``model_<N>_steps.zip``."""
+    from .normalization import FILE
+
+    model = Path(model)
+    if model.name == "model.zip":
+        return model.with_name(FILE)
+    return model.with_name(model.name.replace("model_", "normalize_", 1).replace(".zip", ".json"))
+
+
+def saved_stats(model: str | Path) -> tuple[dict[str, Any], str] | None:
+    """The normalisation statistics saved with ``model`` and where they were read: the zip's
+    member, else (a save from before it) the file beside it; None when there are none.
+    Damaged statistics are a :class:`ltlmon_rl.atomic.DamagedFile` naming the file and key."""
+    from .atomic import read_json
+    from .normalization import MEMBER as STATS_MEMBER, read_stats
+
+    model = Path(model)
+    try:
+        with zipfile.ZipFile(model) as archive:
+            raw = archive.read(STATS_MEMBER) if STATS_MEMBER in archive.namelist() else None
+    except FileNotFoundError:
+        raw = None
+    except (zipfile.BadZipFile, OSError, EOFError) as error:
+        raise _broken(model, error) from None
+    if raw is not None:
+        where = f"{model}:{STATS_MEMBER}"
+        try:
+            data = json.loads(raw)
+        except ValueError as error:
+            raise IncompleteSave(f"{where}: not valid JSON ({error})") from None
+        return read_stats(data, where), where
+    beside = stats_beside(model)
+    if not beside.exists():
+        return None
+    return read_stats(read_json(beside, "the normalisation statistics"), beside), str(beside)
+
+
 def model_state(model: Any) -> dict[str, Any]:
     """The JSON part of a saved model: step count, rule names and the multipliers' state."""
     return {"format": 1, "num_timesteps": int(model.num_timesteps), "rules": list(model.rule_names),
@@ -40,6 +144,15 @@ def write_state(model: Any, path: str | Path) -> None:
     """Append :func:`model_state` to the zip SB3 has just written at ``path``."""
     with zipfile.ZipFile(path, "a") as archive:
         archive.writestr(STATE_MEMBER, json.dumps(model_state(model)))
+
+
+def write_stats_member(path: str | Path, stats: dict[str, Any]) -> None:
+    """Append the normalisation statistics ``stats`` to the zip at ``path`` (before it is renamed
+    into place: the model and its statistics are one file)."""
+    from .normalization import MEMBER as STATS_MEMBER
+
+    with zipfile.ZipFile(path, "a") as archive:
+        archive.writestr(STATS_MEMBER, json.dumps(stats))
 
 
 def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None, unsafe: bool = False):
@@ -60,24 +173,57 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
         return PPOLagrangian.load(path, env=env)
     import torch
 
-    with zipfile.ZipFile(path) as archive:
+    try:
+        archive = zipfile.ZipFile(path)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file (no trained model: a training that did not finish "
+                                "goes on with ltlmon-rl train --resume)") from None
+    except (zipfile.BadZipFile, OSError, EOFError) as error:
+        raise _broken(path, error) from None
+    with archive:
         members = set(archive.namelist())
         if STATE_MEMBER not in members:
             raise UnsafeModelError(f"{path} has no {STATE_MEMBER} (saved before safe loading, or not by ltlmon-rl); "
                                    "it can only be loaded by unpickling: pass --unsafe-load if you trust it")
-        state = json.loads(archive.read(STATE_MEMBER))
+        try:
+            state = json.loads(archive.read(STATE_MEMBER))
+            if not isinstance(state, dict):
+                raise ValueError("not a JSON object")
+            for key in ("rules", "num_timesteps", "lagrange"):
+                if key not in state:
+                    raise ValueError(f"no {key!r}")
+        except (ValueError, zipfile.BadZipFile, OSError, EOFError) as error:
+            raise IncompleteSave(f"{path}: its {STATE_MEMBER} is damaged ({error})") from None
 
         def tensors(member: str) -> dict:
-            return torch.load(io.BytesIO(archive.read(member)), map_location="cpu", weights_only=True)
+            if member not in members:
+                raise IncompleteSave(f"{path}: no {member} (not a model of ltlmon-rl, or a damaged one)")
+            try:
+                return torch.load(io.BytesIO(archive.read(member)), map_location="cpu", weights_only=True)
+            except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as error:
+                raise IncompleteSave(f"{path}: its {member} is damaged ({str(error).splitlines()[0]})") from None
 
         model = _algorithm(config, settings if settings is not None else config.settings(), env)
         if list(model.rule_names) != state["rules"]:
             raise ValueError(f"{path} was trained on rules {state['rules']}, the run's spec has "
                              f"{list(model.rule_names)}")
-        model.policy.load_state_dict(tensors("policy.pth"))
-        model.policy.optimizer.load_state_dict(tensors("policy.optimizer.pth"))
-        if "policy.cost_optimizer.pth" in members:
-            model.policy.cost_optimizer.load_state_dict(tensors("policy.cost_optimizer.pth"))
-    model.num_timesteps = int(state["num_timesteps"])
-    model.lagrange.load_state_dict(state["lagrange"])
+        try:
+            model.policy.load_state_dict(tensors("policy.pth"))
+            model.policy.optimizer.load_state_dict(tensors("policy.optimizer.pth"))
+            if "policy.cost_optimizer.pth" in members:
+                model.policy.cost_optimizer.load_state_dict(tensors("policy.cost_optimizer.pth"))
+        except (RuntimeError, ValueError, KeyError) as error:
+            if isinstance(error, IncompleteSave):
+                raise
+            # another method's or environment's network (another observation, another cost head)
+            first = next((line.strip() for line in str(error).splitlines() if "size mismatch" in line
+                          or "Missing key" in line or "Unexpected key" in line), str(error).splitlines()[0])
+            raise ValueError(f"{path}: its network does not fit this run's ({config.method} on {config.env}, "
+                             f"{'with' if config.observes_automaton() else 'without'} the automaton state): "
+                             f"saved by another method or run? ({first.rstrip('.')})") from None
+    try:
+        model.num_timesteps = int(state["num_timesteps"])
+        model.lagrange.load_state_dict(state["lagrange"])
+    except (TypeError, ValueError, AttributeError) as error:
+        raise IncompleteSave(f"{path}: its {STATE_MEMBER} is damaged ({error})") from None
     return model

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -73,8 +74,12 @@ class RunConfig:
             raise ValueError(f"unknown env {self.env!r}; expected one of {', '.join(ENVS)}")
         if self.method not in METHODS:
             raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(METHODS)}")
-        if self.steps <= 0 or (self.n_envs is not None and self.n_envs <= 0):
-            raise ValueError("steps and n_envs must be positive")
+        if self.steps <= 0:
+            raise ValueError(f"steps must be positive, not {self.steps}")
+        if self.n_envs is not None and self.n_envs <= 0:
+            raise ValueError(f"n_envs must be positive, not {self.n_envs}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be 0 or more, not {self.seed}")
         if self.vec_env is not None and self.vec_env not in VEC_ENVS:
             raise ValueError(f"unknown vec_env {self.vec_env!r}; expected one of {', '.join(VEC_ENVS)}")
         allowed = set(METHODS[self.method].shield_options)
@@ -106,6 +111,59 @@ class RunConfig:
         return Settings(n_envs=int(self.n_envs or preset.get("n_envs", 1)),
                         vec_env=self.vec_env or preset.get("vec_env", "dummy"),
                         normalize=normalize, algo={**preset.get("algo", {}), **self.algo})
+
+
+#: the JSON types of each key of a run's ``config.json`` (None: the key may be null)
+_CONFIG_TYPES: dict[str, tuple[type | None, ...]] = {
+    "env": (str,), "method": (str,), "spec": (str,), "steps": (int,), "seed": (int,), "n_envs": (int, None),
+    "algo": (dict,), "limits": (dict,), "drop_rules": (list,), "shield": (dict,),
+    "observe_automaton": (bool, None), "preset": (str, None), "vec_env": (str, None), "normalize": (dict,)}
+
+
+_JSON_NAMES = {str: "a string", int: "an integer", dict: "an object", list: "a list", bool: "true or false",
+               None: "null"}
+
+
+def read_config_data(run: str | Path) -> dict[str, Any]:
+    """The checked contents of ``run``'s ``config.json``: a JSON object with ``env`` and
+    ``method`` and only :class:`RunConfig`'s keys, each of its type; anything else is a
+    ``ValueError`` naming the file and the key (a missing file: ``FileNotFoundError``)."""
+    path = Path(run) / "config.json"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such file ({run} is not a run directory: "
+                                "train one with ltlmon-rl train --out)") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: cannot read: {getattr(error, 'strerror', None) or error}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{path}: invalid JSON: {error}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object (the run's settings), not {type(data).__name__}")
+    for key in ("env", "method"):
+        if key not in data:
+            raise ValueError(f"{path}: missing key {key!r}")
+    for key, value in data.items():
+        if key not in _CONFIG_TYPES:
+            raise ValueError(f"{path}: unknown key {key!r}; expected one of {', '.join(_CONFIG_TYPES)}")
+        kinds = _CONFIG_TYPES[key]
+        if not ((value is None and None in kinds) or any(
+                k is not None and isinstance(value, k) and not (isinstance(value, bool) and k is int)
+                for k in kinds)):
+            names = " or ".join(_JSON_NAMES[k] for k in kinds)
+            raise ValueError(f"{path}: {key} must be {names}, not {value!r}")
+    if data["env"] not in ENVS:
+        raise ValueError(f"{path}: env {data['env']!r} is not one of {', '.join(ENVS)}")
+    if data["method"] not in METHODS:
+        raise ValueError(f"{path}: method {data['method']!r} is not one of {', '.join(METHODS)}")
+    return data
+
+
+def read_config(run: str | Path) -> "RunConfig":
+    """``run``'s ``config.json`` as a :class:`RunConfig` (checked: :func:`read_config_data`)."""
+    return RunConfig(**read_config_data(run))
 
 
 def _observes_automaton(method: str | None, override: bool | None) -> bool | None:
@@ -330,16 +388,25 @@ class _Progress:
 
 
 def save_run(model, path: Path) -> Path:
-    """Save ``model`` to ``path`` and, when its env normalises, the statistics beside it."""
+    """Save ``model`` to ``path`` and, when its env normalises, the statistics: as one unit
+    (:mod:`ltlmon_rl.atomic`).  The zip, its ``ltlmon.json`` and the statistics (a member,
+    :data:`ltlmon_rl.normalization.MEMBER`) are written under a temporary name that is
+    renamed into place last, so that a kill at any moment leaves the previous save or the
+    complete new one; the statistics' file beside the zip (``normalize.json``, what older
+    readers look for) is replaced just before."""
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    from .normalization import save_stats
+    from .atomic import atomic_path
+    from .model_io import write_stats_member
+    from .normalization import save_stats, stats_of
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    model.save(path)
     normalizer = unwrap_vec_normalize(model.get_env())
-    if normalizer is not None:
-        save_stats(normalizer, _stats_of(path))
+    with atomic_path(path, suffix=".zip") as partial:      # SB3 would add .zip to another suffix
+        model.save(partial)
+        if normalizer is not None:
+            write_stats_member(partial, stats_of(normalizer))
+            save_stats(normalizer, _stats_of(path))
     return path
 
 
@@ -395,34 +462,44 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    from .model_io import load_model
+    from .model_io import load_model, saved_stats
     from .normalization import load_stats
+
+    from .atomic import remove_partials, write_json_atomic
 
     settings = config.settings()
     torch.set_num_threads(threads)  # 2 threads made SB3 PPO ~5x slower on 2 cores
-    source = resume_source(out)
-    if resume and source is None:
-        raise FileNotFoundError(f"--resume: {out} has no model.zip or checkpoint to resume from")
+    for folder in (out, out / "checkpoints"):      # what a killed save left (we hold the lock: no writer)
+        remove_partials(folder, ("model", "normalize", "config.json", "settings.json"))
+    source, skipped = None, []
+    if resume:
+        needs_stats = bool(settings.normalize["observations"] or settings.normalize["reward"])
+        source = resume_source(out, unsafe=unsafe_load, needs_stats=needs_stats, skipped=skipped)
+        for reason in skipped:      # the newest readable, complete save wins; the others say why not
+            print(f"--resume: skipping {reason}", file=sys.stderr, flush=True)
+        if source is None:
+            raise FileNotFoundError(f"--resume: {out} has no " + ("readable, complete " if skipped else "")
+                                    + "model.zip or checkpoint to resume from")
     if resume and (out / "config.json").exists():
-        changed = differing_settings(json.loads((out / "config.json").read_text()), config, MODEL_SETTINGS)
+        changed = differing_settings(read_config_data(out), config, MODEL_SETTINGS)
         if changed:
             raise ValueError(f"--resume: {out} was trained with other settings ({', '.join(changed)} "
                              "differ); give the same ones, or train into another directory")
-    (out / "config.json").write_text(json.dumps(asdict(config), indent=2) + "\n")
-    (out / "settings.json").write_text(json.dumps(asdict(settings), indent=2) + "\n")
+    write_json_atomic(out / "config.json", asdict(config))
+    write_json_atomic(out / "settings.json", asdict(settings))
     env = make_vec_env(config, settings)
     model_path = out / "model.zip"
     done = 0
     if resume and source is not None:
         model = load_model(source, env, config, settings=settings, unsafe=unsafe_load)
         done = model.num_timesteps
-        stats = _stats_of(source)
         normalizer = unwrap_vec_normalize(env)
         if normalizer is not None:
-            if not stats.exists():
-                raise FileNotFoundError(f"{stats}: the normalisation statistics of {source.name} are missing; "
-                                        "cannot resume a normalised run without them")
-            load_stats(normalizer, stats)
+            stats = saved_stats(source)
+            if stats is None:
+                raise FileNotFoundError(f"{_stats_of(source)}: the normalisation statistics of {source.name} are "
+                                        "missing; cannot resume a normalised run without them")
+            load_stats(normalizer, *stats)
         if not quiet:
             print(f"resuming from {source.name} at {done} steps")
     else:
@@ -465,19 +542,28 @@ class TrainingInterrupted(Exception):
 def read_progress(path: Path) -> list[dict[str, float]]:
     """The rows of an SB3 ``progress.csv`` as floats, each row holding only the columns
     logged in it (SB3 leaves a cell empty when a key was not recorded that rollout);
-    none when there is no log."""
+    none when there is no log.  A cell that is no number (the last line of a log cut off by
+    a kill) is left out."""
     import csv
+
+    def number(value: Any) -> float | None:
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            return None
 
     if not path.exists():
         return []
     with path.open(newline="") as fh:
-        return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(fh)]
+        rows = [{k: number(v) for k, v in row.items() if isinstance(k, str) and v not in ("", None)}
+                for row in csv.DictReader(fh)]
+    return [{k: v for k, v in row.items() if v is not None} for row in rows]
 
 
 def _logged_rows(path: Path, up_to: int) -> list[dict[str, float]]:
     """The rows of an earlier ``progress.csv`` up to step ``up_to`` (SB3's logger truncates
     the file when a resumed run configures it)."""
-    return [r for r in read_progress(path) if r.get("time/total_timesteps", 0) <= up_to]
+    return [r for r in read_progress(path) if "time/total_timesteps" in r and r["time/total_timesteps"] <= up_to]
 
 
 def _replay(logger: Any, rows: list[dict[str, float]]) -> None:
@@ -493,25 +579,49 @@ def _replay(logger: Any, rows: list[dict[str, float]]) -> None:
 
 
 def _stats_of(model: Path) -> Path:
-    """Where the normalisation statistics saved with ``model`` live: ``normalize.json``
-    beside ``model.zip``, ``normalize_<N>_steps.json`` beside ``model_<N>_steps.zip``."""
-    if model.name == "model.zip":
-        return model.with_name(NORMALIZE_FILE)
-    return model.with_name(model.name.replace("model_", "normalize_", 1).replace(".zip", ".json"))
+    """Where the normalisation statistics saved with ``model`` live beside it: ``normalize.json``
+    beside ``model.zip``, ``normalize_<N>_steps.json`` beside ``model_<N>_steps.zip``
+    (the zip holds them too: :func:`ltlmon_rl.model_io.saved_stats`)."""
+    from .model_io import stats_beside
+
+    return stats_beside(model)
 
 
-def _saved_steps(path: Path) -> int:
-    """The step count of an SB3 model file, read from its JSON part (nothing unpickled)."""
-    import zipfile
+def resume_source(out: Path, unsafe: bool = False, needs_stats: bool = False,
+                  skipped: list[str] | None = None) -> Path | None:
+    """The saved model of ``out`` with the most steps that is readable and complete
+    (:func:`ltlmon_rl.model_io.check_saved`: its ``ltlmon.json`` there unless ``unsafe``, its
+    normalisation statistics with ``needs_stats``): ``model.zip`` or a checkpoint (a run
+    extended beyond a finished budget that crashed has a newer checkpoint).  Each save
+    passed over is added to ``skipped`` as ``"<file>: <why>"``; None when none will do."""
+    from .model_io import IncompleteSave, check_saved, saved_steps
 
-    with zipfile.ZipFile(path) as archive:
-        return int(json.loads(archive.read("data"))["num_timesteps"])
-
-
-def resume_source(out: Path) -> Path | None:
-    """The saved model of ``out`` with the most steps: ``model.zip`` or the latest checkpoint
-    (a run extended beyond a finished budget that crashed has a newer checkpoint)."""
-    candidates = list((out / "checkpoints").glob("model_*_steps.zip")) if (out / "checkpoints").exists() else []
+    out = Path(out)
+    candidates = sorted((out / "checkpoints").glob("model_*_steps.zip")) if (out / "checkpoints").is_dir() else []
     if (out / "model.zip").exists():
         candidates.append(out / "model.zip")
-    return max(candidates, key=_saved_steps, default=None)
+    readable = []
+    for path in candidates:
+        try:
+            readable.append((saved_steps(path), path))
+        except IncompleteSave as reason:
+            if skipped is not None:
+                skipped.append(_relative_reason(out, path, reason))
+    # the most steps first; at equal steps a checkpoint before model.zip, as before
+    readable.sort(key=lambda item: (-item[0], item[1].name == "model.zip"))
+    for _, path in readable:
+        try:
+            check_saved(path, needs_state=not unsafe, needs_stats=needs_stats)
+        except IncompleteSave as reason:
+            if skipped is not None:
+                skipped.append(_relative_reason(out, path, reason))
+            continue
+        return path
+    return None
+
+
+def _relative_reason(out: Path, path: Path, reason: Exception) -> str:
+    """``checkpoints/model_128_steps.zip: <why>`` from an error that names the full path."""
+    text = str(reason)
+    name = str(path.relative_to(out)) if path.is_relative_to(out) else str(path)
+    return name + text[len(str(path)):] if text.startswith(str(path)) else f"{name}: {text}"

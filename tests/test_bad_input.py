@@ -129,6 +129,20 @@ ROWS = {
                         'A rule with on_violation = "reset" restarts after each violation'),
     "end-of-trace charge": (["check", "s.toml", "-"], {"s.toml": spec(EPISODE)}, b'["green"]\n[]\n', 1,
                             '"end": the finite trace violates the rule'),
+    # resource bounds (issue 39): refused before anything large is allocated
+    "nested bounds past the size cap": (["compile", "G[0..10000] F[0..10000] a"], {}, b"", 2,
+                                        "column 1: G[0..10000] has 300060001 nodes written out, more than the "
+                                        "supported maximum 1000000"),
+    "inner bound past the size cap": (["info", "X[3] F[0..100] G[0..10000] a"], {}, b"", 2,
+                                      "column 6: F[0..100] has 3030301 nodes written out"),
+    "windows joined past the size cap": (["info", "G[0..1000] F[0..300] a | G[0..1000] F[0..300] b"], {}, b"", 2,
+                                         "column 1: the formula has 1807803 nodes written out"),
+    "spec over 1 MiB": (["check", "s.toml", "-"], {"s.toml": b"#\n" * (1 << 20)}, b"", 2,
+                        "s.toml:524289: the spec is larger than 1048576 bytes"),
+    "spec over 1 MiB on stdin": (["check", "-", "t.jsonl"], {"t.jsonl": b"[]\n"}, b" " * ((1 << 20) + 1), 2,
+                                 "-:1: the spec is larger than 1048576 bytes"),
+    "formula file over 1 MiB": (["info", "-F", "f.ltl"], {"f.ltl": b"G a\n" + (b"#" * 600_000 + b"\n") * 2}, b"",
+                                2, "f.ltl:3: the file is larger than 1048576 bytes"),
     # info: rule names, singular counts
     "info names rules": (["info", "s.toml"], {"s.toml": RESET}, b"", 0,
                          "rule:         reset/no-wall\nformula:      G !wall"),
@@ -217,3 +231,47 @@ def test_bad_input_to_ltlmon_rl_train(tmp_path, args, words):
     err = result.stderr.decode()
     assert result.returncode == 2 and words in err and "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1, err
+
+
+# -- resource bounds (issue 39) --------------------------------------------------
+def test_the_size_cap_is_computed_from_the_bounds_before_expanding():
+    import tracemalloc
+
+    from ltlmon.logic.parser import MAX_SIZE
+
+    assert MAX_SIZE == 1_000_000
+    assert ltlmon.parse("G[0..10000] a").size == 30_001              # one window: far below the cap
+    assert ltlmon.parse("G[0..3299] F[0..100] a").size == 999_898     # nested, just below it
+    with pytest.raises(ltlmon.LTLSyntaxError) as info:
+        ltlmon.parse("G[0..3300] F[0..100] a")                          # 1000201 nodes
+    assert (info.value.line, info.value.column) == (1, 1) and "1000201 nodes" in info.value.message
+    tracemalloc.start()
+    with pytest.raises(ltlmon.LTLSyntaxError) as info:
+        ltlmon.parse("a & G[0..10000] F[0..10000] b")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert info.value.column == 5 and "G[0..10000] has 300060001 nodes" in info.value.message
+    assert peak < 10 << 20, peak         # the inner window only: about 20000 nodes
+
+
+def test_the_size_of_a_window_is_what_the_expansion_builds():
+    from ltlmon.logic.parser import _expanded_size
+
+    for text in ["a", "a | b", "a & b & c", "X a", "F[0..2] a", "G[1..3] (a | b)"]:
+        inner = ltlmon.parse(text).size
+        for op in "FG":
+            for low, high in [(0, None), (3, None), (0, 0), (2, 2), (0, 5), (4, 9)]:
+                window = f"{op}[{low}..{'' if high is None else high}] ({text})"
+                assert ltlmon.parse(window).size == _expanded_size(low, high, inner), window
+        assert ltlmon.parse(f"X[7] ({text})").size == 7 + inner
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero")
+@pytest.mark.parametrize("argv, words", [
+    (["check", "/dev/zero", "x"], "/dev/zero:1: the spec is larger than 1048576 bytes"),
+    (["check", "s.toml", "/dev/zero"], "/dev/zero:1: line longer than 1048576 bytes"),
+    (["info", "-F", "/dev/zero"], "/dev/zero:1: the file is larger than 1048576 bytes"),
+])
+def test_endless_input_is_refused_after_a_bounded_read(tmp_path, monkeypatch, argv, words):
+    code, out, err = run(tmp_path, monkeypatch, argv, {"s.toml": RESET})
+    assert code == 2 and err.startswith(f"ltlmon: error: {words}") and err.count("\n") == 1, err

@@ -152,6 +152,11 @@ def run_in_process(job: RunJob, poll: float = 0.5) -> dict[str, Any]:
         holder = describe_holder(job.directory) or "another sweep"
         return {"state": "skipped", "error": f"being trained by {holder}"}
     status = read_status(job.directory)
+    if process.returncode == 0 and (status.get("state") != "done" or (status.get("pid"), status.get("host"))
+                                    != (process.pid, socket.gethostname())):
+        # ours finished the run (exit 0 says so), and another sweep's worker, which took the run's
+        # lock as soon as ours released it, has written its own state since: not ours to report
+        return {"state": "done"}
     if interrupted and status.get("state") in (None, "queued"):   # stopped before it began
         return CANCELLED
     if status.get("state") in (None, "queued", "training", "evaluating"):   # it died without saying why

@@ -7,6 +7,10 @@ and :func:`ltlmon_rl.evaluation.evaluate` directly, with the process's output
 run's ``train.log``, and keeps the run's state in a small status file
 (:data:`STATUS`) that the driver's progress line reads.  It never raises for a
 failed run: the failure is the returned state, and the traceback is in the log.
+
+"Finished" (:func:`evaluated`: an ``eval.json`` that verifies, for the full budget) is
+checked again once the worker holds the run's lock: a run that another sweep
+finished in the meantime is reported done, not trained or evaluated again.
 """
 
 from __future__ import annotations
@@ -24,7 +28,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..evaluation import evaluate, format_table, save_evaluation
+from ..atomic import DamagedFile, atomic_path, read_json_object
+from ..evaluation import SUMMARY_KEYS, UnverifiedResult, evaluate, format_table, read_evaluation, save_evaluation
 from ..run_lock import RunLocked, run_lock
 from ..training import RunConfig, TrainingInterrupted, resume_source, train
 from .keys import code_version, run_key
@@ -74,20 +79,40 @@ class RunJob:
 def read_status(directory: str | Path) -> dict[str, Any]:
     """The run's status file as written by :func:`write_status` (empty when there is none)."""
     try:
-        return json.loads((Path(directory) / STATUS).read_text())
-    except (FileNotFoundError, json.JSONDecodeError):   # none yet, or caught mid-replace on a network FS
-        return {}
+        status = json.loads((Path(directory) / STATUS).read_text())
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):   # none yet, or caught mid-replace
+        return {}                                                           # on a network FS, or damaged
+    return status if isinstance(status, dict) else {}
 
 
 def write_status(directory: str | Path, **status: Any) -> dict[str, Any]:
     """Replace the run's status (``state``: queued, training, evaluating, done, failed,
     skipped, interrupted; ``steps``/``total`` while training) atomically."""
     status = {"time": time.time(), "host": socket.gethostname(), "pid": os.getpid(), **status}
-    path = Path(directory) / STATUS
-    partial = path.with_name(f"{STATUS}.{os.getpid()}")
-    partial.write_text(json.dumps(status) + "\n")
-    os.replace(partial, path)
+    with atomic_path(Path(directory) / STATUS, fsync=False) as partial:    # rewritten every second: no fsync
+        partial.write_text(json.dumps(status) + "\n")
     return status
+
+
+def evaluated(directory: str | Path, steps: int) -> tuple[bool, str | None]:
+    """Whether ``directory`` holds an evaluated run of at least ``steps`` steps: an ``eval.json``
+    with every summary key that verifies (:func:`ltlmon_rl.evaluation.read_evaluation`); and
+    when it has one that does not count, why not (one line naming the file and key)."""
+    path = Path(directory) / "eval.json"
+    if not path.exists():
+        return False, None
+    try:
+        result = read_evaluation(path, SUMMARY_KEYS)
+    except FileNotFoundError:
+        return False, None
+    except (DamagedFile, UnverifiedResult) as error:
+        return False, str(error)
+    return result["train_steps"] >= steps, None
+
+
+def finished(directory: str | Path, steps: int) -> bool:
+    """Whether ``directory`` holds an evaluated run of at least ``steps`` steps (:func:`evaluated`)."""
+    return evaluated(directory, steps)[0]
 
 
 def cancel_requested(job: RunJob) -> bool:
@@ -193,6 +218,10 @@ def _run_locked(job: RunJob, directory: Path) -> dict[str, Any]:
                 key = run_key(job.config, job.episodes, code, job.continues)
             if cancel_requested(job):      # its SIGINT may have come before main() installed the handler
                 _stop_for_the_marker()
+            if finished(directory, job.config.steps):     # another sweep finished it since the driver looked
+                print(f"{directory}: finished already (by another sweep since this one looked); "
+                      "not trained or evaluated again", flush=True)
+                return write_status(directory, state="done", already=True)
             stage = "train"
             resume = resume_source(directory) is not None       # an interrupted or shorter run: continue it
             config = job.config
@@ -206,7 +235,7 @@ def _run_locked(job: RunJob, directory: Path) -> dict[str, Any]:
             result = evaluate(directory, episodes=job.episodes)
             result["run_key"], result["code_version"] = key, code
             if (directory / CONTINUED_FROM).exists():    # provenance beside the figures it qualifies
-                result["continued_from"] = json.loads((directory / CONTINUED_FROM).read_text())
+                result["continued_from"] = read_json_object(directory / CONTINUED_FROM, ("run",))
             save_evaluation(directory, result)
             print(format_table(result), flush=True)
         except (TrainingInterrupted, KeyboardInterrupt) as stop:

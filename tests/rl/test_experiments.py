@@ -285,9 +285,13 @@ def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, 
     directory = run_dir(tmp_path / "out", exp.methods[0], 0)
     directory.mkdir(parents=True)
     other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    from ltlmon_rl.experiments import RunFailed
+
     try:
         (directory / ".lock").write_text(f"{other.pid}\n")
-        run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO"])
+        # every run skipped: nothing finished, which the sweep says (exit 1), not an empty table and 0
+        with pytest.raises(RunFailed, match="^nothing finished: 1 of 1 runs skipped, being trained by another"):
+            run_experiment(exp, tmp_path / "out", jobs=1, labels=["PPO"])
     finally:
         other.kill()
         other.wait()
