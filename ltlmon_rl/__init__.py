@@ -7,6 +7,7 @@ stable-baselines3 VecEnv with one numpy step of every monitor.
 """
 
 from .envs import register_envs
+from .gym_vector import LTLCostVectorWrapper  # noqa: F401  (gymnasium vector envs: ltlmon_rl.gym_vector)
 from .labelers import FunctionLabeler, Labeler, SelfLabeler, make_labeler
 from .wrapper import LTLCostWrapper
 
