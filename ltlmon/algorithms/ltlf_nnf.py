@@ -55,6 +55,7 @@ class Nodes:
         self.nodes: list[tuple] = []
         self.ids: dict[tuple, int] = {}
         self.windows: list[Window | None] = []
+        self.support: list[int] = []  # the atoms a node reads, as a bitmask
         self._implied: dict[tuple[int, int], bool] = {}
         self.true = self.add((TRUE,))
         self.false = self.add((FALSE,))
@@ -65,6 +66,13 @@ class Nodes:
             i = self.ids[node] = len(self.nodes)
             self.nodes.append(node)
             self.windows.append(self._window_of(node))
+            if node[0] == LIT:
+                self.support.append(node[1])
+            else:
+                mask = 0
+                for k in node[1:]:
+                    mask |= self.support[k]
+                self.support.append(mask)
         return i
 
     def junction(self, kind: int, parts: list[int]) -> int:
@@ -165,6 +173,8 @@ class Nodes:
             return True
         if a == self.true or b == self.false:
             return False
+        if not self.support[a] & self.support[b] and self.support[a] and self.support[b]:
+            return False  # no atom in common: only an unsatisfiable a or a valid b (not known here)
         key = (a, b)
         hit = self._implied.get(key)
         if hit is not None:
