@@ -54,3 +54,19 @@ def test_random_formulas_match_mona(f):
 @pytest.mark.parametrize("n", [10, 15])
 def test_bounded_response_matches_mona_where_mona_still_answers(n):
     compare(parse(f"G(req -> F[0..{n}] ack)"))
+
+
+# Conjunctions of three or more operands are built compositionally (each operand's
+# minimal DFA, then their product): process models of Declare constraints
+MODELS = [
+    "G(a -> F b) & ((!c U b) | G !c) & G(c -> X d)",
+    "G(a -> F b) & ((!c U b) | G !c) & G(c -> X d) & G(X a -> d) & G(d -> X(!d U a))",
+    "(p0 U p1) & (p2 U p3) & (p4 U p5) & F(p0 & p2)",
+    "G(a -> X[2] b) & F c & !(F a & F d) & (F b -> F c)",
+    "false & G a & F b", "G a & G !a & F b", "true & true & F a",
+]
+
+
+@pytest.mark.parametrize("text", MODELS)
+def test_conjunctions_match_mona(text):
+    compare(parse(text))

@@ -36,10 +36,12 @@ from __future__ import annotations
 
 from ..automata.dfa import DFA
 from ..automata.explore import Exploration
-from ..automata.guards import TRUE, Alphabet, Guard
+from ..automata.guards import FALSE, TRUE, Alphabet, Guard
+from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.parser import as_formula
-from .ltlf_nnf import AND, FALSE, G, LIT, N, OR, U, M, W, X, F, Nodes
+from .ltlf_nnf import AND, G, LIT, N, OR, U, M, W, X, F, Nodes
+from .ltlf_nnf import FALSE as FALSE_NODE
 from .ltlf_nnf import TRUE as TRUE_NODE
 from .minimize import minimize_moore, quotient
 from .past import abstract_past, moore_product
@@ -172,7 +174,7 @@ class _Progression:
         conj, disj, combine = self.conj, self.disj, self.combine
         if kind == TRUE_NODE:
             out = {TRUE_DNF: TRUE}
-        elif kind == FALSE:
+        elif kind == FALSE_NODE:
             out = {FALSE_DNF: TRUE}
         elif kind == LIT:
             bit, positive = args
@@ -230,6 +232,67 @@ def ltlf_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int
     if f.has_past:
         abstraction = abstract_past(f, alphabet)
         return moore_product(abstraction, *ltlf_dfa(abstraction.future, abstraction.extended))
+    if f.op == fm.AND and len(f.children) >= COMPOSE_AT:
+        return _conjunction([_minimal_part(g, alphabet) for g in f.children])
+    return _progression_dfa(f, alphabet)
+
+
+# A top-level conjunction of this many operands or more is built compositionally:
+# each operand's minimal DFA apart, then their product (as Spot's ltlf2dfa and Lydia
+# do).  Progressing all operands at once combines every operand's partition in every
+# state, which dominates on process models (10 Declare constraints: 7.1 s -> see
+# benchmarks/results/finite_traces.txt).
+COMPOSE_AT = 3
+
+
+def _minimal_part(f: Formula, alphabet: Alphabet) -> tuple[list, list]:
+    """The minimal DFA of one conjunct (state 0 initial, output None, never re-entered)."""
+    delta, accepting = ltlf_dfa(f, alphabet)
+    classes = minimize_moore(delta, [("start",) if a is None else a for a in accepting])
+    delta, accepting, _ = quotient(delta, accepting, classes)
+    return delta, accepting
+
+
+def _conjunction(parts: list[tuple[list, list]]) -> tuple[list[list[tuple[Guard, int]]], list[bool | None]]:
+    """The product of the conjuncts' DFAs (accepting where all are); a product state
+    in which some conjunct sits in its rejecting sink is one shared rejecting sink."""
+    sinks = [{q for q, row in enumerate(d) if o[q] is False and all(t == q for _, t in row)} for d, o in parts]
+    dead = "dead"
+    start = tuple(0 for _ in parts)
+    states: Exploration = Exploration([start])
+    delta: list[list[tuple[Guard, int]]] = []
+    for _, key in states:
+        if key == dead:
+            delta.append([(TRUE, states.number(dead))])
+            continue
+        rows: list[tuple[Guard, tuple]] = [(TRUE, ())]
+        to_sink = FALSE
+        for (d, _), q, sink in zip(parts, key, sinks):
+            grown = []
+            for g, tail in rows:
+                for h, t in d[q]:
+                    gh = g & h
+                    if not gh:
+                        continue
+                    if t in sink:
+                        to_sink = to_sink | gh
+                    else:
+                        grown.append((gh, tail + (t,)))
+            rows = grown
+        merged: dict = {}
+        for g, tail in rows:
+            merged[tail] = merged[tail] | g if tail in merged else g
+        if to_sink:
+            merged[dead] = to_sink
+        row = sorted(merged.items(), key=lambda item: item[1].some_letter())
+        delta.append([(g, states.number(k)) for k, g in row])
+    accepting: list[bool | None] = [None] + [
+        False if k == dead else all(o[q] for (_, o), q in zip(parts, k)) for k in states.keys[1:]]
+    return delta, accepting
+
+
+def _progression_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Guard, int]]], list[bool | None]]:
+    """:func:`ltlf_dfa` of a future formula, by progression (see the module)."""
     nodes = Nodes()
     root = nodes.convert(f, {a: 1 << i for i, a in enumerate(alphabet.atoms)})
     prog = _Progression(nodes, alphabet)
