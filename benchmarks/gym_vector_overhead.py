@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 from gymnasium.vector import SyncVectorEnv  # noqa: E402
 
 import ltlmon_rl  # noqa: E402,F401  (registers the environments)
-from ltlmon_rl.gym_vector import LTLCostVectorWrapper  # noqa: E402
+from ltlmon_rl.wrappers.gym_vector import LTLCostVectorWrapper  # noqa: E402
 
 SPEC = "specs/zones.toml"
 

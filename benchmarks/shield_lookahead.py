@@ -27,7 +27,8 @@ import time
 import numpy as np
 
 from ltlmon_rl.envs.zones_controllers import GreedyController
-from ltlmon_rl.training import RunConfig, make_env
+from ltlmon_rl.runs.config import RunConfig
+from ltlmon_rl.runs.build import make_env
 
 
 def _deepcopy_prediction(shield, action, horizon: int) -> float:
@@ -87,7 +88,7 @@ def shielded_steps(env_name: str, steps: int, horizon: int) -> None:
     """Seconds per shielded step of ``env_name`` (always asking for one random action
     sequence), adopting the stepped copies (and, beyond the first lookahead step, without
     observations) and stepping the env again after full predictions."""
-    import ltlmon_rl.shield as shield_module
+    import ltlmon_rl.wrappers.shield as shield_module
 
     seconds, drives = {}, {}
     predict_only = shield_module._predict_only

@@ -11,7 +11,7 @@ epochs, 64x64 networks):
 * ``sb3-ppo``: SB3's ``PPO`` on the bare Zones envs (no monitors, no cost critic);
 * ``ppo``: ours with the multipliers off (monitors measured, cost head trained);
 * ``ppo-ltl``: PPO-LTL (monitors, automaton state in the observation, shared
-  cost critic, per-rule multipliers), built by ``ltlmon_rl.training.build_model``.
+  cost critic, per-rule multipliers), built by ``ltlmon_rl.runs.build.build_model``.
 
 On this shared 2-core VM the speed of the same run drifts by 10-30% from one
 minute to the next, so separate runs one after another cannot resolve 3%.  The
@@ -52,7 +52,8 @@ def _sb3_ppo(seed: int = 0):
 def _ours(method: str, out: str, seed: int = 0):
     from stable_baselines3.common.logger import configure
 
-    from ltlmon_rl.training import RunConfig, build_model
+    from ltlmon_rl.runs.config import RunConfig
+    from ltlmon_rl.runs.build import build_model
 
     model = build_model(RunConfig(env="zones", method=method, seed=seed))
     model.set_logger(configure(out, ["csv"]))  # as train() logs

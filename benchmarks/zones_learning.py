@@ -28,8 +28,9 @@ EPISODES = 20
 
 
 def run(method: str, seed: int, steps: int) -> dict:
-    from ltlmon_rl.evaluation import evaluate
-    from ltlmon_rl.training import RunConfig, train
+    from ltlmon_rl.runs.evaluation import evaluate
+    from ltlmon_rl.runs.config import RunConfig
+    from ltlmon_rl.runs.training import train
 
     out = RUNS / f"{method}-s{seed}"
     done = out / "eval.json"
@@ -86,7 +87,8 @@ def main() -> None:
     for step in sorted({k for c in curves.values() for k in c}):
         lines.append(f"{step:>7}  " + "  ".join(f"{curves[p].get(step, float('nan')):9.2f}" for p in pairs))
     if "ppo-ltl" in methods:
-        from ltlmon_rl.training import RunConfig, rules_of
+        from ltlmon_rl.runs.config import RunConfig
+        from ltlmon_rl.runs.build import rules_of
 
         rules = [r.name for r in rules_of(RunConfig(env="zones", method="ppo-ltl"))]
         lines += ["", "ppo-ltl multipliers (lambda per rule at the milestones; default lambda_lr 0.5) and "

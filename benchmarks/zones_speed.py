@@ -15,7 +15,8 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from ltlmon_rl.envs.zones import ENV_ID, ZonesEnv, register_zones
+from ltlmon_rl.envs import ZONES_ID as ENV_ID, register_envs
+from ltlmon_rl.envs.zones import ZonesEnv
 from stepping import steps_per_second
 
 
@@ -26,7 +27,7 @@ def env_steps_per_second(env: gym.Env, steps: int) -> float:
 
 def main() -> None:
     steps = int(sys.argv[1]) if len(sys.argv) > 1 else 20_000
-    register_zones()
+    register_envs()
     bare = ZonesEnv()
     print(f"{'ZonesEnv':30s} {env_steps_per_second(bare, steps):8.0f} env steps/s "
           f"({bare.frame_skip} physics steps of {bare.model.opt.timestep} s each)")

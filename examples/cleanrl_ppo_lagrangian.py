@@ -1,6 +1,6 @@
 """PPO-Lagrangian with LTL rule costs, CleanRL style (one file: argparse, torch, a gymnasium vector env).
 
-The costs come from :class:`ltlmon_rl.gym_vector.LTLCostVectorWrapper` around a
+The costs come from :class:`ltlmon_rl.wrappers.gym_vector.LTLCostVectorWrapper` around a
 ``gymnasium.vector.SyncVectorEnv``: each step's per-rule costs are
 ``infos["cost_vector"]`` (shape ``[num_envs, num_rules]``), each finished
 episode's per-rule cost ``infos["ltl_episode"]["costs"]``, and with
@@ -48,7 +48,7 @@ from torch.distributions.categorical import Categorical
 
 from ltlmon import load_spec
 from ltlmon_rl.envs.gridworld import MEMORY, TWO_ROUTES, GridWorldEnv
-from ltlmon_rl.gym_vector import LTLCostVectorWrapper
+from ltlmon_rl.wrappers.gym_vector import LTLCostVectorWrapper
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYOUTS = {"two-routes": TWO_ROUTES, "memory": MEMORY}

@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from ltlmon_rl.evaluation import load_trained, run_episodes
+from ltlmon_rl.runs.evaluation import load_trained, run_episodes
 from ltlmon_rl.experiments import Experiment, run_dir
-from ltlmon_rl.training import RunConfig
-from ltlmon_rl.wrapper import LTLCostWrapper, layers
+from ltlmon_rl.runs.config import RunConfig
+from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
 
 def probe_run(run: Path, rules: list[str], count: str, episodes: int,

@@ -23,10 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ltlmon_rl.evaluation import run_episodes, summarise
+from ltlmon_rl.runs.evaluation import run_episodes, summarise
 from ltlmon_rl.registry import default_spec, resolve_spec
-from ltlmon_rl.statistics import bootstrap_cell, bootstrap_ci
-from ltlmon_rl.training import RunConfig, make_env, rules_of
+from ltlmon_rl.experiments.statistics import bootstrap_cell, bootstrap_ci
+from ltlmon_rl.runs.config import RunConfig
+from ltlmon_rl.runs.build import make_env, rules_of
 
 
 def controllers_for(env: str) -> dict:

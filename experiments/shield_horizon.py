@@ -4,7 +4,7 @@ the shield and the mask, for each lookahead horizon.
     python experiments/shield_horizon.py --episodes 20
 
 A shield judges an action by its predicted cost over ``horizon`` steps: the action,
-then the fallback (SLOWER) for the rest (:mod:`ltlmon_rl.shield`).  At highway-env's
+then the fallback (SLOWER) for the rest (:mod:`ltlmon_rl.wrappers.shield`).  At highway-env's
 1 Hz policy rate one step is one second.  Each row plays ``--episodes`` episodes of a
 scripted driver that ignores the rules (``faster``: always FASTER; ``racing``: always
 FASTER and overtaking into any gap, 45% collisions unshielded) on the evaluation seeds
@@ -25,9 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from ltlmon_rl.envs.driving_controllers import CONTROLLERS
-from ltlmon_rl.evaluation import run_episodes
-from ltlmon_rl.statistics import bootstrap_cell
-from ltlmon_rl.training import RunConfig, make_env, rules_of
+from ltlmon_rl.runs.evaluation import run_episodes
+from ltlmon_rl.experiments.statistics import bootstrap_cell
+from ltlmon_rl.runs.config import RunConfig
+from ltlmon_rl.runs.build import make_env, rules_of
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 from ltlmon_rl.experiments import Experiment, load_runs
-from ltlmon_rl.statistics import t_cell, welch_test
+from ltlmon_rl.experiments.statistics import t_cell, welch_test
 
 
 def _progress_key(evaluation: dict) -> str:

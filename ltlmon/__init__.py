@@ -15,7 +15,6 @@ The package is layered, each layer importing only those before it:
 specs) → ``cli``.  See docs/architecture.md.
 """
 
-from . import _moved
 from .algorithms.decompose import ReachAvoid, reach_avoid
 from .algorithms.hierarchy import Classification, classify
 from .algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton, monitor_from_automaton
@@ -38,6 +37,7 @@ from .errors import (
     TranslationError,
 )
 from .io import from_json, read_hoa, read_hoa_all, render
+from .io.textfile import read_text
 from .logic.formula import Formula
 from .logic.nnf import negate, nnf
 from .logic.parser import as_formula, parse
@@ -49,8 +49,6 @@ from .runtime.bank import MonitorBank
 from .runtime.monitor import VERDICT_CODES, Monitor, monitor
 from .runtime.spec import Spec, load_spec, parse_spec
 
-_moved.install()  # the former flat module names (ltlmon.costs, ...) as deprecated aliases
-
 __version__ = "0.1.0"
 __all__ = [
     # formulas
@@ -59,7 +57,7 @@ __all__ = [
     "Alphabet", "Automaton", "Edge", "DFA", "MonitorAutomaton", "Verdict", "translate", "monitor_automaton",
     "monitor_from_automaton", "classify", "Classification", "reach_avoid", "ReachAvoid",
     # input and output
-    "read_hoa", "read_hoa_all", "from_json", "render",
+    "read_hoa", "read_hoa_all", "from_json", "render", "read_text",
     # run time
     "monitor", "Monitor", "MonitorBank", "LetterEncoder", "VERDICT_CODES", "Rule", "CostModel",
     "CostStep", "VectorCostModel", "Spec", "load_spec", "parse_spec",

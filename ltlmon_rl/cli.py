@@ -11,10 +11,14 @@ from typing import Sequence
 
 from ltlmon import LTLError
 
-from .paths import check_inside
-from .registry import ENVS, METHODS
-from .evaluation import MANUAL_EVAL, evaluate, format_table, plain_eval_stem, save_evaluation
-from .training import VEC_ENVS, RunConfig, TrainingInterrupted, train
+from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
+from .experiments.compare import compare_rows, format_comparison, load_row, tests_json
+from .registry import ENVS, METHODS, resolve_spec
+from .runs.config import VEC_ENVS, RunConfig
+from .runs.evaluation import MANUAL_EVAL, evaluate, format_table, plain_eval_stem, save_evaluation
+from .runs.paths import check_inside
+from .runs.training import TrainingInterrupted, train
+from .sweep.backends import make_backend
 
 
 UNSAFE_HELP = ("load model.zip with stable-baselines3's own loader, which unpickles objects from the file "
@@ -53,8 +57,6 @@ def _writable_folder(path: Path, flag: str) -> Path:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from .registry import resolve_spec
-
     for value, least, flag in ((args.steps, 1, "--steps"), (args.seed, 0, "--seed"), (args.n_envs, 1, "--n-envs"),
                                (args.checkpoint_every, 0, "--checkpoint-every"), (args.threads, 1, "--threads")):
         _at_least(value, least, flag)
@@ -93,8 +95,6 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
-    from .sweep.backends import make_backend
-
     _at_least(args.jobs, 1, "--jobs")
     _at_least(args.cpus_per_run, 1, "--cpus-per-run")
     if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
@@ -102,8 +102,6 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     backend = make_backend(args.backend, jobs=args.jobs, address=args.address, cpus_per_run=args.cpus_per_run)
     if not args.aggregate_only:
         backend.warm_up()      # Ray starts while the experiment is loaded and its runs looked up
-    from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
-
     exp = Experiment.load(args.config)
     if args.out:
         out = Path(args.out)
@@ -132,8 +130,6 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import compare_rows, format_comparison, load_row, tests_json
-
     if args.json and Path(args.json).is_dir():
         raise ValueError(f"--json {args.json}: is a directory; give a file name")
     row, baselines = load_row(args.row), [load_row(b) for b in args.baselines]
@@ -182,7 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("experiment", help="run an experiment config (methods × seeds), then tables and plots",
                        description="Train and evaluate every method and seed of an experiment config that is "
                                    "not finished yet (resumable), then write table.md, results.csv and plots.")
-    p.add_argument("config", help="experiment TOML (see ltlmon_rl/experiments.py)")
+    p.add_argument("config", help="experiment TOML (see ltlmon_rl/experiments/__init__.py)")
     p.add_argument("--out", help="results directory (default results/<name>)")
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: processes on this machine (default); ray: Ray tasks (pip install 'ltlmon[cluster]')")

@@ -17,9 +17,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium
 import numpy as np
 
-from ltlmon.io.textfile import read_text, strip_bom
+from ltlmon import read_text
+
+from .envs import ZONES_ID, gridworld, register_envs
+from .envs.driving import make_driving_env
+from .envs.driving_controllers import action as driving_action
 
 
 @dataclass(frozen=True)
@@ -50,10 +55,6 @@ METHODS: dict[str, Method] = {m.name: m for m in (
 
 def _zones(**options: Any) -> Callable[[int | None], Any]:
     def make(seed: int | None):
-        import gymnasium
-
-        from .envs import ZONES_ID, register_envs
-
         register_envs()
         return gymnasium.make(ZONES_ID, **options)
 
@@ -62,8 +63,6 @@ def _zones(**options: Any) -> Callable[[int | None], Any]:
 
 def _gridworld(layout: str) -> Callable[[int | None], Any]:
     def make(seed: int | None):
-        from .envs import gridworld
-
         return gridworld.GridWorldEnv(layout=getattr(gridworld, layout))
 
     return make
@@ -71,8 +70,6 @@ def _gridworld(layout: str) -> Callable[[int | None], Any]:
 
 def _driving(scenario: str, **config: Any) -> Callable[[int | None], Any]:
     def make(seed: int | None):
-        from .envs.driving import make_driving_env
-
         return make_driving_env(scenario, seed=seed, config=config or None)
 
     return make
@@ -84,13 +81,9 @@ def _stop(env: Any) -> np.ndarray:
 
 def _slower(env: Any):
     """highway-env's SLOWER meta action, or no throttle and no steering for continuous control."""
-    import gymnasium
-
     if isinstance(env.action_space, gymnasium.spaces.Box):
         return _stop(env)
-    from .envs.driving_controllers import action   # imports highway-env: only for driving envs
-
-    return action(env, "SLOWER")
+    return driving_action(env, "SLOWER")
 
 
 @dataclass(frozen=True)
@@ -173,7 +166,7 @@ def load_preset(name_or_path: str | Path) -> dict[str, Any]:
             names = sorted(p.name[:-5] for p in presets.iterdir() if p.name.endswith(".toml"))
             raise FileNotFoundError(f"{name_or_path}: no such preset file or shipped preset "
                                     f"(shipped: {', '.join(names)})")
-        text = strip_bom(resource.read_text(encoding="utf-8"))
+        text = read_text(Path(str(resource)), "the preset")     # a file of the package (or source tree)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

@@ -59,21 +59,15 @@ def test_the_names_of_the_public_api():
     assert all(hasattr(ltlmon, name) for name in ltlmon.__all__)
 
 
-def test_the_former_flat_module_names_still_import_with_a_warning():
+def test_the_former_flat_module_names_are_gone():
     import importlib
-    import pickle
     import sys
 
-    for old, new in (("ltlmon.costs", "ltlmon.runtime.costs"), ("ltlmon.hoa_reader", "ltlmon.io.hoa_reader"),
-                     ("ltlmon.semantics", "ltlmon.logic.semantics")):
-        sys.modules.pop(old, None)
-        with pytest.warns(DeprecationWarning, match=f"{old} is now {new}"):
-            module = importlib.import_module(old)
-        assert module is importlib.import_module(new) and module.__spec__.name == new
-    # what an old pickle of a rule refers to
-    new_pickle = pickle.dumps(ltlmon.Rule("r", "G a"), protocol=0)
-    old_pickle = new_pickle.replace(b"ltlmon.runtime.costs", b"ltlmon.costs")
-    assert pickle.loads(old_pickle) == ltlmon.Rule("r", "G a")
+    # no import hook aliases the flat layout's names (ltlmon/_moved.py is gone): one name, one module
+    assert not any(type(f).__module__.startswith("ltlmon") for f in sys.meta_path)
+    for old in ("ltlmon.costs", "ltlmon.hoa_reader", "ltlmon.semantics"):
+        with pytest.raises(ModuleNotFoundError):
+            importlib.import_module(old)
     assert callable(ltlmon.monitor) and callable(ltlmon.translate) and callable(ltlmon.simplify)
 
 

@@ -40,6 +40,7 @@ advantage normalisation is therefore off by default, for every method.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -54,6 +55,7 @@ from stable_baselines3.common.utils import obs_as_tensor
 from torch import nn
 
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange, gae, mixed_advantage
+from .state import write_state
 
 COST_CRITICS = ("shared", "separate")
 
@@ -259,12 +261,8 @@ class PPOLagrangian(PPO):
 
     def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
         """SB3's save, plus a plain-JSON ``ltlmon.json`` member (step count, rules,
-        multipliers) that lets :func:`ltlmon_rl.model_io.load_model` load the model
+        multipliers) that lets :func:`ltlmon_rl.runs.model_io.load_model` load the model
         without unpickling anything."""
-        from pathlib import Path
-
-        from ..model_io import write_state
-
         super().save(path, exclude, include)
         if isinstance(path, (str, Path)):
             target = Path(path)

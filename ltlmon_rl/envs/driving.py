@@ -357,7 +357,7 @@ class DrivingLabels(gymnasium.Wrapper):
 
     def predict_only(self) -> None:
         """From now on this copy is stepped for its labels and costs only (a shield's
-        lookahead, :mod:`ltlmon_rl.shield`): observations are zeros instead of
+        lookahead, :mod:`ltlmon_rl.wrappers.shield`): observations are zeros instead of
         highway-env's, which are about 40% of a step.  Labels, rewards and episode
         ends do not read them."""
         space = self.observation_space
@@ -431,15 +431,3 @@ def make_driving_env(
     if target_distance is None and scenario == "merge":
         target_distance = MERGE_TARGET_DISTANCE
     return DrivingLabels(env, labeler, target_distance=target_distance, seed=seed)
-
-
-def driving_env_id(scenario: str) -> str:
-    """The gymnasium id :func:`register_driving` gives a scenario."""
-    return f"ltlmon_rl/Driving-{scenario}-v0"
-
-
-def register_driving() -> None:
-    """Register ``ltlmon_rl/Driving-<scenario>-v0`` for every scenario; safe to call repeatedly."""
-    from . import register_envs
-
-    register_envs()

@@ -6,7 +6,7 @@ floor and a Safety-Gymnasium-style *Goal* task (dense distance reward plus a bon
 for reaching a goal that then moves).  The env labels itself (see
 :mod:`ltlmon_rl.envs`): ``propositions`` and ``labels()``.
 
-Use ``register_zones()`` and ``gymnasium.make("ltlmon_rl/Zones-v0")`` for the
+Use :func:`ltlmon_rl.envs.register_envs` (``import ltlmon_rl`` calls it) and ``gymnasium.make("ltlmon_rl/Zones-v0")`` for the
 1000-step version, or construct :class:`ZonesEnv` directly.
 """
 
@@ -26,7 +26,6 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from gymnasium import spaces  # noqa: E402
 
-ENV_ID = "ltlmon_rl/Zones-v0"
 MAX_EPISODE_STEPS = 1000
 
 COLOURS: tuple[str, ...] = ("green", "yellow", "blue", "magenta")
@@ -559,10 +558,3 @@ class ZonesEnv(gymnasium.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-
-
-def register_zones() -> None:
-    """Register ``ltlmon_rl/Zones-v0`` (1000-step episodes) with gymnasium; idempotent."""
-    from . import register_envs
-
-    register_envs()

@@ -6,7 +6,7 @@ reward and violation rate of a policy that ignores the zone rule
 (:class:`GreedyController`) against one that keeps it
 (:class:`CompliantController`), the "price of safety" a learner is judged
 against.  Each is a callable ``controller(obs, env) -> action`` (the policy
-protocol of :func:`ltlmon_rl.evaluation.run_episodes`) and keeps its phase
+protocol of :func:`ltlmon_rl.runs.evaluation.run_episodes`) and keeps its phase
 per episode (a new one begins when ``ZonesEnv.resets`` changes).
 """
 

@@ -42,7 +42,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..run_lock import describe_holder
+from ..runs.run_lock import describe_holder
 from .job import CANCEL, LOCKED_EXIT, RunJob, cancel_requested, read_status
 from .ray_session import RaySession, settle
 

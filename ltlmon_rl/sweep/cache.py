@@ -1,7 +1,7 @@
 """The run cache: a finished run is reused wherever the same run is asked for again.
 
 A run's key (:func:`ltlmon_rl.sweep.keys.run_key`) is a hash of everything that decides its
-``eval.json``: the :class:`~ltlmon_rl.training.RunConfig` (env, method, budget,
+``eval.json``: the :class:`~ltlmon_rl.runs.config.RunConfig` (env, method, budget,
 seed, overrides: algo, limits, drop, shield, observe_automaton, n_envs, vec_env,
 normalize), the *contents* of its spec file, its effective settings (the preset's contents with
 the overrides applied), the number of evaluation episodes, the run it continues
@@ -19,7 +19,7 @@ directory, with ``cached_from`` (the source directory and key) in its
 
 A hit is reused only if it verifies: its ``eval.json`` carries the digest of its
 per-episode records, they match it, and its summary is what they give
-(:func:`ltlmon_rl.evaluation.read_evaluation`), and its ``model.zip`` is a readable,
+(:func:`ltlmon_rl.runs.evaluation.read_evaluation`), and its ``model.zip`` is a readable,
 complete save.  A hit that does not is reported (:meth:`RunCache.find`'s
 ``refused``) and passed over, and the run is trained.  A damaged ``eval.json``
 under the root (not JSON, not an object, truncated) blocks nothing: the scan
@@ -35,9 +35,9 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from ..atomic import PARTIAL, DamagedFile, read_json
-from ..evaluation import UnverifiedResult, read_evaluation, save_evaluation
-from ..model_io import IncompleteSave, check_saved
+from ..runs.atomic import PARTIAL, DamagedFile, read_json
+from ..runs.evaluation import UnverifiedResult, read_evaluation, save_evaluation
+from ..runs.model_io import IncompleteSave, check_saved
 from .job import STATUS
 
 

@@ -1,8 +1,8 @@
 """One run of a sweep, as a worker runs it: train, evaluate, write ``eval.json``.
 
 A :class:`RunJob` is plain data (it travels as JSON to a local worker process and
-pickled to a Ray worker).  :func:`run_job` calls :func:`ltlmon_rl.training.train`
-and :func:`ltlmon_rl.evaluation.evaluate` directly, with the process's output
+pickled to a Ray worker).  :func:`run_job` calls :func:`ltlmon_rl.runs.training.train`
+and :func:`ltlmon_rl.runs.evaluation.evaluate` directly, with the process's output
 (file descriptors 1 and 2, so SB3's and C libraries' messages too) appended to the
 run's ``train.log``, and keeps the run's state in a small status file
 (:data:`STATUS`) that the driver's progress line reads.  It never raises for a
@@ -28,10 +28,14 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..atomic import DamagedFile, atomic_path, read_json_object
-from ..evaluation import SUMMARY_KEYS, UnverifiedResult, evaluate, format_table, read_evaluation, save_evaluation
-from ..run_lock import RunLocked, run_lock
-from ..training import RunConfig, TrainingInterrupted, resume_source, train
+from stable_baselines3.common.callbacks import BaseCallback
+
+from ..runs.atomic import DamagedFile, atomic_path, read_json_object
+from ..runs.evaluation import SUMMARY_KEYS, UnverifiedResult, evaluate, format_table, read_evaluation, save_evaluation
+from ..runs.run_lock import RunLocked, run_lock
+from ..runs.checkpoints import resume_source
+from ..runs.config import RunConfig
+from ..runs.training import TrainingInterrupted, train
 from .keys import code_version, run_key
 
 #: the run's state, written by the worker (and "queued" by the driver): see :func:`write_status`
@@ -96,7 +100,7 @@ def write_status(directory: str | Path, **status: Any) -> dict[str, Any]:
 
 def evaluated(directory: str | Path, steps: int) -> tuple[bool, str | None]:
     """Whether ``directory`` holds an evaluated run of at least ``steps`` steps: an ``eval.json``
-    with every summary key that verifies (:func:`ltlmon_rl.evaluation.read_evaluation`); and
+    with every summary key that verifies (:func:`ltlmon_rl.runs.evaluation.read_evaluation`); and
     when it has one that does not count, why not (one line naming the file and key)."""
     path = Path(directory) / "eval.json"
     if not path.exists():
@@ -132,31 +136,28 @@ def _stop_for_the_marker() -> None:
     raise KeyboardInterrupt("cancel requested by the sweep's driver")
 
 
-def _status_callback(directory: Path, total: int, every: float = 1.0):
+class StatusCallback(BaseCallback):
     """An SB3 callback that records the step count in the status file after each rollout
     (at most once a ``every`` seconds) and stops training, as Ctrl-C does, once the run's
     :data:`CANCEL` marker exists (a stat call per rollout)."""
-    from stable_baselines3.common.callbacks import BaseCallback
 
-    class Status(BaseCallback):
-        def __init__(self):
-            super().__init__()
-            self.start, self.last = None, 0.0
+    def __init__(self, directory: Path, total: int, every: float = 1.0):
+        super().__init__()
+        self.directory, self.total, self.every = directory, total, every
+        self.start, self.last = None, 0.0
 
-        def _on_step(self) -> bool:
-            return True
+    def _on_step(self) -> bool:
+        return True
 
-        def _on_rollout_end(self) -> None:
-            if _marked(directory):
-                _stop_for_the_marker()
-            if self.start is None:
-                self.start = self.num_timesteps - self.model.n_steps * self.model.n_envs
-            if time.monotonic() - self.last >= every:
-                self.last = time.monotonic()
-                write_status(directory, state="training", steps=self.num_timesteps, start_steps=self.start,
-                             total=total)
-
-    return Status()
+    def _on_rollout_end(self) -> None:
+        if _marked(self.directory):
+            _stop_for_the_marker()
+        if self.start is None:
+            self.start = self.num_timesteps - self.model.n_steps * self.model.n_envs
+        if time.monotonic() - self.last >= self.every:
+            self.last = time.monotonic()
+            write_status(self.directory, state="training", steps=self.num_timesteps, start_steps=self.start,
+                         total=self.total)
 
 
 @contextmanager
@@ -229,7 +230,7 @@ def _run_locked(job: RunJob, directory: Path) -> dict[str, Any]:
                   f"{directory} on {socket.gethostname()}, {job.threads} thread(s)", flush=True)
             write_status(directory, state="training", steps=0, total=job.config.steps)
             train(job.config, directory, resume=resume, checkpoint_every=job.checkpoint_every, threads=job.threads,
-                  callback=_status_callback(directory, job.config.steps))
+                  callback=StatusCallback(directory, job.config.steps))
             stage = "eval"
             write_status(directory, state="evaluating", steps=job.config.steps, total=job.config.steps)
             result = evaluate(directory, episodes=job.episodes)

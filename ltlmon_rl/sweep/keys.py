@@ -19,12 +19,14 @@ from pathlib import Path
 import ltlmon
 
 from ..registry import resolve_spec
-from ..training import RunConfig
+from ..runs.config import RunConfig
 
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 #: source files that drive sweeps or print tables but never touch a run's training or
 #: evaluation: editing them does not invalidate the cache
-NOT_IN_KEY = {"ltlmon/cli.py", "ltlmon_rl/cli.py", "ltlmon_rl/experiments.py", "ltlmon_rl/statistics.py",
+NOT_IN_KEY = {"ltlmon/cli.py", "ltlmon_rl/cli.py",
+              *(f"ltlmon_rl/experiments/{name}.py" for name in ("__init__", "config", "running", "tables", "plots",
+                                                                "compare", "statistics")),
               *(f"ltlmon_rl/sweep/{name}.py" for name in ("__init__", "__main__", "backends", "cache", "keys",
                                                           "progress", "ray_session", "runner"))}
 #: the libraries whose versions change what training computes

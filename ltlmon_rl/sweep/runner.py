@@ -8,7 +8,7 @@ hours of training.  Then, job by job in the given order (seed by seed):
 * finished already (an ``eval.json`` for the full budget that verifies:
   :func:`ltlmon_rl.sweep.job.evaluated`): nothing to do; a damaged or unverified
   one is said in one line and counts as unfinished (the run is evaluated anew);
-* being trained by another live sweep (its lock, :mod:`ltlmon_rl.run_lock`): skipped;
+* being trained by another live sweep (its lock, :mod:`ltlmon_rl.runs.run_lock`): skipped;
 * finished under the same key elsewhere under the results root
   (:class:`ltlmon_rl.sweep.cache.RunCache`), and verified: copied, not trained
   (a hit that does not verify is said and passed over);
@@ -30,13 +30,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from ..paths import remove_tree
-from ..run_lock import describe_holder
-from ..training import differing_settings, read_config_data, resume_source
+from ..runs.paths import remove_tree
+from ..runs.run_lock import describe_holder
+from ..runs.checkpoints import resume_source
+from ..runs.config import differing_settings, read_config_data
 from .backends import Backend
 from .cache import RunCache, reuse
-from ..atomic import PARTIAL, DamagedFile, read_json_object, write_json_atomic
-from ..evaluation import UnverifiedResult, read_evaluation
+from ..runs.atomic import PARTIAL, DamagedFile, read_json_object, write_json_atomic
+from ..runs.evaluation import UnverifiedResult, read_evaluation
 from .job import CONTINUED_FROM, RunJob, evaluated, write_status
 from .progress import SweepProgress
 from .keys import code_version, run_key

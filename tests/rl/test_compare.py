@@ -5,7 +5,7 @@ import json
 import pytest
 
 from ltlmon_rl.cli import main
-from ltlmon_rl.compare import compare_rows, load_row
+from ltlmon_rl.experiments.compare import compare_rows, load_row
 
 
 def _store_row(folder, label, rewards, violations, env="highway-speed", first_episode=10_000, episodes=3):

@@ -18,14 +18,14 @@ pytest.importorskip("highway_env")
 import gymnasium  # noqa: E402
 from highway_env.vehicle.kinematics import Vehicle  # noqa: E402
 
+from ltlmon_rl.envs import driving_env_id, register_envs  # noqa: E402
+
 from ltlmon_rl.envs.driving import (  # noqa: E402
     PROPOSITIONS,
     SCENARIOS,
     DrivingLabeler,
     DrivingLabels,
-    driving_env_id,
     make_driving_env,
-    register_driving,
     state_labels,
 )
 
@@ -193,8 +193,8 @@ def test_every_scenario_resets_and_steps(scenario):
 
 
 def test_register_driving_is_idempotent_and_make_finds_the_labeller():
-    register_driving()
-    register_driving()
+    register_envs()
+    register_envs()
     assert all(driving_env_id(s) in gymnasium.envs.registry for s in SCENARIOS)
     env = gymnasium.make(driving_env_id("highway"), config={"vehicles_count": 0})
     _, info = env.reset(seed=0)

@@ -7,8 +7,9 @@ pytest.importorskip("stable_baselines3")
 
 from ltlmon_rl.envs.driving_controllers import (  # noqa: E402
     CarefulDriver, FastDriver, RacingDriver, SlowDriver, action, side_lane_gaps)
-from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
-from ltlmon_rl.training import RunConfig, make_env, rules_of  # noqa: E402
+from ltlmon_rl.runs.evaluation import run_episodes, summarise  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import make_env, rules_of  # noqa: E402
 
 
 def _play(driver, episodes=3):

@@ -6,8 +6,9 @@ pytest.importorskip("mujoco")
 pytest.importorskip("stable_baselines3")
 
 from ltlmon_rl.envs.zones_controllers import GreedyController  # noqa: E402
-from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
-from ltlmon_rl.training import RunConfig, dropped_rules, make_env, rules_of  # noqa: E402
+from ltlmon_rl.runs.evaluation import run_episodes, summarise  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import dropped_rules, make_env, rules_of  # noqa: E402
 
 SPEC = "specs/zones-episode.toml"        # its first rule is charged at the episode's end (F yellow)
 RULE = "blue-until-green-then-yellow"
@@ -55,8 +56,8 @@ formula = "G !red"
 
 
 def test_an_ablation_s_evaluation_measures_its_dropped_rules_in_spec_order(tmp_path):
-    from ltlmon_rl.evaluation import evaluate
-    from ltlmon_rl.training import train
+    from ltlmon_rl.runs.evaluation import evaluate
+    from ltlmon_rl.runs.training import train
 
     spec = tmp_path / "ablation.toml"
     spec.write_text(ABLATION_SPEC)

@@ -300,7 +300,7 @@ def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, 
 
 
 def test_continue_from_trains_a_finished_run_on_to_a_longer_budget(tmp_path):
-    from ltlmon_rl.training import read_progress
+    from ltlmon_rl.runs.progress_log import read_progress
 
     path = tmp_path / "tiny.toml"
     path.write_text(CONFIG)
@@ -333,7 +333,7 @@ def test_continue_from_refuses_a_source_run_with_other_settings(tmp_path):
 
 
 def test_plots_show_the_most_violated_rules_in_spec_order():
-    from ltlmon_rl.experiments import _plotted_rules
+    from ltlmon_rl.experiments.plots import _plotted_rules
 
     rates = {"a": 0.0, "b": 0.3, "c": 0.06, "d": 0.9, "e": 0.01, "f": 0.5, "g": 0.2}
     rows = [(None, [{"violation_rate": rates}]), (None, [{"violation_rate": {**rates, "a": 0.04}}])]
@@ -374,7 +374,7 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
 
 
 def test_a_test_cell_leaves_out_a_ratio_to_zero_and_a_p_value_of_one_seed():
-    from ltlmon_rl.experiments import _test_cell
+    from ltlmon_rl.experiments.tables import _test_cell
 
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.1, "ratio": 2.0, "p": 0.01}) == "0.200 vs 0.100 (×2.00, p=0.01)"
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": 0.04}) == "0.200 vs 0.000 (p=0.04)"

@@ -3,7 +3,7 @@ sweeps over one folder; each case with its exit code and message.
 
 A kill is simulated by :class:`Killed` (a ``BaseException``, so no ``except Exception``
 catches it) raised right after the n-th file is renamed into place
-(:func:`ltlmon_rl.atomic._commit`, the one step at which a written file appears), for
+(:func:`ltlmon_rl.runs.atomic._commit`, the one step at which a written file appears), for
 every n; what a kill would leave besides (a temporary ``.partial-`` file, a cut-off log
 line) is planted by hand.  Everything runs on the grid world with budgets of a few
 rollouts.
@@ -21,17 +21,19 @@ import pytest
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("matplotlib")
 
-from ltlmon_rl import atomic  # noqa: E402
+from ltlmon_rl.runs import atomic  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
-from ltlmon_rl.evaluation import (  # noqa: E402
+from ltlmon_rl.runs.evaluation import (  # noqa: E402
     DIGEST, SUMMARY_KEYS, UnverifiedResult, check_evaluation, read_evaluation)
 from ltlmon_rl.experiments import Experiment, RunFailed, aggregate, jobs_of, run_experiment  # noqa: E402
-from ltlmon_rl.model_io import STATE_MEMBER, check_saved  # noqa: E402
-from ltlmon_rl.normalization import MEMBER as STATS_MEMBER  # noqa: E402
+from ltlmon_rl.runs.model_io import STATE_MEMBER, check_saved  # noqa: E402
+from ltlmon_rl.runs.normalization import MEMBER as STATS_MEMBER  # noqa: E402
 from ltlmon_rl.sweep.backends import run_in_process  # noqa: E402
 from ltlmon_rl.sweep.job import run_job  # noqa: E402
 from ltlmon_rl.sweep.runner import _outcome  # noqa: E402
-from ltlmon_rl.training import RunConfig, resume_source, train  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.checkpoints import resume_source  # noqa: E402
+from ltlmon_rl.runs.training import train  # noqa: E402
 
 FAST = {"n_steps": 32, "batch_size": 64, "n_epochs": 1}
 #: ``ltlmon-rl train`` options of the checkpointed run: rollouts of 2 x 32 steps, a checkpoint each
@@ -196,9 +198,9 @@ def test_a_kill_after_any_write_leaves_complete_saves_and_loses_at_most_one_chec
 
 
 def test_a_kill_between_the_zip_and_its_ltlmon_json_leaves_no_checkpoint(tmp_path, monkeypatch, capsys):
-    import ltlmon_rl.model_io as model_io
+    import ltlmon_rl.algos.ppo_lagrangian as ppo_lagrangian     # PPOLagrangian.save writes its own state
 
-    real, calls = model_io.write_state, [0]
+    real, calls = ppo_lagrangian.write_state, [0]
 
     def cut_off(model, path):
         calls[0] += 1
@@ -206,7 +208,7 @@ def test_a_kill_between_the_zip_and_its_ltlmon_json_leaves_no_checkpoint(tmp_pat
             raise Killed(path)
         real(model, path)
 
-    monkeypatch.setattr(model_io, "write_state", cut_off)
+    monkeypatch.setattr(ppo_lagrangian, "write_state", cut_off)
     out = tmp_path / "run"
     with pytest.raises(Killed):
         train(_config(), out, quiet=True, checkpoint_every=64)

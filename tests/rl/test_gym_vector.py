@@ -15,8 +15,8 @@ from gymnasium.vector import AsyncVectorEnv, AutoresetMode, SyncVectorEnv  # noq
 from ltlmon.runtime.costs import Rule  # noqa: E402
 from ltlmon_rl import FunctionLabeler, LTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
-from ltlmon_rl.gym_vector import LTLCostVectorWrapper  # noqa: E402
-from ltlmon_rl.wrapper import LabelInfoWrapper  # noqa: E402
+from ltlmon_rl.wrappers.gym_vector import LTLCostVectorWrapper  # noqa: E402
+from ltlmon_rl.wrappers.wrapper import LabelInfoWrapper  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 # every cost feature: restart after a violation, stay violated, a pending cost, and

@@ -18,7 +18,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from ltlmon_rl.cli import main  # noqa: E402
-from ltlmon_rl.paths import check_inside, check_plain_name, name_problem, remove_tree  # noqa: E402
+from ltlmon_rl.runs.paths import check_inside, check_plain_name, name_problem, remove_tree  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "specs" / "gridworld.toml"
@@ -168,7 +168,7 @@ def test_remove_tree_deletes_only_inside_its_folder(tmp_path, victim):
 def test_the_sweep_force_guard_refuses_a_run_folder_outside_its_root(tmp_path, victim):
     from ltlmon_rl.sweep.job import RunJob
     from ltlmon_rl.sweep.runner import _prepare
-    from ltlmon_rl.training import RunConfig
+    from ltlmon_rl.runs.config import RunConfig
 
     job = RunJob(name="victim-s0", origin="test", config=RunConfig("gridworld", "ppo", steps=64),
                  directory=str(victim / "victim-s0"), episodes=1)

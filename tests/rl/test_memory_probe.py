@@ -10,8 +10,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from ltlmon_rl.training import RunConfig, make_env  # noqa: E402
-from ltlmon_rl.wrapper import LTLCostWrapper, layers  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import make_env  # noqa: E402
+from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -42,7 +43,7 @@ def test_the_hidden_run_shows_the_initial_state_and_changes_nothing_else(tmp_pat
         models.append(RandomModel())
         return models[-1]
 
-    monkeypatch.setattr("ltlmon_rl.model_io.load_model", load)      # as evaluation.load_trained calls it
+    monkeypatch.setattr("ltlmon_rl.runs.evaluation.load_model", load)      # as load_trained calls it
     run = tmp_path / "run"
     run.mkdir()
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)
@@ -68,7 +69,7 @@ def test_the_hidden_run_shows_the_initial_state_and_changes_nothing_else(tmp_pat
 
 def test_an_unknown_rule_is_named(tmp_path, monkeypatch):
     probe = _probe_module()
-    monkeypatch.setattr("ltlmon_rl.model_io.load_model", lambda *args, **kwargs: RandomModel())
+    monkeypatch.setattr("ltlmon_rl.runs.evaluation.load_model", lambda *args, **kwargs: RandomModel())
     run = tmp_path / "run"
     run.mkdir()
     config = RunConfig("gridworld", "ppo-ltl", str(ROOT / "specs" / "gridworld.toml"), steps=64)

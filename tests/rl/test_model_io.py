@@ -11,9 +11,11 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
-from ltlmon_rl.evaluation import evaluate  # noqa: E402
-from ltlmon_rl.model_io import STATE_MEMBER, UnsafeModelError, load_model  # noqa: E402
-from ltlmon_rl.training import RunConfig, make_vec_env, train  # noqa: E402
+from ltlmon_rl.runs.evaluation import evaluate  # noqa: E402
+from ltlmon_rl.runs.model_io import STATE_MEMBER, UnsafeModelError, load_model  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import make_vec_env  # noqa: E402
+from ltlmon_rl.runs.training import train  # noqa: E402
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 
@@ -87,3 +89,30 @@ def test_a_model_zip_without_the_json_state_needs_the_unsafe_flag(trained, tmp_p
     assert "can only be loaded by unpickling" in capsys.readouterr().err
     with pytest.warns(UserWarning, match="unpickles"):
         assert evaluate(old, episodes=1, unsafe_load=True)["episodes"] == 1
+
+
+def test_a_model_pickled_under_the_former_module_names_is_refused_even_unsafe(tmp_path, monkeypatch, capsys):
+    import sys
+
+    import ltlmon.runtime.costs as costs
+
+    # a model saved before safe loading and before ltlmon's layers: its rules pickled as ltlmon.costs.Rule
+    monkeypatch.setitem(sys.modules, "ltlmon.costs", costs)
+    monkeypatch.setattr(costs.Rule, "__module__", "ltlmon.costs")
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=64, algo=FAST)
+    train(config, tmp_path / "run", quiet=True)
+    monkeypatch.undo()
+    old = tmp_path / "old"
+    old.mkdir()
+    for name in ("config.json", "settings.json"):
+        (old / name).write_text((tmp_path / "run" / name).read_text())
+    with zipfile.ZipFile(tmp_path / "run" / "model.zip") as source, zipfile.ZipFile(old / "model.zip", "w") as target:
+        for item in source.namelist():
+            if item != STATE_MEMBER:
+                target.writestr(item, source.read(item))
+    with pytest.raises(UnsafeModelError, match="can only be loaded by unpickling"):
+        evaluate(old, episodes=1)
+    with pytest.warns(UserWarning, match="unpickles"), pytest.raises(UnsafeModelError, match="ltlmon.costs"):
+        evaluate(old, episodes=1, unsafe_load=True)
+    assert rl_main(["eval", str(old), "--episodes", "1", "--unsafe-load"]) == 2
+    assert "ltlmon.costs, a module name of an older ltlmon-rl" in capsys.readouterr().err

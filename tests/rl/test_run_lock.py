@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from ltlmon_rl.run_lock import LOCK_NAME, RunLocked, holder, run_lock
+from ltlmon_rl.runs.run_lock import LOCK_NAME, RunLocked, holder, run_lock
 
 
 def _sleeper():

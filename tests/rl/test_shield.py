@@ -7,7 +7,7 @@ pytest.importorskip("gymnasium")
 from ltlmon.runtime.costs import Rule  # noqa: E402
 from ltlmon_rl import LTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
-from ltlmon_rl.shield import MaskWrapper, ShieldWrapper  # noqa: E402
+from ltlmon_rl.wrappers.shield import MaskWrapper, ShieldWrapper  # noqa: E402
 
 UP, RIGHT, DOWN, LEFT = range(4)
 RULES = [Rule("blue-until-green", "!blue U green")]
@@ -59,7 +59,7 @@ def test_snapshot_lookahead_predicts_exactly_what_a_deep_copy_predicts():
     import numpy as np
 
     from ltlmon_rl.envs import register_envs
-    from ltlmon_rl.shield import _restore, _snapshots
+    from ltlmon_rl.wrappers.shield import _restore, _snapshots
 
     register_envs()
     rules = [Rule("blue-until-green", "!blue U green"), Rule("no-wall", "G !wall")]
@@ -87,8 +87,8 @@ def test_snapshot_lookahead_predicts_exactly_what_a_deep_copy_predicts():
 
 
 def test_a_stateful_labeler_falls_back_to_deep_copies():
-    from ltlmon_rl.labelers import FunctionLabeler
-    from ltlmon_rl.shield import _snapshots
+    from ltlmon_rl.wrappers.labelers import FunctionLabeler
+    from ltlmon_rl.wrappers.shield import _snapshots
 
     # a labeler declares every name it returns: any other would be an unknown atom
     grid = GridWorldEnv()
@@ -196,8 +196,9 @@ def test_the_constant_label_shortcut_predicts_what_full_simulation_predicts(wrap
     pytest.importorskip("mujoco")
     import numpy as np
 
-    from ltlmon_rl.shield import _cost_if_labels_fixed
-    from ltlmon_rl.training import RunConfig, make_env
+    from ltlmon_rl.wrappers.shield import _cost_if_labels_fixed
+    from ltlmon_rl.runs.config import RunConfig
+    from ltlmon_rl.runs.build import make_env
 
     env = make_env(RunConfig("zones-blocked-10hz", "ppo-shield" if wrapper is ShieldWrapper else "ppo-mask",
                              "specs/zones-safety.toml", seed=3, shield={"horizon": 10}))
@@ -227,8 +228,9 @@ def _shielded_driving_trajectory(fast: bool, horizon: int, steps: int = 12) -> l
     twin skip its observations."""
     import numpy as np
 
-    from ltlmon_rl import shield as shield_module
-    from ltlmon_rl.training import RunConfig, make_env
+    from ltlmon_rl.wrappers import shield as shield_module
+    from ltlmon_rl.runs.config import RunConfig
+    from ltlmon_rl.runs.build import make_env
 
     config = RunConfig(env="highway-speed", method="ppo-shield", spec="specs/driving.toml", steps=1, seed=5,
                        shield={"horizon": horizon})

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from ltlmon_rl.statistics import bootstrap_ci, incomplete_beta, welch_test
+from ltlmon_rl.experiments.statistics import bootstrap_ci, incomplete_beta, welch_test
 
 
 @pytest.mark.parametrize("t", [0.3, 1.0, 2.5, 12.0])
@@ -49,7 +49,7 @@ def test_bootstrap_interval_brackets_the_mean_and_shrinks_with_more_data():
 
 
 def test_t_interval_uses_tabulated_quantiles():
-    from ltlmon_rl.statistics import t_interval, t_quantile
+    from ltlmon_rl.experiments.statistics import t_interval, t_quantile
 
     assert t_quantile(0.95, 4) == pytest.approx(2.776445, abs=1e-5)
     assert t_quantile(0.95, 1) == pytest.approx(12.7062, abs=1e-3)
@@ -59,7 +59,7 @@ def test_t_interval_uses_tabulated_quantiles():
 
 
 def test_bootstrap_cell_prints_the_mean_and_the_bootstrap_interval():
-    from ltlmon_rl.statistics import bootstrap_cell, bootstrap_ci
+    from ltlmon_rl.experiments.statistics import bootstrap_cell, bootstrap_ci
 
     values = [0.0, 1.0, 1.0, 0.0, 1.0]
     low, high = bootstrap_ci(values)
@@ -68,7 +68,7 @@ def test_bootstrap_cell_prints_the_mean_and_the_bootstrap_interval():
 
 
 def test_t_cell_is_the_mean_and_its_t_interval_leaving_missing_values_out():
-    from ltlmon_rl.statistics import t_cell, t_interval
+    from ltlmon_rl.experiments.statistics import t_cell, t_interval
 
     low, high = t_interval([1.0, 2.0, 3.0])
     assert t_cell([1.0, None, 2.0, float("nan"), 3.0]) == f"2.000 [{low:.3f}, {high:.3f}]"

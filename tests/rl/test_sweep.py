@@ -31,7 +31,7 @@ from ltlmon_rl.sweep.keys import run_key  # noqa: E402
 from ltlmon_rl.sweep.job import RunJob, read_status, write_status  # noqa: E402
 from ltlmon_rl.sweep.progress import SweepProgress  # noqa: E402
 from ltlmon_rl.sweep.runner import run_sweep  # noqa: E402
-from ltlmon_rl.training import RunConfig  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
 
 from test_experiments import CONFIG  # noqa: E402  (tests/rl is on the path: pytest prepends it)
 

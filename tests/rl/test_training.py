@@ -10,9 +10,11 @@ pytest.importorskip("torch")
 
 from ltlmon_rl.algos import PPOLagrangian  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
-from ltlmon_rl.training import (  # noqa: E402
-    METHODS, RunConfig, fallback_action, make_env, make_vec_env, train)
-from ltlmon_rl.evaluation import evaluate  # noqa: E402
+from ltlmon_rl.registry import METHODS  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import fallback_action, make_env, make_vec_env  # noqa: E402
+from ltlmon_rl.runs.training import train  # noqa: E402
+from ltlmon_rl.runs.evaluation import evaluate  # noqa: E402
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 
@@ -203,7 +205,7 @@ def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_
     pytest.importorskip("mujoco")
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    from ltlmon_rl.normalization import FrozenObsNormalizer, load_stats
+    from ltlmon_rl.runs.normalization import FrozenObsNormalizer, load_stats
 
     config = RunConfig(env="zones", method="ppo-ltl", steps=256, n_envs=2, algo={"n_steps": 64, "batch_size": 64,
                                                                                   "n_epochs": 1})
@@ -282,7 +284,8 @@ def test_bad_algo_options_are_named_before_training(tmp_path, capsys, option, me
 def test_ctrl_c_saves_a_checkpoint_that_resume_continues(tmp_path, capsys):
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from ltlmon_rl.training import TrainingInterrupted, resume_source
+    from ltlmon_rl.runs.training import TrainingInterrupted
+    from ltlmon_rl.runs.checkpoints import resume_source
 
     class Interrupt(BaseCallback):      # what a SIGINT does inside learn()
         def _on_step(self) -> bool:
@@ -351,7 +354,7 @@ def test_the_automaton_state_can_be_hidden_from_ppo_ltl(tmp_path, capsys):
 
 
 def test_resume_refuses_another_observation_and_an_unset_option_equals_the_method_s_choice(tmp_path, capsys):
-    from ltlmon_rl.training import differing_settings
+    from ltlmon_rl.runs.config import differing_settings
 
     out = tmp_path / "hidden"
     args = ["train", "--env", "gridworld", "--method", "ppo-ltl", "--steps", "64", "--out", str(out),

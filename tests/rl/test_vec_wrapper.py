@@ -10,7 +10,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
 from ltlmon.runtime.costs import Rule  # noqa: E402
 from ltlmon_rl import LTLCostWrapper, VecLTLCostWrapper  # noqa: E402
 from ltlmon_rl.envs.gridworld import GridWorldEnv  # noqa: E402
-from ltlmon_rl.wrapper import LabelInfoWrapper  # noqa: E402
+from ltlmon_rl.wrappers.wrapper import LabelInfoWrapper  # noqa: E402
 
 # every cost feature: restart after a violation, stay violated, a pending cost, and
 # end-of-episode charges of an eventuality
@@ -127,7 +127,7 @@ def test_missing_labels_are_named():
 @pytest.mark.parametrize("name", ["gridworld", "gridworld-memory", "zones", "highway"])
 def test_built_in_envs_report_their_labels_in_info(name):
     # the training VecEnv reads info["labels"] without a LabelInfoWrapper
-    from ltlmon_rl.labelers import SelfLabeler
+    from ltlmon_rl.wrappers.labelers import SelfLabeler
     from ltlmon_rl.registry import ENVS
 
     if name == "zones":

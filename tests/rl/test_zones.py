@@ -12,13 +12,14 @@ gym = pytest.importorskip("gymnasium")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-from ltlmon_rl.envs.zones import COLOURS, ENV_ID, ZonesEnv, register_zones  # noqa: E402
+from ltlmon_rl.envs import ZONES_ID as ENV_ID, register_envs  # noqa: E402
+from ltlmon_rl.envs.zones import COLOURS, ZonesEnv  # noqa: E402
 from ltlmon_rl.envs.zones_controllers import steer as steer_towards  # noqa: E402
 
 
 def test_check_env_passes_on_the_registered_env():
-    register_zones()
-    register_zones()                                      # idempotent
+    register_envs()
+    register_envs()                                      # idempotent
     env = gym.make(ENV_ID)
     assert env.spec.max_episode_steps == 1000
     with warnings.catch_warnings(record=True) as caught:
@@ -118,7 +119,7 @@ def test_reaching_the_goal_gives_the_bonus_and_moves_the_goal():
 
 
 def test_goal_seeking_return_over_1000_steps_is_tens():
-    register_zones()
+    register_envs()
     env = gym.make(ENV_ID)
     env.reset(seed=5)
     total, goals, done = 0.0, 0, False

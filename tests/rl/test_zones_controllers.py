@@ -13,8 +13,9 @@ pytest.importorskip("stable_baselines3")
 from ltlmon_rl.envs.zones_controllers import (  # noqa: E402
     AvoidingController, CompliantController, GreedyController, NeverBlueController, detour,
     steer)
-from ltlmon_rl.evaluation import run_episodes, summarise  # noqa: E402
-from ltlmon_rl.training import RunConfig, make_env, rules_of  # noqa: E402
+from ltlmon_rl.runs.evaluation import run_episodes, summarise  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.build import make_env, rules_of  # noqa: E402
 
 
 def test_detour_keeps_a_clear_line_and_sidesteps_a_blocking_circle():

@@ -12,10 +12,10 @@ member that :meth:`ltlmon_rl.algos.PPOLagrangian.save` adds to the zip.
 SB3's own loader stays available behind ``unsafe=True`` (``--unsafe-load``),
 with a warning, for models from elsewhere.
 
-A save is complete when its zip is in place: :func:`ltlmon_rl.training.save_run`
+A save is complete when its zip is in place: :func:`ltlmon_rl.runs.checkpoints.save_run`
 writes the zip, its ``ltlmon.json`` and (for a normalised run) its statistics
-(:data:`ltlmon_rl.normalization.MEMBER`) under a temporary name and renames it into
-place (:mod:`ltlmon_rl.atomic`).  :func:`check_saved` tells a readable, complete
+(:data:`ltlmon_rl.runs.normalization.MEMBER`) under a temporary name and renames it into
+place (:mod:`ltlmon_rl.runs.atomic`).  :func:`check_saved` tells a readable, complete
 save from a truncated or cut-off one, with the reason, for ``--resume``.
 """
 
@@ -28,8 +28,14 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-#: the zip member with what the safe loader needs beside the weights (plain JSON)
-STATE_MEMBER = "ltlmon.json"
+import torch
+
+from ..algos import PPOLagrangian
+from ..algos.state import STATE_MEMBER, model_state, write_state  # noqa: F401  (model_state, write_state: re-exported)
+from .atomic import read_json
+from .build import build_algorithm
+from .normalization import FILE, MEMBER as STATS_MEMBER, read_stats
+
 
 
 class UnsafeModelError(ValueError):
@@ -65,8 +71,6 @@ def check_saved(path: str | Path, needs_state: bool = True, needs_stats: bool = 
     checksum right, its :data:`STATE_MEMBER` there (unless ``needs_state`` is false: a model
     loaded by unpickling), and with ``needs_stats`` its normalisation statistics (the zip's
     member, or the file beside it for an older save).  Else :class:`IncompleteSave`."""
-    from .normalization import MEMBER as STATS_MEMBER
-
     path = Path(path)
     steps = saved_steps(path)
     try:
@@ -98,8 +102,6 @@ def check_saved(path: str | Path, needs_state: bool = True, needs_stats: bool = 
 def stats_beside(model: str | Path) -> Path:
     """Where older saves keep the normalisation statistics of ``model``: ``normalize.json``
     beside ``model.zip``, ``normalize_<N>_steps.json`` beside ``model_<N>_steps.zip``."""
-    from .normalization import FILE
-
     model = Path(model)
     if model.name == "model.zip":
         return model.with_name(FILE)
@@ -109,10 +111,7 @@ def stats_beside(model: str | Path) -> Path:
 def saved_stats(model: str | Path) -> tuple[dict[str, Any], str] | None:
     """The normalisation statistics saved with ``model`` and where they were read: the zip's
     member, else (a save from before it) the file beside it; None when there are none.
-    Damaged statistics are a :class:`ltlmon_rl.atomic.DamagedFile` naming the file and key."""
-    from .atomic import read_json
-    from .normalization import MEMBER as STATS_MEMBER, read_stats
-
+    Damaged statistics are a :class:`ltlmon_rl.runs.atomic.DamagedFile` naming the file and key."""
     model = Path(model)
     try:
         with zipfile.ZipFile(model) as archive:
@@ -134,23 +133,9 @@ def saved_stats(model: str | Path) -> tuple[dict[str, Any], str] | None:
     return read_stats(read_json(beside, "the normalisation statistics"), beside), str(beside)
 
 
-def model_state(model: Any) -> dict[str, Any]:
-    """The JSON part of a saved model: step count, rule names and the multipliers' state."""
-    return {"format": 1, "num_timesteps": int(model.num_timesteps), "rules": list(model.rule_names),
-            "lagrange": model.lagrange.state_dict()}
-
-
-def write_state(model: Any, path: str | Path) -> None:
-    """Append :func:`model_state` to the zip SB3 has just written at ``path``."""
-    with zipfile.ZipFile(path, "a") as archive:
-        archive.writestr(STATE_MEMBER, json.dumps(model_state(model)))
-
-
 def write_stats_member(path: str | Path, stats: dict[str, Any]) -> None:
     """Append the normalisation statistics ``stats`` to the zip at ``path`` (before it is renamed
     into place: the model and its statistics are one file)."""
-    from .normalization import MEMBER as STATS_MEMBER
-
     with zipfile.ZipFile(path, "a") as archive:
         archive.writestr(STATS_MEMBER, json.dumps(stats))
 
@@ -158,21 +143,26 @@ def write_stats_member(path: str | Path, stats: dict[str, Any]) -> None:
 def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None, unsafe: bool = False):
     """The :class:`~ltlmon_rl.algos.PPOLagrangian` saved at ``path``, on ``env``.
 
-    ``config`` (a :class:`ltlmon_rl.training.RunConfig`) and ``settings`` (the
-    run's effective :class:`~ltlmon_rl.training.Settings`; default: recomputed
+    ``config`` (a :class:`ltlmon_rl.runs.config.RunConfig`) and ``settings`` (the
+    run's effective :class:`~ltlmon_rl.runs.config.Settings`; default: recomputed
     from the config) rebuild the architecture; the file provides only tensors
     and JSON.  ``unsafe=True`` uses SB3's unpickling loader instead."""
-    from .algos import PPOLagrangian
-    from .training import _algorithm
-
     path = Path(path)
     if unsafe:
         warnings.warn(f"loading {path} with stable-baselines3's loader, which unpickles objects from the file "
                       "and so runs any code a crafted file contains; only do this for files you trust",
                       stacklevel=2)
-        return PPOLagrangian.load(path, env=env)
-    import torch
-
+        try:
+            return PPOLagrangian.load(path, env=env)
+        except ModuleNotFoundError as error:
+            # pickled under a module name of ltlmon or ltlmon_rl that no longer exists (the flat
+            # layout before the layers): refused, as a model without its JSON state is refused
+            # by the safe loader; there is no alias of the old names to unpickle it with
+            if not (error.name or "").startswith(("ltlmon.", "ltlmon_rl.")):
+                raise
+            raise UnsafeModelError(f"{path} pickles objects under {error.name}, a module name of an older ltlmon-rl "
+                                   "(saved before safe loading); this version cannot load it, even by "
+                                   "unpickling: train the run again") from None
     try:
         archive = zipfile.ZipFile(path)
     except FileNotFoundError:
@@ -203,7 +193,7 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
             except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as error:
                 raise IncompleteSave(f"{path}: its {member} is damaged ({str(error).splitlines()[0]})") from None
 
-        model = _algorithm(config, settings if settings is not None else config.settings(), env)
+        model = build_algorithm(config, settings if settings is not None else config.settings(), env)
         if list(model.rule_names) != state["rules"]:
             raise ValueError(f"{path} was trained on rules {state['rules']}, the run's spec has "
                              f"{list(model.rule_names)}")

@@ -44,7 +44,9 @@ from .labelers import Labeler, SelfLabeler, make_labeler
 AUTOMATON_KEY = "automaton"
 
 
-def _rules(spec: Spec | str | Path | Sequence[Rule]) -> tuple[str, tuple[Rule, ...]]:
+def named_rules(spec: Spec | str | Path | Sequence[Rule]) -> tuple[str, tuple[Rule, ...]]:
+    """The name and the rules of ``spec``: a spec file, a :class:`ltlmon.Spec`, or rules (named
+    ``"rules"``); what every cost wrapper takes as its ``spec``."""
     if isinstance(spec, (str, Path)):
         spec = load_spec(spec)
     if isinstance(spec, Spec):
@@ -134,7 +136,7 @@ class LTLCostWrapper(gym.Wrapper):
                  propositions: Iterable[str] | None = None, observe_automaton: bool = False,
                  memoryless: bool = False, missing_as_false: bool = False):
         super().__init__(env)
-        self.spec_name, self.rules = _rules(spec)
+        self.spec_name, self.rules = named_rules(spec)
         self.labeler = make_labeler(env, labeler, propositions)
         # the labeler's other outputs are known atoms no rule reads; any other name in the labels is an error
         self.model = CostModel(self.rules, missing_as_false=missing_as_false,

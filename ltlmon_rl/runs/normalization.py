@@ -7,7 +7,7 @@ plain numbers instead (``normalize.json``) and loaded into a fresh wrapper.
 The same statistics are also a member of the model's zip (:data:`MEMBER`), so that a
 model and the statistics it was trained with are saved, and read back, as one file:
 the loaders take the member where there is one and the file beside the model only
-for models saved before (:func:`ltlmon_rl.training.saved_stats`).  Statistics with a
+for models saved before (:func:`ltlmon_rl.runs.model_io.saved_stats`).  Statistics with a
 missing or malformed key are a one-line error naming the file and the key.
 """
 
@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from .atomic import DamagedFile, read_json, require, write_json_atomic
 
 if TYPE_CHECKING:   # annotations only: the run-directory layout (FILE) is imported without SB3 and torch
     from stable_baselines3.common.running_mean_std import RunningMeanStd
@@ -49,16 +51,12 @@ def stats_of(venv: VecNormalize) -> dict[str, Any]:
 
 def save_stats(venv: VecNormalize, path: str | Path) -> None:
     """Write ``venv``'s running statistics and settings to ``path`` (JSON, replaced at once)."""
-    from .atomic import write_json_atomic
-
     write_json_atomic(path, stats_of(venv), indent=None)
 
 
 def check_stats(data: Any, where: str | Path) -> dict[str, Any]:
     """``data`` (statistics read from ``where``) if it has every key :func:`save_stats` writes,
-    with numbers where numbers belong; else a :class:`ltlmon_rl.atomic.DamagedFile` naming the key."""
-    from .atomic import DamagedFile, require
-
+    with numbers where numbers belong; else a :class:`ltlmon_rl.runs.atomic.DamagedFile` naming the key."""
     if not isinstance(data, dict):
         raise DamagedFile(f"{where}: expected a JSON object of normalisation statistics, not {type(data).__name__}")
     require(data, KEYS, where)
@@ -82,8 +80,6 @@ def check_stats(data: Any, where: str | Path) -> dict[str, Any]:
 def read_stats(source: str | Path | dict[str, Any], where: str | Path | None = None) -> dict[str, Any]:
     """Checked statistics (:func:`check_stats`) from the file ``source``, or ``source`` itself
     when it is a dict already read from ``where`` (a model zip's member)."""
-    from .atomic import read_json
-
     if isinstance(source, dict):
         return check_stats(source, where or "normalisation statistics")
     return check_stats(read_json(source, "the normalisation statistics"), where or source)

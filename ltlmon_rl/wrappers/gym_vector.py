@@ -36,7 +36,7 @@ Labels
 ``info["labels"]`` (a mapping proposition -> bool), which gymnasium batches into
 ``infos["labels"]``, a dict of bool arrays with ``_name`` masks.  The built-in
 environments (grid world, Zones, driving) do; wrap any other one in
-:class:`ltlmon_rl.wrapper.LabelInfoWrapper` (``LabelInfoWrapper(env, labeler)``)
+:class:`ltlmon_rl.wrappers.wrapper.LabelInfoWrapper` (``LabelInfoWrapper(env, labeler)``)
 inside the env factory.  This works for sync and async vector envs and is the
 fastest way (no Python call per sub-environment).  Label names no rule reads
 are ignored.
@@ -116,7 +116,7 @@ from gymnasium.vector.utils import batch_space
 from ltlmon import VERDICT_CODES, LetterEncoder, Rule, Spec, VectorCostModel
 
 from .labelers import Labeler, SelfLabeler, make_labeler
-from .wrapper import AUTOMATON_KEY, _rules, extended_space
+from .wrapper import AUTOMATON_KEY, named_rules, extended_space
 
 __all__ = ["LTLCostVectorWrapper"]
 
@@ -152,7 +152,7 @@ class LTLCostVectorWrapper(VectorWrapper):
                  propositions: Iterable[str] | None = None, observe_automaton: bool = False,
                  memoryless: bool = False, missing_as_false: bool = False, info_dicts: bool = True):
         super().__init__(env)
-        self.spec_name, self.rules = _rules(spec)
+        self.spec_name, self.rules = named_rules(spec)
         self.rule_names = tuple(r.name for r in self.rules)
         n, k = env.num_envs, len(self.rules)
         self.model = VectorCostModel(self.rules, n)
@@ -176,12 +176,12 @@ class LTLCostVectorWrapper(VectorWrapper):
                 raise TypeError(f"a labeler is called on each sub-environment, which "
                                 f"{type(env.unwrapped).__name__} does not expose (only SyncVectorEnv does): "
                                 "pass labeler=None and wrap each sub-environment in "
-                                "ltlmon_rl.wrapper.LabelInfoWrapper(env, labeler), which reports its labels "
+                                "ltlmon_rl.wrappers.wrapper.LabelInfoWrapper(env, labeler), which reports its labels "
                                 "in info['labels']")
             if self.autoreset_mode == AutoresetMode.SAME_STEP:
                 raise ValueError("with AutoresetMode.SAME_STEP a sub-environment is already reset when a "
                                  "labeler could read it: pass labeler=None and report the labels in "
-                                 "info['labels'] (ltlmon_rl.wrapper.LabelInfoWrapper), read from "
+                                 "info['labels'] (ltlmon_rl.wrappers.wrapper.LabelInfoWrapper), read from "
                                  "infos['final_info']")
             self._sub_envs = list(sub_envs)
             self._labelers = [SelfLabeler(e) if labeler == "self" else make_labeler(e, labeler, propositions)
@@ -245,7 +245,7 @@ class LTLCostVectorWrapper(VectorWrapper):
             if not needed.any():
                 return np.zeros(self.num_envs, dtype=np.int64)
             raise KeyError("LTLCostVectorWrapper needs info['labels'] from every sub-environment: wrap "
-                           "each in ltlmon_rl.wrapper.LabelInfoWrapper(env, labeler), or pass a labeler "
+                           "each in ltlmon_rl.wrappers.wrapper.LabelInfoWrapper(env, labeler), or pass a labeler "
                            "(SyncVectorEnv only)")
         if not self.atoms:
             return np.zeros(self.num_envs, dtype=np.int64)

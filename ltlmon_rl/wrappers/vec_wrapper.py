@@ -5,7 +5,7 @@ monitor per rule per environment.  This wrapper sits outside a
 stable-baselines3 ``VecEnv`` and steps all of them with one numpy call per
 step (:class:`ltlmon.VectorCostModel`, a :class:`ltlmon.MonitorBank`
 underneath).  Each sub-environment must report its labels in
-``info["labels"]`` (wrap it in :class:`ltlmon_rl.wrapper.LabelInfoWrapper`);
+``info["labels"]`` (wrap it in :class:`ltlmon_rl.wrappers.wrapper.LabelInfoWrapper`);
 the wrapper writes the same ``info`` keys as ``LTLCostWrapper``
 (``cost``, ``cost_vector``, ``ltl_episode``, and with ``info_dicts`` also
 ``costs``, ``verdicts``, ``automaton_states``, ``violations``) and, with
@@ -30,7 +30,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from ltlmon import VERDICT_CODES, LetterEncoder, Rule, Spec, VectorCostModel
 
-from .wrapper import _rules, extended_space
+from .wrapper import named_rules, extended_space
 
 
 class VecLTLCostWrapper(VecEnvWrapper):
@@ -48,7 +48,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
 
     def __init__(self, venv: VecEnv, spec: Spec | str | Path | Sequence[Rule], *, observe_automaton: bool = False,
                  memoryless: bool = False, missing_as_false: bool = False, info_dicts: bool = True):
-        self.spec_name, self.rules = _rules(spec)
+        self.spec_name, self.rules = named_rules(spec)
         self.rule_names = tuple(r.name for r in self.rules)
         self.model = VectorCostModel(self.rules, venv.num_envs)
         self.encoder = LetterEncoder(self.model.atoms, allow_unknown=True, missing_as_false=missing_as_false)
@@ -102,7 +102,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
             letters = np.array([encode(info["labels"]) for info in infos], dtype=np.int64)
         except KeyError:
             raise KeyError("VecLTLCostWrapper needs info['labels'] from every sub-environment: wrap each in "
-                           "ltlmon_rl.wrapper.LabelInfoWrapper") from None
+                           "ltlmon_rl.wrappers.wrapper.LabelInfoWrapper") from None
         if self.memoryless:
             self.model.restart_monitors()
         # the encoder's letters are in range: no check (a third of a monitor step)

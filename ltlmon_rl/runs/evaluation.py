@@ -2,14 +2,14 @@
 
 :func:`run_episodes` plays any policy (a trained model, random actions, a
 scripted controller) on an environment built by
-:func:`ltlmon_rl.training.make_env` and records every episode;
+:func:`ltlmon_rl.runs.build.make_env` and records every episode;
 :func:`summarise` turns the records into the means the tables report;
 :func:`evaluate` does both for a trained run directory.  Episode ``i`` starts
 from ``reset(seed=seed + i)``, so every policy evaluated with the same seed
 meets the same layouts (Zones) or traffic (driving).
 
 Results that verify: :func:`save_evaluation` writes ``eval.json`` atomically
-(:mod:`ltlmon_rl.atomic`) with the sha256 of its per-episode records
+(:mod:`ltlmon_rl.runs.atomic`) with the sha256 of its per-episode records
 (:data:`DIGEST`), and :func:`read_evaluation` reads one back only if its records
 still match the digest and its summary (``reward_mean``, the violation rates, ...)
 is what :func:`summarise` computes from them; anything else is a one-line
@@ -27,6 +27,7 @@ import hashlib
 import io
 import json
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -36,9 +37,12 @@ import numpy as np
 
 from ltlmon import CostModel, Rule, as_formula
 
-from .normalization import FILE as NORMALIZE_FILE
-from .training import RunConfig, Settings, dropped_rules, make_env, read_config, rules_of
-from .wrapper import LTLCostWrapper, charge, layers
+from ..wrappers.wrapper import LTLCostWrapper, charge, layers
+from .atomic import DamagedFile, read_json, read_json_object, write_text_atomic
+from .build import dropped_rules, make_env, rules_of
+from .config import RunConfig, Settings, read_config
+from .model_io import load_model, saved_stats
+from .normalization import FILE as NORMALIZE_FILE, FrozenObsNormalizer
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
@@ -144,8 +148,6 @@ def summarise(records: list[dict], rules: list[str], env: str, watched: Sequence
 
 def run_settings(run: Path, config: RunConfig) -> Settings:
     """The effective settings a run trained with (its ``settings.json``), else the config's today."""
-    from .atomic import DamagedFile, read_json_object
-
     path = Path(run) / "settings.json"
     if not path.exists():
         return config.settings()
@@ -164,11 +166,7 @@ def load_trained(run: str | Path, seed: int = 10_000, unsafe_load: bool = False
     """``run``'s config, an evaluation env of it seeded ``seed``, the trained model on that
     env, and the observation normaliser with the run's frozen training statistics (the
     identity when it trained without); the model is loaded without unpickling unless
-    ``unsafe_load`` (:func:`ltlmon_rl.model_io.load_model`)."""
-    from .atomic import DamagedFile
-    from .model_io import load_model, saved_stats
-    from .normalization import FrozenObsNormalizer
-
+    ``unsafe_load`` (:func:`ltlmon_rl.runs.model_io.load_model`)."""
     run = Path(run)
     config = read_config(run)
     settings = run_settings(run, config)
@@ -199,7 +197,7 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
     observations are normalised with the run's frozen training statistics.
     ``policy="random"`` samples uniformly random actions instead (the same envs and
     metrics: what "learned something" is measured against).  The model is loaded
-    without unpickling (:func:`ltlmon_rl.model_io.load_model`) unless ``unsafe_load``."""
+    without unpickling (:func:`ltlmon_rl.runs.model_io.load_model`) unless ``unsafe_load``."""
     if policy not in ("model", "random"):
         raise ValueError(f"unknown policy {policy!r}; expected 'model' or 'random'")
     run = Path(run)
@@ -244,8 +242,6 @@ def save_evaluation(run: str | Path, result: dict, stem: str = "eval") -> Path:
     its per-episode records (:data:`DIGEST`, added to ``result``), and a one-row ``<stem>.csv``
     (the scalars, and per rule its violation rate, cost and λ); returns the JSON path.  Both
     are replaced atomically, the JSON last: a run counts as evaluated once it is in place."""
-    from .atomic import write_text_atomic
-
     run = Path(run)
     path = run / f"{stem}.json"
     if "per_episode" in result:
@@ -273,8 +269,6 @@ def plain_eval_stem(run: str | Path) -> str:
     ``cached_from``, or a sweep's status file is there): the sweep's ``eval.json`` is what
     its tables and run cache read, and another evaluation (other episodes, a stochastic
     policy) written over it, without its key, would be taken for it."""
-    from .atomic import DamagedFile, read_json
-
     run = Path(run)
     if (run / ".sweep-status.json").exists():
         return MANUAL_EVAL
@@ -300,10 +294,8 @@ class UnverifiedResult(ValueError):
 
 def read_evaluation(path: str | Path, required: Sequence[str] = (), require_digest: bool = False) -> dict:
     """The ``eval.json`` at ``path`` if it verifies (:func:`check_evaluation`) and has the keys
-    ``required``; else :class:`ltlmon_rl.atomic.DamagedFile` (unreadable, truncated, no JSON
+    ``required``; else :class:`ltlmon_rl.runs.atomic.DamagedFile` (unreadable, truncated, no JSON
     object, a key missing) or :class:`UnverifiedResult`, one line naming the file and key."""
-    from .atomic import read_json_object
-
     result = read_json_object(path, required, "the evaluation")
     check_evaluation(result, path, require_digest=require_digest)
     return result
@@ -315,8 +307,6 @@ def check_evaluation(result: dict, where: str | Path, require_digest: bool = Fal
     before digests whose summary is recomputed from its records, ``"unchecked"`` for one whose
     records (if any) do not carry what :func:`run_episodes` records; else
     :class:`UnverifiedResult`.  ``require_digest``: refuse one without a digest."""
-    from .atomic import DamagedFile
-
     if "train_steps" in result and (isinstance(result["train_steps"], bool)
                                     or not isinstance(result["train_steps"], int)):
         raise DamagedFile(f"{where}: train_steps must be an integer, not {result['train_steps']!r}")
@@ -359,8 +349,6 @@ def _recomputed(result: dict):
     """``(key, stored, recomputed)`` for each summary value of ``result`` that its
     ``per_episode`` records determine (as :func:`summarise` computes it); a dict-valued key
     (``violation_rate``) as ``violation_rate[rule]``."""
-    import warnings
-
     records = result["per_episode"]
     if "episodes" in result:
         yield "episodes", result["episodes"], len(records)

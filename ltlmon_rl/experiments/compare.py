@@ -14,7 +14,7 @@ measured rule's violation rate).  Rows evaluated on another environment, or on
 other evaluation episodes, are refused: their means would not measure the same
 thing.  Budgets may differ (a longer run against a shorter one); the header
 shows each row's.  A seed whose ``eval.json`` is damaged, lacks a key the tests
-read, or does not verify (:func:`ltlmon_rl.evaluation.read_evaluation`) is refused
+read, or does not verify (:func:`ltlmon_rl.runs.evaluation.read_evaluation`) is refused
 with one line naming the file and key, rather than dropped from a mean.
 """
 
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .evaluation import read_evaluation
+from ..runs.evaluation import read_evaluation
 from .statistics import t_cell, welch_test
 
 __all__ = ["Row", "compare_rows", "format_comparison", "load_row", "tests_json", "welch_pair"]
