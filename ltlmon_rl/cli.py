@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -13,8 +12,7 @@ from ltlmon import LTLError
 
 from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
 from .experiments.compare import compare_rows, format_comparison, load_row, tests_json
-from .registry import ENVS, METHODS, resolve_spec
-from .runs.config import VEC_ENVS, RunConfig
+from .runs.config import add_run_arguments, config_from_args
 from .runs.evaluation import MANUAL_EVAL, evaluate, format_table, plain_eval_stem, save_evaluation
 from .runs.paths import check_inside
 from .runs.training import TrainingInterrupted, train
@@ -23,20 +21,6 @@ from .sweep.backends import make_backend
 
 UNSAFE_HELP = ("load model.zip with stable-baselines3's own loader, which unpickles objects from the file "
                "(runs any code a crafted file holds): only for trusted models saved before safe loading")
-
-def _key_values(items: list[str] | None, flag: str) -> dict:
-    """Repeated ``flag key=value`` options (values parsed as JSON when possible)."""
-    options = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"{flag} expects key=value, not {item!r}")
-        try:
-            options[key] = json.loads(value)
-        except json.JSONDecodeError:
-            options[key] = value
-    return options
-
 
 def _at_least(value: int | None, least: int, flag: str) -> None:
     """Refuse ``flag``'s ``value`` below ``least`` (None: not given), as one line naming the flag."""
@@ -57,16 +41,9 @@ def _writable_folder(path: Path, flag: str) -> Path:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    for value, least, flag in ((args.steps, 1, "--steps"), (args.seed, 0, "--seed"), (args.n_envs, 1, "--n-envs"),
-                               (args.checkpoint_every, 0, "--checkpoint-every"), (args.threads, 1, "--threads")):
+    for value, least, flag in ((args.checkpoint_every, 0, "--checkpoint-every"), (args.threads, 1, "--threads")):
         _at_least(value, least, flag)
-    spec = str(resolve_spec(args.spec)) if args.spec else ""
-    limits = {k: float(v) for k, v in _key_values(args.limit, "--limit").items()}
-    config = RunConfig(env=args.env, method=args.method, spec=spec, steps=args.steps, seed=args.seed,
-                       n_envs=args.n_envs, algo=_key_values(args.algo, "--algo"), limits=limits,
-                       drop_rules=list(args.drop or []), shield=_key_values(args.shield, "--shield"),
-                       observe_automaton=args.observe_automaton, preset=args.preset, vec_env=args.vec_env,
-                       normalize=_key_values(args.normalize, "--normalize"))
+    config = config_from_args(args)      # the run's own flags, from RunConfig's schema
     print(f"training {config.method} on {config.env} for {config.steps} steps (seed {config.seed}) -> {args.out}")
     try:
         train(config, args.out, resume=args.resume, checkpoint_every=args.checkpoint_every, threads=args.threads,
@@ -147,33 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ltlmon-rl", description="PPO-LTL and baselines on LTL-constrained envs.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("train", help="train a policy", description="Train one method on one environment.")
-    p.add_argument("--env", choices=ENVS, default="zones")
-    p.add_argument("--spec", help="spec file or shipped spec name (default: the environment's shipped spec)")
-    p.add_argument("--method", choices=METHODS, default="ppo-ltl")
-    p.add_argument("--steps", type=int, default=20_000, help="environment steps (default 20000)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--preset", help="training preset: a shipped name (zones, driving, gridworld) or a TOML file "
-                                    "(default: the environment's)")
-    p.add_argument("--n-envs", type=int, help="parallel environments (default: the preset's)")
-    p.add_argument("--vec-env", choices=VEC_ENVS, help="dummy (one process) or subproc (default: the preset's)")
-    p.add_argument("--normalize", action="append", metavar="KEY=VALUE",
-                   help="VecNormalize option: observations=false, reward=false, clip_obs=5 (repeatable)")
+    add_run_arguments(p)         # one flag per RunConfig field (ltlmon_rl.runs.config.Option)
     p.add_argument("--out", required=True, help="run directory")
     p.add_argument("--resume", action="store_true", help="continue from the run directory's model or checkpoint")
     p.add_argument("--unsafe-load", action="store_true", help=UNSAFE_HELP)
     p.add_argument("--checkpoint-every", type=int, default=0, metavar="STEPS", help="save a checkpoint every STEPS")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1: faster on 2 cores)")
     p.add_argument("--tensorboard", action="store_true", help="also write TensorBoard logs (progress.csv always)")
-    p.add_argument("--algo", action="append", metavar="KEY=VALUE",
-                   help="PPOLagrangian option, e.g. --algo n_steps=512 --algo lambda_lr=0.1 (repeatable)")
-    p.add_argument("--limit", action="append", metavar="RULE=LIMIT",
-                   help="override a rule's cost limit d_k (repeatable)")
-    p.add_argument("--drop", action="append", metavar="RULE", help="leave a rule out (ablations; repeatable)")
-    p.add_argument("--observe-automaton", action=argparse.BooleanOptionalAction, default=None,
-                   help="whether the monitors' states join the observation (default: the method's choice; "
-                        "--no-observe-automaton ablates PPO-LTL's memory)")
-    p.add_argument("--shield", action="append", metavar="KEY=VALUE",
-                   help="ppo-shield / ppo-mask option: horizon=STEPS (lookahead), samples=N (shield candidates)")
     p.set_defaults(run=cmd_train)
     p = sub.add_parser("experiment", help="run an experiment config (methods × seeds), then tables and plots",
                        description="Train and evaluate every method and seed of an experiment config that is "

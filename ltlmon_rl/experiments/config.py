@@ -3,19 +3,20 @@
 
 from __future__ import annotations
 
+import copy
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
+from typing import Any
 
 from ltlmon import read_text
 
-from ..registry import METHODS
+from ..registry import METHODS, resolve_spec
 from ..runs.build import rules_of
-from ..runs.config import RunConfig
+from ..runs.config import OPTIONS, TOML_KEYS, RunConfig
 from ..runs.paths import check_plain_name
 
-__all__ = ["Experiment", "MethodEntry", "RunFailed", "aggregate", "jobs_of", "load_runs", "plot", "run_dir",
-           "run_experiment", "untimed"]
+
 
 def _check_table(data: object, kinds: dict[str, tuple[type, ...]], required: tuple[str, ...],
                  where: str) -> None:
@@ -39,38 +40,77 @@ def _check_table(data: object, kinds: dict[str, tuple[type, ...]], required: tup
                 raise ValueError(f"{where}: {key} must list {name}, not {value!r}")
 
 
-@dataclass
+#: the keys of a ``[[methods]]`` entry that set a run's field (TOML key -> RunConfig field), from the schema
+METHOD_KEYS: dict[str, str] = {key: name for key, (name, level, _) in TOML_KEYS.items() if level in ("method", "both")}
+#: the fields of the experiment's top level that set every run's (TOML key -> RunConfig field)
+EXPERIMENT_RUN_KEYS: dict[str, str] = {key: name for key, (name, level, _) in TOML_KEYS.items()
+                                       if level in ("experiment", "both")}
+_DEFAULTS = {f.name: f for f in fields(RunConfig)}
+#: what an ablation row leaves out; the other settings of a row say how it is trained
+ABLATION_SETTINGS = ("drop_rules", "observe_automaton")
+
+
+def _default(name: str) -> Any:
+    f = _DEFAULTS[name]
+    return f.default_factory() if f.default_factory is not MISSING else f.default
+
+
 class MethodEntry:
-    label: str
-    method: str
-    limits: dict[str, float] = field(default_factory=dict)
-    algo: dict = field(default_factory=dict)
-    drop: list[str] = field(default_factory=list)
-    shield: dict = field(default_factory=dict)
-    spec: str = ""          # another spec than the experiment's (cost variants of a rule)
-    observe_automaton: bool | None = None   # None: the method's choice
+    """One ``[[methods]]`` row: its label and the :class:`~ltlmon_rl.runs.config.RunConfig` fields it
+    sets (by field name: ``drop_rules`` is the entry's ``drop``); an unset field reads as
+    RunConfig's default (``spec``: ``""``, the experiment's)."""
+
+    def __init__(self, label: str, method: str, **settings: Any):
+        unknown = sorted(set(settings) - set(METHOD_KEYS.values()))
+        if unknown:
+            raise TypeError(f"MethodEntry: {unknown[0]!r} is not a setting of a method entry; "
+                            f"expected {', '.join(METHOD_KEYS.values())}")
+        self.label = label
+        self.settings = {"method": method, **settings}
+
+    @classmethod
+    def from_toml(cls, table: dict[str, Any]) -> "MethodEntry":
+        """An entry from its (checked) TOML table."""
+        values = {METHOD_KEYS[key]: value for key, value in table.items() if key != "label"}
+        return cls(table["label"], **values)
+
+    def __getattr__(self, name: str) -> Any:
+        if name in METHOD_KEYS.values():
+            return self.__dict__["settings"].get(name, _default(name))
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, MethodEntry) and (self.label, self.settings) == (other.label, other.settings)
+
+    def __repr__(self) -> str:
+        return f"MethodEntry({self.label!r}, {', '.join(f'{k}={v!r}' for k, v in self.settings.items())})"
 
     def spec_of(self, exp: "Experiment") -> str:
         return self.spec or exp.spec
 
     def is_ablation(self) -> bool:
         """Whether this PPO-LTL row leaves out an ingredient: a rule or the automaton state."""
-        return bool(self.drop) or self.observe_automaton is False
+        return bool(self.drop_rules) or self.observe_automaton is False
+
+    def config(self, exp: "Experiment", seed: int = 0) -> RunConfig:
+        """The run of this row for ``seed``: the experiment's settings, then the row's."""
+        values = {name: getattr(exp, key) for key, name in EXPERIMENT_RUN_KEYS.items()}
+        values |= {name: copy.deepcopy(value) for name, value in self.settings.items()}
+        values["spec"] = str(resolve_spec(self.spec_of(exp)))     # as `ltlmon-rl train --spec` records it
+        values["limits"] = {k: float(v) for k, v in values.get("limits", {}).items()}
+        return RunConfig(seed=seed, **values)
 
 
-_STR, _INT, _TABLE = (str,), (int,), (dict,)
-_METHOD_KEYS: dict[str, tuple[type, ...]] = {
-    "label": _STR, "method": _STR, "limits": _TABLE, "algo": _TABLE, "drop": (list,), "shield": _TABLE,
-    "spec": _STR, "observe_automaton": (bool,)}
-_EXPERIMENT_KEYS: dict[str, tuple[type, ...]] = {
-    "name": _STR, "env": _STR, "spec": _STR, "steps": _INT, "seeds": (list,), "methods": (list,),
-    "episodes": _INT, "checkpoint_every": _INT, "n_envs": _INT, "continue_from": _STR}
+_METHOD_TYPES: dict[str, tuple[type, ...]] = {"label": (str,)} | {key: TOML_KEYS[key][2] for key in METHOD_KEYS}
+_EXPERIMENT_TYPES: dict[str, tuple[type, ...]] = {"name": (str,)} | {
+    key: TOML_KEYS[key][2] for key in EXPERIMENT_RUN_KEYS} | {
+    "seeds": (list,), "methods": (list,), "episodes": (int,), "checkpoint_every": (int,), "continue_from": (str,)}
 _KIND_NAMES = {str: "a string", int: "an integer", dict: "a table", list: "a list", bool: "true or false"}
 #: what the lists hold, and its name in an error
 _LIST_ITEMS: dict[str, tuple[type, str]] = {"seeds": (int, "integers"), "drop": (str, "rule names")}
-#: the least value of a count, and its name in an error
-_MINIMUM: dict[str, tuple[int, str]] = {"steps": (1, "positive"), "episodes": (1, "positive"),
-                                        "checkpoint_every": (0, "0 or more"), "n_envs": (1, "positive")}
+#: the least value of a count
+_MINIMUM: dict[str, int] = {"episodes": 1, "checkpoint_every": 0} | {
+    key: OPTIONS[name].least for key, name in EXPERIMENT_RUN_KEYS.items() if OPTIONS[name].least is not None}
 
 
 @dataclass
@@ -94,12 +134,13 @@ class Experiment:
             data = tomllib.loads(read_text(path, "the experiment config"))
         except tomllib.TOMLDecodeError as error:
             raise ValueError(f"{path}: invalid TOML: {error}") from None
-        _check_table(data, _EXPERIMENT_KEYS, ("name", "env", "spec", "steps", "seeds", "methods"), str(path))
+        _check_table(data, _EXPERIMENT_TYPES, ("name", "env", "spec", "steps", "seeds", "methods"), str(path))
         if not data["methods"] or not data["seeds"]:
             raise ValueError(f"{path}: {'methods' if not data['methods'] else 'seeds'} is empty")
-        for key, (least, name) in _MINIMUM.items():
+        for key, least in _MINIMUM.items():
             if key in data and data[key] < least:
-                raise ValueError(f"{path}: {key} must be {name}, not {data[key]}")
+                what = "positive" if least == 1 else f"{least} or more"
+                raise ValueError(f"{path}: {key} must be {what}, not {data[key]}")
         # the name and the labels become folders: plain names only, so that nothing is written
         # (or, with --force, deleted) outside the output folder
         check_plain_name(data["name"], "name", str(path), "the folder results/<name>")
@@ -111,20 +152,19 @@ class Experiment:
         if twice:
             raise ValueError(f"{path}: seeds lists {twice[0]} twice (each seed is one run folder)")
         for i, m in enumerate(data["methods"]):
-            _check_table(m, _METHOD_KEYS, ("label", "method"), f"{path}: methods[{i}]")
+            _check_table(m, _METHOD_TYPES, ("label", "method"), f"{path}: methods[{i}]")
             check_plain_name(m["label"], "label", f"{path}: methods[{i}]", "the folder runs/<label>-s<seed>")
         labels = [m["label"] for m in data["methods"]]
         twice = sorted({label for label in labels if labels.count(label) > 1})
         if twice:
             raise ValueError(f"{path}: method label {twice[0]!r} is used twice (runs are stored by label)")
-        methods = [MethodEntry(**m) for m in data.pop("methods")]
+        methods = [MethodEntry.from_toml(m) for m in data.pop("methods")]
         exp = cls(methods=methods, **data)
         for m in methods:
             if m.method not in METHODS:
                 raise ValueError(f"{path}: method {m.method!r} of {m.label!r} is not one of {', '.join(METHODS)}")
             try:  # rule names in limits and drop must exist, before hours of training start
-                config = RunConfig(exp.env, m.method, m.spec_of(exp), exp.steps, limits=m.limits, drop_rules=m.drop,
-                                   shield=m.shield, observe_automaton=m.observe_automaton)
+                config = m.config(exp)
                 config.validate()
                 rules_of(config)
             except ValueError as error:

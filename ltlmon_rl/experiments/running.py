@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..registry import resolve_spec
-from ..runs.config import RunConfig
 from ..runs.paths import check_inside
 from ..sweep.backends import Backend, LocalBackend
 from ..sweep.job import RunJob
@@ -25,11 +23,7 @@ def jobs_of(exp: Experiment, out: str | Path, labels: list[str] | None = None, t
     jobs = []
     for seed in exp.seeds:
         for entry in methods:
-            spec = str(resolve_spec(entry.spec_of(exp)))     # as `ltlmon-rl train --spec` records it
-            config = RunConfig(exp.env, entry.method, spec, exp.steps, seed=seed, n_envs=exp.n_envs,
-                               algo=dict(entry.algo), limits={k: float(v) for k, v in entry.limits.items()},
-                               drop_rules=list(entry.drop), shield=dict(entry.shield),
-                               observe_automaton=entry.observe_automaton)
+            config = entry.config(exp, seed)
             directory = check_inside(run_dir(out, entry, seed), out / "runs", "the run folder")
             source = str(run_dir(Path(exp.continue_from), entry, seed)) if exp.continue_from else ""
             jobs.append(RunJob(name=directory.name, origin=f"{exp.name}'s {entry.label!r}", config=config,

@@ -12,7 +12,7 @@ from ..runs.atomic import DamagedFile
 from ..runs.evaluation import SUMMARY_KEYS, UnverifiedResult, read_evaluation
 from ..runs.progress_log import read_progress
 from .compare import PROGRESS, tests_json, welch_pair
-from .config import Experiment, MethodEntry, run_dir
+from .config import ABLATION_SETTINGS, METHOD_KEYS, Experiment, MethodEntry, run_dir
 from .statistics import t_cell
 
 
@@ -103,8 +103,11 @@ def _is_baseline_of(baseline: MethodEntry, method: MethodEntry, spec: str = "") 
     trained like one that names none."""
     if baseline.method != "ppo-ltl":
         return True
-    alike = (baseline.algo, baseline.limits, baseline.spec or spec, baseline.shield) == (
-        method.algo, method.limits, method.spec or spec, method.shield)
+    def training(entry: MethodEntry) -> list:     # how a row is trained, less what an ablation leaves out
+        return [entry.spec or spec if name == "spec" else getattr(entry, name) for name in METHOD_KEYS.values()
+                if name not in ("method", *ABLATION_SETTINGS)]
+
+    alike = training(baseline) == training(method)
     return method.is_ablation() and not baseline.is_ablation() and alike
 
 

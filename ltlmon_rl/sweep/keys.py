@@ -18,8 +18,7 @@ from pathlib import Path
 
 import ltlmon
 
-from ..registry import resolve_spec
-from ..runs.config import RunConfig
+from ..runs.config import RunConfig, identity_values
 
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 #: source files that drive sweeps or print tables but never touch a run's training or
@@ -70,16 +69,11 @@ def code_version() -> str:
     return f"{ltlmon.__version__}+{digest.hexdigest()[:12]}"
 
 
-def _file_hash(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def run_key(config: RunConfig, episodes: int, code: str, continued_from: str = "") -> str:
     """The cache key of a run (see the module docstring): 24 hex digits.  ``continued_from``
     names the run it continues (that run's key, or its path and steps when it has none)."""
-    identity = {k: v for k, v in asdict(config).items() if k not in ("spec", "preset")}  # paths: by contents
-    identity["observe_automaton"] = config.observes_automaton()   # unset and the method's choice: one run
-    identity |= {"spec": _file_hash(resolve_spec(config.spec)), "settings": asdict(config.settings()),
-                 "episodes": episodes, "code": code, "continued_from": continued_from}
+    identity = identity_values(config)      # paths by contents, unset and the method's choice: one run
+    identity |= {"settings": asdict(config.settings()), "episodes": episodes, "code": code,
+                 "continued_from": continued_from}
     text = json.dumps(identity, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]

@@ -33,7 +33,7 @@ from pathlib import Path
 from ..runs.paths import remove_tree
 from ..runs.run_lock import describe_holder
 from ..runs.checkpoints import resume_source
-from ..runs.config import differing_settings, read_config_data
+from ..runs.config import IDENTITY, differing_settings, read_config_data
 from .backends import Backend
 from .cache import RunCache, reuse
 from ..runs.atomic import PARTIAL, DamagedFile, read_json_object, write_json_atomic
@@ -47,17 +47,13 @@ class RunFailed(RuntimeError):
     """A run of a sweep failed; the others go on (its log names the cause)."""
 
 
-#: the settings that identify a run directory (the budget may grow: a longer run resumes)
-_IDENTITY = ("env", "method", "spec", "seed", "algo", "limits", "drop_rules", "shield", "observe_automaton")
-
-
 def changed_settings(directory: Path, job: RunJob) -> list[str]:
     """The settings (other than the budget) in which the run stored in ``directory``
     differs from ``job``'s; none when the directory holds no run."""
     path = directory / "config.json"
     if not path.exists():
         return []
-    return differing_settings(read_config_data(directory), job.config, _IDENTITY)
+    return differing_settings(read_config_data(directory), job.config, IDENTITY)
 
 
 def check_same_run(job: RunJob) -> None:

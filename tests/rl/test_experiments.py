@@ -200,9 +200,9 @@ def test_comparisons_test_ppo_ltl_against_each_baseline():
             (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)]),
             (MethodEntry("PPO-LTL-dual", "ppo-ltl", algo={"lambda_lr": 0.5}),
              [_eval("ppo-ltl", s, 0.3, 19.0) for s in range(3)]),
-            (MethodEntry("without rule", "ppo-ltl", drop=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
+            (MethodEntry("without rule", "ppo-ltl", drop_rules=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
                                                                       for s in range(3)]),
-            (MethodEntry("without other", "ppo-ltl", drop=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
+            (MethodEntry("without other", "ppo-ltl", drop_rules=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
                                                                         for s in range(3)])]
     tests = comparisons(rows, ["rule"], ["reward_mean", "goals_mean"])
     # PPO-LTL against every other method; an ablation row also against the full PPO-LTL row
@@ -349,7 +349,7 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
             (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, 0.1 + s / 10, 19.0) for s in range(3)]),
             (MethodEntry("no memory", "ppo-ltl", observe_automaton=False),
              [_eval("ppo-ltl", s, 0.4, 18.0) for s in range(3)]),
-            (MethodEntry("no memory, no rule", "ppo-ltl", observe_automaton=False, drop=["rule"]),
+            (MethodEntry("no memory, no rule", "ppo-ltl", observe_automaton=False, drop_rules=["rule"]),
              [_eval("ppo-ltl", s, 0.5, 18.0) for s in range(3)])]
     pairs = [(t["method"], t["baseline"]) for t in comparisons(rows, ["rule"], ["reward_mean"])]
     assert pairs == [("PPO-LTL", "PPO"), ("no memory", "PPO"), ("no memory", "PPO-LTL"),

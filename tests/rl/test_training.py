@@ -377,3 +377,29 @@ def test_resume_refuses_another_observation_and_an_unset_option_equals_the_metho
     with pytest.raises(ValueError, match="observe_automaton does not apply to ppo-mask"):
         RunConfig(env="gridworld", method="ppo-mask", observe_automaton=True).validate()
     RunConfig(env="gridworld", method="ppo-mask", observe_automaton=False).validate()
+
+
+def test_the_run_schema_gives_the_flags_the_toml_keys_and_the_identity():
+    from ltlmon_rl.cli import build_parser
+    from ltlmon_rl.experiments.config import METHOD_KEYS
+    from ltlmon_rl.runs.config import IDENTITY, MODEL_SETTINGS, OPTIONS, TOML_KEYS
+
+    train_parser = build_parser()._subparsers._group_actions[0].choices["train"]
+    flags = {a.dest: a.option_strings[0] for a in train_parser._actions if a.option_strings}
+    assert all(flags[name] == option.flag for name, option in OPTIONS.items())      # one flag per field
+    assert METHOD_KEYS["drop"] == "drop_rules" and TOML_KEYS["drop"][0] == "drop_rules"
+    assert MODEL_SETTINGS == ("env", "method", "drop_rules", "observe_automaton")
+    assert "steps" not in IDENTITY and {"seed", "algo", "spec", "observe_automaton"} <= set(IDENTITY)
+
+
+@pytest.mark.parametrize("algo, words", [
+    ({"lambda_method": "pid", "lambda_lr": 0.1}, 'lambda_lr does not apply with lambda_method = "pid"'),
+    ({"pid_gains": [0.1, 0.0, 0.0]}, "pid_gains applies only with lambda_method = \"pid\""),
+])
+def test_an_option_that_another_makes_meaningless_is_an_error(tmp_path, capsys, algo, words):
+    with pytest.raises(ValueError, match=words):
+        RunConfig(env="gridworld", method="ppo-ltl", algo=algo).validate()
+    args = [a for key, value in algo.items() for a in ("--algo", f"{key}={json.dumps(value)}")]
+    assert rl_main(["train", "--env", "gridworld", "--steps", "64", "--out", str(tmp_path), *args]) == 2
+    assert words in capsys.readouterr().err
+    RunConfig(env="gridworld", method="ppo-ltl", algo={"lambda_method": "pid"}).validate()  # the preset's lr: fine
