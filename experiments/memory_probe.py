@@ -26,7 +26,6 @@ results/driving-main-ablation/memory_probe.md).
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
@@ -36,7 +35,7 @@ import numpy as np
 
 from ltlmon_rl.runs.evaluation import load_trained, run_episodes
 from ltlmon_rl.experiments import Experiment, run_dir
-from ltlmon_rl.runs.config import RunConfig
+from ltlmon_rl.runs.config import read_config
 from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
 
@@ -117,8 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     for entry in exp.methods:
         runs = [run_dir(out, entry, seed) for seed in exp.seeds]
         runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
-        observes = [RunConfig(**json.loads((run / "config.json").read_text())).observes_automaton()
-                    for run in runs]
+        observes = [read_config(run).observes_automaton() for run in runs]
         if (wanted and entry.label not in wanted) or not runs or not all(observes):
             continue
         per_seed = [probe_run(run, rules, args.count, args.episodes) for run in runs]

@@ -129,7 +129,16 @@ ENVS: dict[str, EnvEntry] = {e.name: e for e in (
 
 # -- shipped data -------------------------------------------------------------------------
 def shipped_specs() -> dict[str, Path]:
-    """The spec files shipped with the package, by name (file name without ``.toml``)."""
+    """The spec files shipped with the package, by name (file name without ``.toml``).
+
+    A source tree has them in ``specs/`` one folder above this file, and that copy wins
+    (as for the formula grammar, :func:`ltlmon.logic.parser.grammar_text`): a checkout runs
+    ``python -m ltlmon_rl`` without an install, and a checkout (or git worktree) whose code
+    runs through another tree's editable install uses its own specs.  A wheel ships them as
+    the package data of ``ltlmon_rl.specs`` (see pyproject.toml)."""
+    beside = Path(__file__).resolve().parents[1] / "specs"
+    if beside.is_dir() and (beside.parent / "pyproject.toml").is_file():      # a source tree
+        return {p.stem: p for p in sorted(beside.glob("*.toml"))}
     root = importlib.resources.files("ltlmon_rl.specs")
     return {p.name[:-5]: Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml")}
 

@@ -31,6 +31,7 @@ from typing import Any
 
 from ..registry import ENVS, METHODS, default_spec, load_preset, resolve_spec
 from .algo_options import check_algo_options
+from .provenance import KEYS as PROVENANCE_KEYS
 
 VEC_ENVS = ("dummy", "subproc")
 #: the options of VecNormalize a run may set
@@ -283,8 +284,10 @@ _JSON_NAMES = {str: "a string", int: "an integer", dict: "an object", list: "a l
 
 def read_config_data(run: str | Path) -> dict[str, Any]:
     """The checked contents of ``run``'s ``config.json``: a JSON object with ``env`` and
-    ``method`` and only :class:`RunConfig`'s keys, each of its type; anything else is a
-    ``ValueError`` naming the file and the key (a missing file: ``FileNotFoundError``)."""
+    ``method`` and only :class:`RunConfig`'s keys, each of its type, and where the code came
+    from (:data:`ltlmon_rl.runs.provenance.KEYS`, checked and left out of what is returned);
+    anything else is a ``ValueError`` naming the file and the key (a missing file:
+    ``FileNotFoundError``)."""
     path = Path(run) / "config.json"
     try:
         text = path.read_text(encoding="utf-8")
@@ -302,7 +305,13 @@ def read_config_data(run: str | Path) -> dict[str, Any]:
     for key in ("env", "method"):
         if key not in data:
             raise ValueError(f"{path}: missing key {key!r}")
-    for key, value in data.items():
+    recorded = {key: data.pop(key) for key in PROVENANCE_KEYS if key in data}   # where the code came from
+    for key, value in {**data, **recorded}.items():
+        if key in PROVENANCE_KEYS:
+            if value is not None and not isinstance(value, bool if key == "git_dirty" else str):
+                raise ValueError(f"{path}: {key} must be {'true or false' if key == 'git_dirty' else 'a string'} "
+                                 f"or null, not {value!r}")
+            continue
         if key not in CONFIG_TYPES:
             raise ValueError(f"{path}: unknown key {key!r}; expected one of {', '.join(CONFIG_TYPES)}")
         kinds = CONFIG_TYPES[key]

@@ -43,6 +43,7 @@ from .build import dropped_rules, make_env, rules_of
 from .config import RunConfig, Settings, read_config
 from .model_io import load_model, saved_stats
 from .normalization import FILE as NORMALIZE_FILE, FrozenObsNormalizer
+from .provenance import provenance
 
 #: ``policy(obs, env) -> action``
 Policy = Callable[[np.ndarray, Any], Any]
@@ -217,7 +218,8 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
               "policy": policy, "train_steps": int(model.num_timesteps),
               "observes_automaton": config.observes_automaton(),
               "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
-              **summarise(records, model.rule_names, config.env, watched=[r.name for r in watched])}
+              **summarise(records, model.rule_names, config.env, watched=[r.name for r in watched]),
+              **provenance()}     # the code that evaluated (a sweep's job records the driver's code_version)
     spec_order = {r.name: k for k, r in enumerate(rules_of(replace(config, drop_rules=[])))}
     for group in ("violation_rate", "rule_cost"):      # dropped rules in their place, not last
         result[group] = dict(sorted(result[group].items(), key=lambda item: spec_order[item[0]]))

@@ -29,6 +29,7 @@ from .config import MODEL_SETTINGS, RunConfig, differing_settings, read_config_d
 from .model_io import load_model, saved_stats, stats_beside
 from .normalization import load_stats
 from .progress_log import logged_rows, replay
+from .provenance import provenance
 from .run_lock import run_lock
 
 
@@ -91,7 +92,7 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
         if changed:
             raise ValueError(f"--resume: {out} was trained with other settings ({', '.join(changed)} "
                              "differ); give the same ones, or train into another directory")
-    write_json_atomic(out / "config.json", asdict(config))
+    write_json_atomic(out / "config.json", asdict(config) | provenance())   # and the code it ran
     write_json_atomic(out / "settings.json", asdict(settings))
     env = make_vec_env(config, settings)
     model_path = out / "model.zip"

@@ -46,4 +46,5 @@ def test_the_wheel_trains_zones_from_another_directory(tmp_path):
                     "--out", "run"], cwd=work, env=env, check=True, capture_output=True)
     config = json.loads((work / "run" / "config.json").read_text())
     assert config["spec"].startswith(str(site)) and config["spec"].endswith("zones-episode.toml")
+    assert config["git_commit"] is None and config["git_dirty"] is None      # an installed wheel: no checkout
     assert (work / "run" / "model.zip").exists() and (work / "run" / "normalize.json").exists()

@@ -11,7 +11,7 @@ pytest.importorskip("torch")
 from ltlmon_rl.algos import PPOLagrangian  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
 from ltlmon_rl.registry import METHODS  # noqa: E402
-from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig, read_config  # noqa: E402
 from ltlmon_rl.runs.build import fallback_action, make_env, make_vec_env  # noqa: E402
 from ltlmon_rl.runs.training import train  # noqa: E402
 from ltlmon_rl.runs.evaluation import evaluate  # noqa: E402
@@ -130,7 +130,7 @@ def test_cli_shield_horizon_reaches_the_wrapper(tmp_path, capsys):
     out = tmp_path / "shielded"
     assert rl_main(["train", "--env", "gridworld", "--method", "ppo-shield", "--steps", "64", "--out", str(out),
                     "--algo", "n_steps=64", "--algo", "batch_size=32", "--shield", "horizon=3"]) == 0
-    config = RunConfig(**json.loads((out / "config.json").read_text()))
+    config = read_config(out)
     assert config.shield == {"horizon": 3}
     env = make_env(config)
     assert env.env.horizon == 3 and env.env.fallback == fallback_action("gridworld")
