@@ -163,6 +163,16 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
             raise UnsafeModelError(f"{path} pickles objects under {error.name}, a module name of an older ltlmon-rl "
                                    "(saved before safe loading); this version cannot load it, even by "
                                    "unpickling: train the run again") from None
+    return fill_model(build_algorithm(config, settings if settings is not None else config.settings(), env), path,
+                      config)
+
+
+def fill_model(model: PPOLagrangian, path: str | Path, config: Any = None) -> PPOLagrangian:
+    """Fill ``model`` (built for the run: :func:`ltlmon_rl.runs.build.build_algorithm`) with what
+    :meth:`PPOLagrangian.save` wrote at ``path``: the network and optimiser weights (tensors
+    only), the step count and the multipliers' state (its :data:`STATE_MEMBER`); nothing is
+    unpickled.  ``config`` names the run in the error for a network that does not fit."""
+    path = Path(path)
     try:
         archive = zipfile.ZipFile(path)
     except FileNotFoundError:
@@ -193,7 +203,6 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
             except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as error:
                 raise IncompleteSave(f"{path}: its {member} is damaged ({str(error).splitlines()[0]})") from None
 
-        model = build_algorithm(config, settings if settings is not None else config.settings(), env)
         if list(model.rule_names) != state["rules"]:
             raise ValueError(f"{path} was trained on rules {state['rules']}, the run's spec has "
                              f"{list(model.rule_names)}")
@@ -208,8 +217,9 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
             # another method's or environment's network (another observation, another cost head)
             first = next((line.strip() for line in str(error).splitlines() if "size mismatch" in line
                           or "Missing key" in line or "Unexpected key" in line), str(error).splitlines()[0])
-            raise ValueError(f"{path}: its network does not fit this run's ({config.method} on {config.env}, "
-                             f"{'with' if config.observes_automaton() else 'without'} the automaton state): "
+            run = ("" if config is None else f" ({config.method} on {config.env}, "
+                   f"{'with' if config.observes_automaton() else 'without'} the automaton state)")
+            raise ValueError(f"{path}: its network does not fit this run's{run}: "
                              f"saved by another method or run? ({first.rstrip('.')})") from None
     try:
         model.num_timesteps = int(state["num_timesteps"])
