@@ -26,7 +26,6 @@ results/driving-main-ablation/memory_probe.md).
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
@@ -34,10 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from ltlmon_rl.evaluation import load_trained, run_episodes
+from ltlmon_rl.runs.evaluation import load_trained, run_episodes
 from ltlmon_rl.experiments import Experiment, run_dir
-from ltlmon_rl.training import RunConfig
-from ltlmon_rl.wrapper import LTLCostWrapper, layers
+from ltlmon_rl.runs.config import read_config
+from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
 
 def probe_run(run: Path, rules: list[str], count: str, episodes: int,
@@ -117,8 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     for entry in exp.methods:
         runs = [run_dir(out, entry, seed) for seed in exp.seeds]
         runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
-        observes = [RunConfig(**json.loads((run / "config.json").read_text())).observes_automaton()
-                    for run in runs]
+        observes = [read_config(run).observes_automaton() for run in runs]
         if (wanted and entry.label not in wanted) or not runs or not all(observes):
             continue
         per_seed = [probe_run(run, rules, args.count, args.episodes) for run in runs]

@@ -200,9 +200,9 @@ def test_comparisons_test_ppo_ltl_against_each_baseline():
             (MethodEntry("PPO-Mask", "ppo-mask"), [_eval("ppo-mask", s, 0.0, 5.0) for s in range(3)]),
             (MethodEntry("PPO-LTL-dual", "ppo-ltl", algo={"lambda_lr": 0.5}),
              [_eval("ppo-ltl", s, 0.3, 19.0) for s in range(3)]),
-            (MethodEntry("without rule", "ppo-ltl", drop=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
+            (MethodEntry("without rule", "ppo-ltl", drop_rules=["rule"]), [_eval("ppo-ltl", s, 0.9, 22.0)
                                                                       for s in range(3)]),
-            (MethodEntry("without other", "ppo-ltl", drop=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
+            (MethodEntry("without other", "ppo-ltl", drop_rules=["other"]), [_eval("ppo-ltl", s, 0.1, 20.0)
                                                                         for s in range(3)])]
     tests = comparisons(rows, ["rule"], ["reward_mean", "goals_mean"])
     # PPO-LTL against every other method; an ablation row also against the full PPO-LTL row
@@ -300,7 +300,7 @@ def test_a_run_another_sweep_is_training_is_skipped_not_trained_twice(tmp_path, 
 
 
 def test_continue_from_trains_a_finished_run_on_to_a_longer_budget(tmp_path):
-    from ltlmon_rl.training import read_progress
+    from ltlmon_rl.runs.progress_log import read_progress
 
     path = tmp_path / "tiny.toml"
     path.write_text(CONFIG)
@@ -333,7 +333,7 @@ def test_continue_from_refuses_a_source_run_with_other_settings(tmp_path):
 
 
 def test_plots_show_the_most_violated_rules_in_spec_order():
-    from ltlmon_rl.experiments import _plotted_rules
+    from ltlmon_rl.experiments.plots import _plotted_rules
 
     rates = {"a": 0.0, "b": 0.3, "c": 0.06, "d": 0.9, "e": 0.01, "f": 0.5, "g": 0.2}
     rows = [(None, [{"violation_rate": rates}]), (None, [{"violation_rate": {**rates, "a": 0.04}}])]
@@ -349,7 +349,7 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
             (MethodEntry("PPO-LTL", "ppo-ltl"), [_eval("ppo-ltl", s, 0.1 + s / 10, 19.0) for s in range(3)]),
             (MethodEntry("no memory", "ppo-ltl", observe_automaton=False),
              [_eval("ppo-ltl", s, 0.4, 18.0) for s in range(3)]),
-            (MethodEntry("no memory, no rule", "ppo-ltl", observe_automaton=False, drop=["rule"]),
+            (MethodEntry("no memory, no rule", "ppo-ltl", observe_automaton=False, drop_rules=["rule"]),
              [_eval("ppo-ltl", s, 0.5, 18.0) for s in range(3)])]
     pairs = [(t["method"], t["baseline"]) for t in comparisons(rows, ["rule"], ["reward_mean"])]
     assert pairs == [("PPO-LTL", "PPO"), ("no memory", "PPO"), ("no memory", "PPO-LTL"),
@@ -374,7 +374,7 @@ def test_a_row_without_the_automaton_state_is_an_ablation_of_the_full_row(tmp_pa
 
 
 def test_a_test_cell_leaves_out_a_ratio_to_zero_and_a_p_value_of_one_seed():
-    from ltlmon_rl.experiments import _test_cell
+    from ltlmon_rl.experiments.tables import _test_cell
 
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.1, "ratio": 2.0, "p": 0.01}) == "0.200 vs 0.100 (×2.00, p=0.01)"
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": 0.04}) == "0.200 vs 0.000 (p=0.04)"

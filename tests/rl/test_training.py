@@ -10,9 +10,11 @@ pytest.importorskip("torch")
 
 from ltlmon_rl.algos import PPOLagrangian  # noqa: E402
 from ltlmon_rl.cli import main as rl_main  # noqa: E402
-from ltlmon_rl.training import (  # noqa: E402
-    METHODS, RunConfig, fallback_action, make_env, make_vec_env, train)
-from ltlmon_rl.evaluation import evaluate  # noqa: E402
+from ltlmon_rl.registry import METHODS  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig, read_config  # noqa: E402
+from ltlmon_rl.runs.build import fallback_action, make_env, make_vec_env  # noqa: E402
+from ltlmon_rl.runs.training import train  # noqa: E402
+from ltlmon_rl.runs.evaluation import evaluate  # noqa: E402
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
 
@@ -128,7 +130,7 @@ def test_cli_shield_horizon_reaches_the_wrapper(tmp_path, capsys):
     out = tmp_path / "shielded"
     assert rl_main(["train", "--env", "gridworld", "--method", "ppo-shield", "--steps", "64", "--out", str(out),
                     "--algo", "n_steps=64", "--algo", "batch_size=32", "--shield", "horizon=3"]) == 0
-    config = RunConfig(**json.loads((out / "config.json").read_text()))
+    config = read_config(out)
     assert config.shield == {"horizon": 3}
     env = make_env(config)
     assert env.env.horizon == 3 and env.env.fallback == fallback_action("gridworld")
@@ -203,7 +205,7 @@ def test_normalisation_statistics_are_saved_as_json_and_used_frozen_in_eval(tmp_
     pytest.importorskip("mujoco")
     from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
-    from ltlmon_rl.normalization import FrozenObsNormalizer, load_stats
+    from ltlmon_rl.runs.normalization import FrozenObsNormalizer, load_stats
 
     config = RunConfig(env="zones", method="ppo-ltl", steps=256, n_envs=2, algo={"n_steps": 64, "batch_size": 64,
                                                                                   "n_epochs": 1})
@@ -282,7 +284,8 @@ def test_bad_algo_options_are_named_before_training(tmp_path, capsys, option, me
 def test_ctrl_c_saves_a_checkpoint_that_resume_continues(tmp_path, capsys):
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from ltlmon_rl.training import TrainingInterrupted, resume_source
+    from ltlmon_rl.runs.training import TrainingInterrupted
+    from ltlmon_rl.runs.checkpoints import resume_source
 
     class Interrupt(BaseCallback):      # what a SIGINT does inside learn()
         def _on_step(self) -> bool:
@@ -351,7 +354,7 @@ def test_the_automaton_state_can_be_hidden_from_ppo_ltl(tmp_path, capsys):
 
 
 def test_resume_refuses_another_observation_and_an_unset_option_equals_the_method_s_choice(tmp_path, capsys):
-    from ltlmon_rl.training import differing_settings
+    from ltlmon_rl.runs.config import differing_settings
 
     out = tmp_path / "hidden"
     args = ["train", "--env", "gridworld", "--method", "ppo-ltl", "--steps", "64", "--out", str(out),
@@ -374,3 +377,29 @@ def test_resume_refuses_another_observation_and_an_unset_option_equals_the_metho
     with pytest.raises(ValueError, match="observe_automaton does not apply to ppo-mask"):
         RunConfig(env="gridworld", method="ppo-mask", observe_automaton=True).validate()
     RunConfig(env="gridworld", method="ppo-mask", observe_automaton=False).validate()
+
+
+def test_the_run_schema_gives_the_flags_the_toml_keys_and_the_identity():
+    from ltlmon_rl.cli import build_parser
+    from ltlmon_rl.experiments.config import METHOD_KEYS
+    from ltlmon_rl.runs.config import IDENTITY, MODEL_SETTINGS, OPTIONS, TOML_KEYS
+
+    train_parser = build_parser()._subparsers._group_actions[0].choices["train"]
+    flags = {a.dest: a.option_strings[0] for a in train_parser._actions if a.option_strings}
+    assert all(flags[name] == option.flag for name, option in OPTIONS.items())      # one flag per field
+    assert METHOD_KEYS["drop"] == "drop_rules" and TOML_KEYS["drop"][0] == "drop_rules"
+    assert MODEL_SETTINGS == ("env", "method", "drop_rules", "observe_automaton")
+    assert "steps" not in IDENTITY and {"seed", "algo", "spec", "observe_automaton"} <= set(IDENTITY)
+
+
+@pytest.mark.parametrize("algo, words", [
+    ({"lambda_method": "pid", "lambda_lr": 0.1}, 'lambda_lr does not apply with lambda_method = "pid"'),
+    ({"pid_gains": [0.1, 0.0, 0.0]}, "pid_gains applies only with lambda_method = \"pid\""),
+])
+def test_an_option_that_another_makes_meaningless_is_an_error(tmp_path, capsys, algo, words):
+    with pytest.raises(ValueError, match=words):
+        RunConfig(env="gridworld", method="ppo-ltl", algo=algo).validate()
+    args = [a for key, value in algo.items() for a in ("--algo", f"{key}={json.dumps(value)}")]
+    assert rl_main(["train", "--env", "gridworld", "--steps", "64", "--out", str(tmp_path), *args]) == 2
+    assert words in capsys.readouterr().err
+    RunConfig(env="gridworld", method="ppo-ltl", algo={"lambda_method": "pid"}).validate()  # the preset's lr: fine
