@@ -133,25 +133,13 @@ def _rl_layer(parts):
     return RL_LAYERS.index(head)
 
 
-def _rl_targets(parts, tree):
-    """(imported ltlmon_rl module parts, node) for every relative import that runs."""
-    package = parts[:-1]
-    skip = _typing_only(tree)
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level and id(node) not in skip:
-            base = list(package[: len(package) - (node.level - 1)])
-            if node.module:
-                base += node.module.split(".")
-            yield base, node
-
-
 def test_ltlmon_rl_imports_point_down_its_layers():
     upward = []
     for path, parts in _rl_modules():
         own = _rl_layer(parts)
         if own is None:
             continue
-        for target, node in _rl_targets(parts, ast.parse(path.read_text())):
+        for target, node in _targets(path, parts, ast.parse(path.read_text())):
             if target and target[0] in RL_LAYERS and RL_LAYERS.index(target[0]) > own:
                 upward.append(f"ltlmon_rl/{'/'.join(parts)}.py:{node.lineno} imports {'.'.join(target)}")
     assert not upward, "\n".join(upward)
@@ -195,7 +183,7 @@ def test_ltlmon_rl_has_no_import_cycle_between_modules():
     graph = {}
     for path, parts in _rl_modules():
         deps = set()
-        for target, node in _rl_targets(parts, ast.parse(path.read_text())):
+        for target, node in _targets(path, parts, ast.parse(path.read_text())):
             for alias in node.names:  # "from .x import y" may import the submodule y
                 is_module = RL_PACKAGE.joinpath(*target, alias.name + ".py").exists()
                 deps.add(".".join(target + [alias.name]) if is_module else ".".join(target))
