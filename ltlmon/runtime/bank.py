@@ -209,6 +209,7 @@ class MonitorBank:
         self._has_finite = tables["has_finite"]
         self._positions = tables["positions"]
         self._projection = None if tables["projection"] is None else xp.const(tables["projection"])
+        self._monitor_index = xp.const(np.arange(len(machines), dtype=np.int64))  # column of projection
         self.num_states = np.asarray([m.num_states() for m in machines], dtype=np.int64)
         self._rows = xp.zeros((num_envs, len(machines)), self._offset) + self._offset
         self._fresh = xp.const(np.ones((num_envs, len(machines)), dtype=bool))  # nothing read yet
@@ -292,6 +293,21 @@ class MonitorBank:
             self._fresh[:] = False
             self._some_fresh = False
         return self._xp.gather(self._verdict_at, self._rows)
+
+    def successors(self, states, letters):
+        """Where every monitor goes from ``states`` (local state numbers, shape
+        ``(n, num_monitors)``) on ``letters`` (``n`` bitmasks over :attr:`atoms`), without
+        touching the bank's own states: ``(next_states, verdicts)``, both of shape
+        ``(n, num_monitors)``.  Counterfactual experience replays one step's letter from
+        monitor states the environment was not in; ``n`` need not be :attr:`num_envs`."""
+        letters = self._xp.letters(letters, len(letters), len(self.atoms))
+        rows = self._offset + states * self._width
+        if self._projection is not None:
+            local = self._xp.gather(self._projection, letters[:, None] * len(self.machines) + self._monitor_index)
+        else:
+            local = self._stack([project_letters(letters, p) for p in self._positions])
+        rows = self._xp.gather(self._next, rows + local)
+        return (rows - self._offset) // self._width, self._xp.gather(self._verdict_at, rows)
 
     def _stack(self, columns):
         if self.backend == "torch":

@@ -365,6 +365,41 @@ class VectorCostModel:
         self._was_violated = (self._was_violated | violated_now) & ~self._reset_on_violation
         return costs, events, verdicts, self.bank.states
 
+    def step_from(self, states, letters, ended=None):
+        """The costs and next monitor states of one step taken from ``states`` (local
+        state numbers, shape ``(n, num_rules)``) on ``letters`` (``n`` bitmasks over
+        :attr:`atoms`), as :meth:`step` would give them had the monitors been in those
+        states; the model's own state is untouched and ``n`` need not be :attr:`num_envs`.
+
+        What counterfactual experience needs: a step's letter replayed from monitor
+        states the environment was not in.  A violated state of a ``"stay"`` rule counts
+        as already charged, so stepping from it costs nothing; ``"reset"`` rules return to
+        their initial state on a violation.  With the boolean ``ended`` (``n``,), the
+        episode ends after the step: ``"charge"`` rules whose next state's LTLf verdict is
+        violated cost their weight once more unless the step itself was charged or the
+        state is a violated ``"stay"`` state (the path that led to ``states`` is not
+        known, so an earlier charge of a ``"reset"`` rule is not either).
+        Returns ``(costs, next_states)``.
+        """
+        import numpy as np
+
+        states = np.asarray(states, dtype=np.int64)
+        bank = self.bank
+        before = np.take(bank._verdict_at, bank._offset + states * bank._width) == 2
+        nxt, verdicts = bank.successors(states, letters)
+        violated = verdicts == 2
+        stay = ~self._reset_on_violation
+        events = violated & ~(before & stay)
+        costs = events * self._weight
+        if self._any_pending:
+            costs = costs + (verdicts == 0) * self._pending
+        nxt = np.where(events & self._reset_on_violation, 0, nxt)
+        if ended is not None and bool(self._charge_at_end.any()):
+            finite = np.take(bank._finite_at, bank._offset + nxt * bank._width)
+            due = np.asarray(ended, dtype=bool)[:, None] & self._charge_at_end & ~events & ~(violated & stay)
+            costs = costs + (due & (finite == 2)) * self._weight
+        return costs, nxt
+
     def restart_monitors(self) -> None:
         """Put every monitor back to its initial state but keep the episode's bookkeeping
         (which "stay" rules were charged): the memoryless costs of a baseline that judges

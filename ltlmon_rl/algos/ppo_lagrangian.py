@@ -40,6 +40,7 @@ advantage normalisation is therefore off by default, for every method.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,8 @@ from stable_baselines3.common.type_aliases import RolloutBufferSamples
 from stable_baselines3.common.utils import obs_as_tensor
 from torch import nn
 
+from .features import extractor_kwargs
+from .counterfactual import CounterfactualRows, StateLayout, counterfactual_rows
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange, gae, mixed_advantage
 from .state import write_state
 
@@ -155,11 +158,17 @@ class CostRolloutBuffer(RolloutBuffer):
         self.cost_values = np.zeros(shape, dtype=np.float32)
         self.cost_advantages = np.zeros(shape, dtype=np.float32)
         self.cost_returns = np.zeros(shape, dtype=np.float32)
+        self.letters = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         super().reset()
 
     def record_costs(self, costs: np.ndarray) -> None:
         """This step's costs, shape (n_envs, num_costs), for the row SB3's next ``add`` fills."""
         self.costs[self.pos] = costs
+
+    def record_letters(self, letters: np.ndarray) -> None:
+        """This step's letters (one bitmask per env, over the cost model's atoms), for
+        counterfactual experience."""
+        self.letters[self.pos] = letters
 
     def compute_cost_returns(self, cost_values: np.ndarray, last_cost_values: np.ndarray,
                              dones: np.ndarray) -> None:
@@ -201,6 +210,14 @@ class PPOLagrangian(PPO):
     ``lambda_lr`` (a float, or one per rule as a list or ``{rule: lr}``),
     ``lambda_init``, ``lambda_max``, ``lambda_method`` ("gradient" or "pid")
     and ``pid_gains`` configure the multipliers.
+    ``counterfactual_costs``: train the cost critic also on every step replayed from
+    the monitor states the env was not in (:mod:`ltlmon_rl.algos.counterfactual`);
+    needs ``cost_critic="separate"``, the automaton state in the observation and the
+    monitors' own (not memoryless) costs from a :class:`ltlmon_rl.VecLTLCostWrapper`.
+    ``automaton_features``: how the policy's network reads the monitor states,
+    ``"onehot"`` (appended inputs), ``"embed"`` or ``"film"``
+    (:mod:`ltlmon_rl.algos.features`; the last two need the automaton state in the
+    observation).
     """
 
     policy_aliases = {"MlpPolicy": CostAwarePolicy}
@@ -210,8 +227,14 @@ class PPOLagrangian(PPO):
                  lambda_method: str = "gradient", pid_gains: tuple[float, float, float] = (0.1, 0.01, 0.01),
                  cost_gamma: float | None = None, cost_gae_lambda: float | None = None,
                  normalize_advantage: bool = False, cost_critic: str = "shared",
+                 counterfactual_costs: bool = False, automaton_features: str = "onehot",
                  _init_setup_model: bool = True, **kwargs):
+        if counterfactual_costs and cost_critic != "separate":
+            raise ValueError("counterfactual_costs trains the cost critic on extra rows: it needs "
+                             "cost_critic='separate'")
         self.lagrangian = lagrangian
+        self.counterfactual_costs = counterfactual_costs
+        self.automaton_features = automaton_features
         self.lambda_config = dict(method=lambda_method, lr=lambda_lr, init=lambda_init, lambda_max=lambda_max,
                                   pid_gains=tuple(pid_gains))
         self.rules = tuple(rules) if rules is not None else None
@@ -226,6 +249,8 @@ class PPOLagrangian(PPO):
             if policy_kwargs.setdefault("cost_critic", cost_critic) != cost_critic:
                 raise ValueError("cost_critic given twice, as an argument and in policy_kwargs, "
                                  "with different values")
+            if env is not None and automaton_features != "onehot":
+                policy_kwargs.update(extractor_kwargs(automaton_features, *observed_layout(env)))
             kwargs["policy_kwargs"] = policy_kwargs
             gamma = kwargs.get("gamma", 0.99)
             lam = kwargs.get("gae_lambda", 0.95)
@@ -247,11 +272,26 @@ class PPOLagrangian(PPO):
         super()._setup_model()
         self._rollout_episodes: list[tuple[np.ndarray, np.ndarray]] = []
         self._cost_wrapper = None
+        self._counterfactual: CounterfactualRows | None = None
 
     def _setup_learn(self, *args, **kwargs):
         # the VecEnv's cost wrapper, if there is one, gives each step's costs as one array
         self._cost_wrapper = cost_wrapper_of(self.env)
+        if self.counterfactual_costs:
+            self._check_counterfactual()
         return super()._setup_learn(*args, **kwargs)
+
+    def _check_counterfactual(self) -> None:
+        wrapper = self._cost_wrapper
+        if wrapper is None or not wrapper.observe_automaton or wrapper.memoryless:
+            raise ValueError("counterfactual_costs replays the monitors from other states: it needs a "
+                             "VecLTLCostWrapper with observe_automaton=True and the monitors' own costs "
+                             "(not memoryless)")
+
+    def state_layout(self) -> StateLayout:
+        """Where the cost wrapper's one-hot monitor states sit in the observation."""
+        sizes = tuple(self._cost_wrapper.monitor_sizes)
+        return StateLayout(int(self.observation_space.shape[0]) - sum(sizes), sizes)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, others = super()._get_torch_save_params()
@@ -269,7 +309,8 @@ class PPOLagrangian(PPO):
             write_state(self, target if target.suffix == ".zip" else Path(f"{target}.zip"))
 
     def _excluded_save_params(self) -> list[str]:
-        return super()._excluded_save_params() + ["_rollout_episodes", "_cost_wrapper"]
+        return super()._excluded_save_params() + ["_rollout_episodes", "_cost_wrapper", "_counterfactual",
+                                                   "_warned_cap"]
 
     # -- collecting costs ------------------------------------------------------------------
     def _cost_values(self, obs: np.ndarray, batch: int = 8192) -> np.ndarray:
@@ -298,6 +339,8 @@ class PPOLagrangian(PPO):
             episode = infos[i]["ltl_episode"]
             self._rollout_episodes.append((episode["costs"], episode["violated"]))
         self.rollout_buffer.record_costs(costs)
+        if self.counterfactual_costs:
+            self.rollout_buffer.record_letters(self._cost_wrapper.last_letters)
 
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps: int) -> bool:
         """SB3's rollout collection, then the cost values (one batched pass) and the cost GAE."""
@@ -308,8 +351,21 @@ class PPOLagrangian(PPO):
             flat = buf.observations.reshape(buf.buffer_size * buf.n_envs, *buf.obs_shape)
             buf.compute_cost_returns(self._cost_values(flat), self._cost_values(self._last_obs),
                                      self._last_episode_starts)
+            if self.counterfactual_costs:
+                self._counterfactual = self._replay_rollout(buf)
             self._dual_update()
         return True
+
+    def _replay_rollout(self, buf: CostRolloutBuffer) -> CounterfactualRows:
+        """The rollout's transitions replayed from the other monitor states (flattened in
+        time-major order; the last step's successor is the observation after the rollout)."""
+        obs = buf.observations.reshape(buf.buffer_size, buf.n_envs, -1)
+        next_obs = np.concatenate([obs[1:], np.asarray(self._last_obs, dtype=obs.dtype)[None]], axis=0)
+        done = np.concatenate([buf.episode_starts[1:], np.asarray(self._last_episode_starts)[None]],
+                              axis=0).astype(bool)
+        n = buf.buffer_size * buf.n_envs
+        return counterfactual_rows(self._cost_wrapper.model, self.state_layout(), obs.reshape(n, -1),
+                                   next_obs.reshape(n, -1), buf.letters.reshape(n), done.reshape(n))
 
     def _dual_update(self) -> None:
         """The multipliers' step on the episodes that ended in this rollout, and their logs
@@ -327,6 +383,22 @@ class PPOLagrangian(PPO):
             self.logger.record("cost/episodes", len(episodes))
         for k, name in enumerate(self.rule_names):
             self.logger.record(f"lagrange/{name}", float(self.multipliers[k]))
+        if self.lagrangian:
+            self._watch_cap()
+
+    def _watch_cap(self) -> None:
+        """Log which multipliers sit at their cap, and warn once per rule: there the dual
+        step cannot raise the price any more, so the limit is not being enforced."""
+        at_cap = self.lagrange.values >= self.lagrange.lambda_max
+        warned = self.__dict__.setdefault("_warned_cap", set())
+        for k, name in enumerate(self.rule_names):
+            self.logger.record(f"lagrange/{name}/at_cap", float(at_cap[k]))
+            if at_cap[k] and name not in warned:
+                warned.add(name)
+                warnings.warn(f"the multiplier of rule {name!r} reached its cap lambda_max = "
+                              f"{self.lagrange.lambda_max:g} at {self.num_timesteps} steps: its limit "
+                              f"{self.rules[k].limit:g} is no longer enforced more strongly (raise lambda_max, "
+                              "or loosen the limit)", RuntimeWarning, stacklevel=2)
 
     @property
     def multipliers(self) -> np.ndarray:
@@ -364,6 +436,9 @@ class PPOLagrangian(PPO):
         buf = self.rollout_buffer
         obs = buf.flat_observations()
         returns = buf.swap_and_flatten(buf.cost_returns)
+        mask = np.ones_like(returns)         # which columns a row teaches: all, for a real row
+        if self._counterfactual is not None and len(self._counterfactual):
+            obs, returns, mask = self._with_counterfactual_rows(obs, returns, mask)
         n = returns.shape[0]
         losses = []
         for _ in range(self.n_epochs):
@@ -371,13 +446,31 @@ class PPOLagrangian(PPO):
             for start in range(0, n, self.batch_size):
                 idx = order[start:start + self.batch_size]
                 predicted = self.policy.predict_costs(obs_as_tensor(obs[idx], self.device))
-                loss = nn.functional.mse_loss(predicted, th.as_tensor(returns[idx], device=self.device))
+                weights = th.as_tensor(mask[idx], device=self.device)
+                error = (predicted - th.as_tensor(returns[idx], device=self.device)) ** 2
+                loss = (error * weights).sum() / weights.sum()
                 self.policy.cost_optimizer.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(self.policy.cost_net.parameters(), self.max_grad_norm)
                 self.policy.cost_optimizer.step()
                 losses.append(loss.item())
         self.logger.record("train/cost_value_loss", float(np.mean(losses)))
+
+    def _with_counterfactual_rows(self, obs: np.ndarray, returns: np.ndarray,
+                                  mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The real rows plus the rollout's counterfactual ones, whose one-step targets
+        bootstrap from the critic as it was before this training pass (fixed for it)."""
+        rows, self._counterfactual = self._counterfactual, None
+        k = len(self.rules)
+        bootstrap = self._cost_values(rows.next_obs)[np.arange(len(rows)), rows.rule]
+        target = rows.cost + self.rollout_buffer.cost_gamma * rows.not_done * bootstrap
+        cf_returns = np.zeros((len(rows), k), dtype=np.float32)
+        cf_mask = np.zeros((len(rows), k), dtype=np.float32)
+        cf_returns[np.arange(len(rows)), rows.rule] = target
+        cf_mask[np.arange(len(rows)), rows.rule] = 1.0
+        self.logger.record("train/counterfactual_rows", len(rows))
+        return (np.concatenate([obs, rows.obs.astype(obs.dtype)]), np.concatenate([returns, cf_returns]),
+                np.concatenate([mask, cf_mask]))
 
 
 def _check_observation_space(space: spaces.Space) -> None:
@@ -395,6 +488,29 @@ def cost_wrapper_of(env: Any):
             return layer
         layer = getattr(layer, "venv", None)
     return None
+
+
+def observed_layout(env: Any) -> tuple[int, tuple[int, ...]]:
+    """``(env_size, monitor sizes)`` of the observations of ``env``, whose cost wrapper (a
+    :class:`~ltlmon_rl.VecLTLCostWrapper` in a VecEnv chain, or a
+    :class:`~ltlmon_rl.LTLCostWrapper` in each sub-env) appends the monitors' one-hot states."""
+    wrapper = cost_wrapper_of(env)
+    if wrapper is not None:
+        observed, sizes = wrapper.observe_automaton, tuple(wrapper.monitor_sizes)
+    else:
+        try:
+            if hasattr(env, "get_attr"):
+                observed, sizes = env.get_attr("observe_automaton")[0], env.get_attr("monitor_sizes")[0]
+            else:
+                observed, sizes = env.get_wrapper_attr("observe_automaton"), env.get_wrapper_attr("monitor_sizes")
+        except AttributeError:
+            observed, sizes = False, ()
+        sizes = tuple(sizes)
+    if not observed:
+        raise ValueError("automaton_features other than 'onehot' read the monitors' states from the "
+                         "observation: observe the automaton (the method's default for ppo-ltl, "
+                         "observe_automaton = true otherwise)")
+    return int(env.observation_space.shape[0]) - sum(sizes), sizes
 
 
 def rules_of_env(env: Any):

@@ -123,6 +123,30 @@ def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
             for baseline, base_evals in rows if _is_baseline_of(baseline, method, spec)]
 
 
+def limit_lines(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str]) -> list[str]:
+    """The ``table.md`` section on the constraints: per method and rule, the limit d_k, in
+    how many seeds the evaluation's cost per episode met it, and in how many the
+    multiplier ended at its cap (a Lagrangian at its cap no longer enforces the limit).
+    Evaluations written before ``eval.json`` recorded its limits give ``-``."""
+    header = ["method"] + [f"{r} {what}" for r in rules for what in ("limit", "met", "λ at cap")]
+    lines = [_row(header), "|" + "---|" * len(header)]
+    for entry, evals in rows:
+        cells = [entry.label]
+        for r in rules:
+            limits = {e["limits"][r] for e in evals if r in e.get("limits", {})}
+            if len(limits) != 1 or any(r not in e.get("limits", {}) for e in evals):
+                cells += ["-", "-", "-"]
+                continue
+            limit = limits.pop()
+            met = sum(e["rule_cost"][r] <= limit for e in evals)
+            trained = [e for e in evals if r in e["lambda"] and "lambda_max" in e]
+            capped = sum(e["lambda"][r] >= e["lambda_max"] for e in trained)
+            cells += [f"{limit:g}", f"{met}/{len(evals)}",
+                      f"{capped}/{len(trained)}" if trained and entry.method != "ppo" else "-"]
+        lines.append(_row(cells))
+    return lines
+
+
 def _test_cell(test: dict) -> str:
     """``a vs b (×ratio, p=…)``; a ratio to a zero mean, or a p-value of one seed, is left out."""
     parts = [f"×{test['ratio']:.2f}"] if np.isfinite(test["ratio"]) else []
@@ -192,7 +216,10 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         "of each run's rollouts (the stochastic training policy).  PPO-Lagrangian's monitors restart every "
         "step, so for it an episode counts if any single step looked bad on its own, even where the rule "
         "allows it (blue after green).\n\n"
-        + "\n".join(training_lines) + "\n")
+        + "\n".join(training_lines) + "\n"
+        + "\n## Constraint limits\n\nPer rule, its limit d_k on the cost per episode, in how many seeds the "
+        "evaluation's mean cost per episode met it, and in how many the multiplier ended at its cap "
+        "(lambda_max), where it no longer enforces the limit.\n\n" + "\n".join(limit_lines(rows, rules)) + "\n")
     (out / "tests.json").write_text(tests_json(tests))
     if records:
         with (out / "results.csv").open("w", newline="") as fh:

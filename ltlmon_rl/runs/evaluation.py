@@ -218,6 +218,9 @@ def evaluate(run: str | Path, episodes: int = 10, deterministic: bool = True, se
               "policy": policy, "train_steps": int(model.num_timesteps),
               "observes_automaton": config.observes_automaton(),
               "lambda": {r: float(model.multipliers[k]) for k, r in enumerate(model.rule_names)},
+              "lambda_max": float(model.lagrange.lambda_max),
+              # the limits d_k trained against (dropped rules: the spec's), to say which are met
+              "limits": {r.name: float(r.limit) for r in [*model.rules, *dropped]},
               **summarise(records, model.rule_names, config.env, watched=[r.name for r in watched]),
               **provenance()}     # the code that evaluated (a sweep's job records the driver's code_version)
     spec_order = {r.name: k for k, r in enumerate(rules_of(replace(config, drop_rules=[])))}
@@ -407,8 +410,13 @@ def format_table(result: dict) -> str:
     for rule in result["violation_rate"]:
         rows.append((f"{rule}: violation rate", f"{result['violation_rate'][rule]:.3f}"))
         rows.append((f"{rule}: cost", f"{result['rule_cost'][rule]:.3f}"))
+        if rule in result.get("limits", {}):
+            limit = result["limits"][rule]
+            met = "met" if result["rule_cost"][rule] <= limit else "NOT met"
+            rows.append((f"{rule}: limit", f"{limit:.3f} ({met} by the cost per episode)"))
         if rule in result["lambda"]:
-            rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}"))
+            at_cap = result["lambda"][rule] >= result.get("lambda_max", math.inf)
+            rows.append((f"{rule}: lambda", f"{result['lambda'][rule]:.3f}" + (" (at its cap)" if at_cap else "")))
         else:       # dropped from training: measured only
             rows.append((f"{rule}: lambda", "- (not trained on)"))
     width = max(len(k) for k, _ in rows)

@@ -41,7 +41,8 @@ class VecLTLCostWrapper(VecEnvWrapper):
     ``missing_as_false`` mean what they mean for :class:`ltlmon_rl.LTLCostWrapper`.
     ``info_dicts=False`` writes no per-step keys into the infos (only
     ``ltl_episode`` when an episode ends): the step's costs are then only in
-    :attr:`last_costs`, shape (num_envs, num_rules), which is what training reads.
+    :attr:`last_costs`, shape (num_envs, num_rules), which is what training reads (and
+    :attr:`last_letters`, the step's letters over ``model.atoms``).
     """
 
     is_ltl_cost_wrapper = True  # found by ltlmon_rl.algos.rules_of_env
@@ -67,6 +68,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         self._episode_costs = np.zeros((n, k))
         self._episode_violated = np.zeros((n, k), dtype=bool)
         self.last_costs = np.zeros((n, k))  # the costs of the last step, per env and rule
+        self.last_letters = np.zeros(n, dtype=np.int64)  # its letters (counterfactual experience replays them)
         # memoryless costs restart their monitors every step; what is observed runs through the episode
         self._observed = VectorCostModel(self.rules, n) if memoryless and observe_automaton else None
 
@@ -116,6 +118,7 @@ class VecLTLCostWrapper(VecEnvWrapper):
         self._episode_costs += costs
         self._episode_violated |= events
         self.last_costs = costs
+        self.last_letters = letters
         if self.info_dicts:
             totals = costs.sum(axis=1).tolist()
             for i, info in enumerate(infos):

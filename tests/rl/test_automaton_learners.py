@@ -1,0 +1,138 @@
+"""What makes a learner read the monitor state: counterfactual monitor experience for the
+cost critic, networks that embed or gate on the state, and the constraint reports."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+torch = pytest.importorskip("torch")
+
+from ltlmon import Rule, VectorCostModel  # noqa: E402
+from ltlmon_rl.algos.counterfactual import StateLayout, counterfactual_rows  # noqa: E402
+from ltlmon_rl.algos.features import AutomatonStateExtractor, extractor_kwargs  # noqa: E402
+from ltlmon_rl.runs.config import RunConfig  # noqa: E402
+from ltlmon_rl.runs.evaluation import evaluate, format_table  # noqa: E402
+from ltlmon_rl.runs.training import train  # noqa: E402
+
+FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
+RULES = [Rule("until", "!a W b", on_violation="stay"), Rule("never", "G !c", on_violation="reset")]
+
+
+def _onehot_obs(env_part: np.ndarray, states: np.ndarray, sizes) -> np.ndarray:
+    blocks = [np.eye(n, dtype=np.float32)[states[:, k]] for k, n in enumerate(sizes)]
+    return np.concatenate([env_part.astype(np.float32)] + blocks, axis=1)
+
+
+def test_state_layout_reads_and_writes_the_one_hot_blocks():
+    layout = StateLayout(3, (3, 2))
+    states = np.asarray([[0, 1], [2, 0], [1, 1]])
+    obs = _onehot_obs(np.random.default_rng(0).normal(size=(3, 3)), states, layout.sizes)
+    assert np.array_equal(layout.states(obs), states)
+    moved = layout.with_state(obs, 0, np.asarray([2, 2, 0]))
+    assert np.array_equal(layout.states(moved), [[2, 1], [2, 0], [0, 1]])
+    assert np.array_equal(moved[:, :3], obs[:, :3]) and np.array_equal(layout.states(obs), states)
+
+
+def test_counterfactual_rows_replay_every_other_state():
+    model = VectorCostModel(RULES, 1)
+    sizes = tuple(int(n) for n in model.bank.num_states)
+    layout = StateLayout(2, sizes)
+    rng = np.random.default_rng(3)
+    n = 40
+    states = np.stack([rng.integers(0, s, n) for s in sizes], axis=1)
+    letters = rng.integers(0, 1 << len(model.atoms), n)
+    done = rng.random(n) < 0.2
+    obs = _onehot_obs(rng.normal(size=(n, 2)), states, sizes)
+    next_obs = _onehot_obs(rng.normal(size=(n, 2)), states, sizes)
+    rows = counterfactual_rows(model, layout, obs, next_obs, letters, done)
+    assert len(rows) == n * sum(s - 1 for s in sizes)
+    row_states, next_states = layout.states(rows.obs), layout.states(rows.next_obs)
+    for i in range(len(rows)):
+        k = rows.rule[i]
+        source = np.flatnonzero((obs[:, :2] == rows.obs[i, :2]).all(axis=1))[0]
+        assert row_states[i, k] != states[source, k]          # another state than the env's
+        expected = row_states[i].copy()
+        cost, nxt = model.step_from(expected[None], letters[source:source + 1], ended=done[source:source + 1])
+        assert rows.cost[i] == pytest.approx(cost[0, k]) and next_states[i, k] == nxt[0, k]
+        assert rows.not_done[i] == (not done[source])
+        # the other rules' blocks are the env's own
+        others = [j for j in range(len(sizes)) if j != k]
+        assert np.array_equal(row_states[i, others], states[source, others])
+
+
+def test_film_starts_state_blind_and_embed_does_not():
+    space = __import__("gymnasium").spaces.Box(-np.inf, np.inf, (4 + 3 + 2,), np.float32)
+    env_part = torch.randn(5, 4)
+    a = torch.cat([env_part, torch.eye(3)[[0] * 5], torch.eye(2)[[0] * 5]], dim=1)
+    b = torch.cat([env_part, torch.eye(3)[[2] * 5], torch.eye(2)[[1] * 5]], dim=1)
+    film = AutomatonStateExtractor(space, 4, (3, 2), mode="film")
+    assert torch.allclose(film(a), film(b))      # zero-initialised gates: one network at first
+    with torch.no_grad():
+        film.scale[0].weight[:, 2] = 1.0            # state 2 of rule 0 doubles every unit
+    assert torch.allclose(film(b), 2 * film(a))
+    embed = AutomatonStateExtractor(space, 4, (3, 2), mode="embed")
+    assert embed.features_dim == 4 + 2 * 16
+    assert not torch.allclose(embed(a), embed(b)) and torch.allclose(embed(a)[:, :4], env_part)
+    with pytest.raises(ValueError, match="cannot hold"):
+        AutomatonStateExtractor(space, 5, (3, 2))
+    with pytest.raises(ValueError, match="unknown automaton_features"):
+        extractor_kwargs("gated", 4, (3, 2))
+
+
+@pytest.mark.parametrize("features", ["embed", "film"])
+def test_networks_on_the_monitor_state_train_save_and_evaluate(tmp_path, features):
+    config = RunConfig(env="gridworld-memory", method="ppo-ltl", spec="specs/gridworld.toml", steps=256,
+                       algo={**FAST, "automaton_features": features})
+    model = train(config, tmp_path, quiet=True)
+    assert isinstance(model.policy.features_extractor, AutomatonStateExtractor)
+    assert model.policy.features_extractor.mode == features
+    result = evaluate(tmp_path, episodes=2)          # rebuilt from the config, weights filled in
+    assert result["episodes"] == 2
+
+
+def test_a_state_network_needs_the_state_in_the_observation(tmp_path):
+    config = RunConfig(env="gridworld-memory", method="ppo-lag", spec="specs/gridworld.toml", steps=64,
+                       algo={**FAST, "automaton_features": "film"})
+    with pytest.raises(ValueError, match="observe the automaton"):
+        train(config, tmp_path, quiet=True)
+
+
+def test_counterfactual_costs_train_the_separate_critic_on_more_rows(tmp_path):
+    config = RunConfig(env="gridworld-memory", method="ppo-ltl", spec="specs/gridworld.toml", steps=1024,
+                       algo={**FAST, "cost_critic": "separate", "counterfactual_costs": True})
+    train(config, tmp_path, quiet=True)
+    header, *rows = (tmp_path / "progress.csv").read_text().splitlines()
+    column = header.split(",").index("train/counterfactual_rows")
+    logged = [float(r.split(",")[column]) for r in rows if r.split(",")[column]]
+    # gridworld.toml's one rule has 3 monitor states: 2 replays of each of a rollout's 4 x 64 steps
+    assert logged and set(logged) == {512.0}
+
+
+@pytest.mark.parametrize("method, algo, words", [
+    ("ppo-ltl", {"counterfactual_costs": True}, "cost_critic='separate'"),
+    ("ppo-lag", {"counterfactual_costs": True, "cost_critic": "separate"}, "not memoryless"),
+])
+def test_counterfactual_costs_refuse_what_they_cannot_replay(tmp_path, method, algo, words):
+    config = RunConfig(env="gridworld-memory", method=method, spec="specs/gridworld.toml", steps=64,
+                       observe_automaton=True, algo={**FAST, **algo})
+    with pytest.raises(ValueError, match=words):
+        train(config, tmp_path, quiet=True)
+
+
+def test_a_multiplier_at_its_cap_warns_and_the_evaluation_says_which_limits_hold(tmp_path):
+    config = RunConfig(env="gridworld", method="ppo-ltl", spec="specs/gridworld.toml", steps=256,
+                       algo={**FAST, "lambda_max": 0.01, "lambda_init": 0.01})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(config, tmp_path, quiet=True)
+    assert any("reached its cap lambda_max = 0.01" in str(w.message) for w in caught)
+    header = (tmp_path / "progress.csv").read_text().splitlines()[0]
+    assert "lagrange/blue-until-green/at_cap" in header
+    result = evaluate(tmp_path, episodes=3)
+    assert result["lambda_max"] == 0.01 and result["limits"] == {"blue-until-green": 0.0}
+    text = format_table(result)
+    assert "(at its cap)" in text
+    met = result["rule_cost"]["blue-until-green"] <= 0.0
+    assert ("(met by" if met else "(NOT met by") in text
