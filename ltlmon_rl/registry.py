@@ -38,6 +38,8 @@ class Method:
     memoryless_costs: bool = False    # train on costs of the current labels alone
     shield: str | None = None         # "shield" or "mask": an action filter from the monitors
     shield_options: tuple[str, ...] = ()
+    algorithm: str = "ppo"            # "ppo" (PPOLagrangian) or "sac" (SACLagrangian, continuous actions)
+    counterfactual: bool = False      # relabel experience from the monitor states the env was not in
 
 
 METHODS: dict[str, Method] = {m.name: m for m in (
@@ -50,6 +52,12 @@ METHODS: dict[str, Method] = {m.name: m for m in (
            shield="shield", shield_options=("horizon", "samples")),
     Method("ppo-mask", "PPO with a fixed fallback action when a violation is imminent",
            shield="mask", shield_options=("horizon",)),
+    Method("sac", "plain SAC; the monitors measure the costs, nothing acts on them", algorithm="sac"),
+    Method("sac-lag", "SAC-Lagrangian on the raw per-step cost (monitors restarted before every step), "
+                      "no automaton state", lagrangian=True, memoryless_costs=True, algorithm="sac"),
+    Method("sac-ltl", "SAC-Lagrangian on the monitors' costs, automaton states in the observation, "
+                      "replay relabelled from every monitor state (counterfactual experience)",
+           lagrangian=True, observe_automaton=True, algorithm="sac", counterfactual=True),
 )}
 
 
@@ -160,6 +168,19 @@ def resolve_spec(spec: str | Path) -> Path:
 def default_spec(env: str) -> Path:
     """The shipped spec of environment ``env``."""
     return shipped_specs()[ENVS[env].spec[:-5]]
+
+
+def default_preset(env: str, method: str) -> str:
+    """The shipped preset a run of ``method`` on ``env`` trains with: the env's, or for an
+    off-policy method the env's ``-sac`` variant (SAC needs its own replay and network sizes)."""
+    name = ENVS[env].preset
+    if METHODS[method].algorithm != "sac":
+        return name
+    presets = importlib.resources.files("ltlmon_rl").joinpath("presets")
+    if not presets.joinpath(f"{name}-sac.toml").is_file():
+        raise ValueError(f"{method} has no training preset for env {env!r} (SAC needs continuous actions; "
+                         f"the shipped SAC presets: zones-sac); pass one with --preset")
+    return f"{name}-sac"
 
 
 def load_preset(name_or_path: str | Path) -> dict[str, Any]:

@@ -2,6 +2,7 @@
 
 from .lagrange import GradientLagrange, Lagrange, PIDLagrange, gae, make_lagrange, mixed_advantage
 from .ppo_lagrangian import CostAwarePolicy, CostRolloutBuffer, PPOLagrangian, rules_of_env
+from .sac_lagrangian import CostReplayBuffer, SACLagrangian
 
-__all__ = ["CostAwarePolicy", "CostRolloutBuffer", "GradientLagrange", "Lagrange", "PIDLagrange", "PPOLagrangian",
-           "gae", "make_lagrange", "mixed_advantage", "rules_of_env"]
+__all__ = ["CostAwarePolicy", "CostReplayBuffer", "CostRolloutBuffer", "GradientLagrange", "Lagrange", "PIDLagrange",
+           "PPOLagrangian", "SACLagrangian", "gae", "make_lagrange", "mixed_advantage", "rules_of_env"]

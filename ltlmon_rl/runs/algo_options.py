@@ -1,5 +1,6 @@
 """The algorithm options a run may set (``--algo KEY=VALUE``, ``algo = {...}``): PPOLagrangian's and
-SB3 PPO's keyword arguments, checked before any env is built."""
+SB3 PPO's keyword arguments, or SACLagrangian's and SB3 SAC's for the SAC methods, checked before any
+env is built."""
 
 from __future__ import annotations
 
@@ -7,9 +8,12 @@ import difflib
 import inspect
 from typing import Any
 
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC
 
-from ..algos import PPOLagrangian
+from ..algos import PPOLagrangian, SACLagrangian
+
+#: the classes whose keyword arguments each algorithm of :data:`ltlmon_rl.registry.METHODS` takes
+CLASSES = {"ppo": (PPO, PPOLagrangian), "sac": (SAC, SACLagrangian)}
 
 #: options of PPOLagrangian that the training entry points set themselves
 _SET_BY_TRAINING = {"policy", "env", "rules", "lagrangian", "verbose", "_init_setup_model", "tensorboard_log"}
@@ -19,21 +23,22 @@ _SET_BY_TRAINING = {"policy", "env", "rules", "lagrangian", "verbose", "_init_se
 _PER_RULE = {"lambda_lr", "lambda_init"}
 
 
-def algo_options() -> dict[str, Any]:
-    """The options ``--algo KEY=VALUE`` accepts (PPOLagrangian's and SB3 PPO's keyword
-    arguments) with their defaults (``inspect.Parameter.empty`` where there is none)."""
+def algo_options(algorithm: str = "ppo") -> dict[str, Any]:
+    """The options ``--algo KEY=VALUE`` accepts for ``algorithm`` ("ppo": PPOLagrangian's and
+    SB3 PPO's keyword arguments; "sac": SACLagrangian's and SAC's) with their defaults
+    (``inspect.Parameter.empty`` where there is none)."""
     options: dict[str, Any] = {}
-    for cls in (PPO, PPOLagrangian):
+    for cls in CLASSES[algorithm]:
         for name, parameter in inspect.signature(cls.__init__).parameters.items():
             if parameter.kind is parameter.KEYWORD_ONLY or parameter.kind is parameter.POSITIONAL_OR_KEYWORD:
                 options[name] = parameter.default
     return {k: v for k, v in options.items() if k != "self" and k not in _SET_BY_TRAINING}
 
 
-def check_algo_options(algo: dict[str, Any]) -> None:
+def check_algo_options(algo: dict[str, Any], algorithm: str = "ppo") -> None:
     """Reject unknown algorithm options (with a close-match hint) and values of the wrong
     kind for a numeric or boolean option, before any env is built."""
-    known = algo_options()
+    known = algo_options(algorithm)
     for key, value in algo.items():
         if key not in known:
             close = difflib.get_close_matches(key, known, n=1)

@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 
 from ltlmon import load_spec
 
-from ..algos import PPOLagrangian
+from ..algos import PPOLagrangian, SACLagrangian
 from ..registry import ENVS, METHODS, resolve_spec
 from ..wrappers.shield import MaskWrapper, ShieldWrapper
 from ..wrappers.vec_wrapper import VecLTLCostWrapper
@@ -121,12 +121,17 @@ def build_model(config: RunConfig, env=None):
     return build_algorithm(config, settings, env if env is not None else make_vec_env(config, settings))
 
 
-def build_algorithm(config: RunConfig, settings: Settings, env) -> PPOLagrangian:
-    """A fresh :class:`~ltlmon_rl.algos.PPOLagrangian` for ``config`` with the effective ``settings``
+def build_algorithm(config: RunConfig, settings: Settings, env) -> PPOLagrangian | SACLagrangian:
+    """A fresh :class:`~ltlmon_rl.algos.PPOLagrangian` (or :class:`~ltlmon_rl.algos.SACLagrangian`
+    for the SAC methods) for ``config`` with the effective ``settings``
     on ``env`` (what :func:`build_model` builds, and what a saved model's weights are loaded into)."""
     kwargs = dict(settings.algo)
     kwargs.setdefault("seed", config.seed)
+    method = METHODS[config.method]
+    cls = SACLagrangian if method.algorithm == "sac" else PPOLagrangian
+    if method.counterfactual:
+        kwargs.setdefault("counterfactual_costs", True)
     try:
-        return PPOLagrangian("MlpPolicy", env, lagrangian=METHODS[config.method].lagrangian, verbose=0, **kwargs)
+        return cls("MlpPolicy", env, lagrangian=method.lagrangian, verbose=0, **kwargs)
     except TypeError as error:  # an unknown --algo option: name it
         raise ValueError(f"bad algorithm option: {error}") from None

@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from ..registry import ENVS, METHODS, default_spec, load_preset, resolve_spec
+from ..registry import ENVS, METHODS, default_preset, default_spec, load_preset, resolve_spec
 from .algo_options import check_algo_options
 from .provenance import KEYS as PROVENANCE_KEYS
 
@@ -157,7 +157,7 @@ class RunConfig:
             # a shield's monitors live inside each env, under VecNormalize, which would scale the one-hot
             raise ValueError(f"observe_automaton does not apply to {self.method} (its monitors sit under the "
                              "observation normalisation)")
-        check_algo_options(self.algo)
+        check_algo_options(self.algo, METHODS[self.method].algorithm)
         # an option that another makes meaningless is an error, not silently ignored
         method = self.settings().algo.get("lambda_method", "gradient")
         if method == "pid" and "lambda_lr" in self.algo:
@@ -172,7 +172,7 @@ class RunConfig:
 
     def settings(self) -> "Settings":
         """The preset with this run's overrides applied."""
-        preset = load_preset(self.preset or ENVS[self.env].preset)
+        preset = load_preset(self.preset or default_preset(self.env, self.method))
         normalize = {"observations": False, "reward": False, "clip_obs": 10.0, "clip_reward": 10.0,
                      **preset.get("normalize", {}), **self.normalize}
         return Settings(n_envs=int(self.n_envs or preset.get("n_envs", 1)),

@@ -29,8 +29,10 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from stable_baselines3.common.save_util import recursive_getattr
 
-from ..algos import PPOLagrangian
+from ..algos import PPOLagrangian, SACLagrangian
+from ..registry import METHODS
 from ..algos.state import STATE_MEMBER, model_state, write_state  # noqa: F401  (model_state, write_state: re-exported)
 from .atomic import read_json
 from .build import build_algorithm
@@ -153,7 +155,7 @@ def load_model(path: str | Path, env: Any, config: Any, *, settings: Any = None,
                       "and so runs any code a crafted file contains; only do this for files you trust",
                       stacklevel=2)
         try:
-            return PPOLagrangian.load(path, env=env)
+            return (SACLagrangian if METHODS[config.method].algorithm == "sac" else PPOLagrangian).load(path, env=env)
         except ModuleNotFoundError as error:
             # pickled under a module name of ltlmon or ltlmon_rl that no longer exists (the flat
             # layout before the layers): refused, as a model without its JSON state is refused
@@ -206,11 +208,17 @@ def fill_model(model: PPOLagrangian, path: str | Path, config: Any = None) -> PP
         if list(model.rule_names) != state["rules"]:
             raise ValueError(f"{path} was trained on rules {state['rules']}, the run's spec has "
                              f"{list(model.rule_names)}")
+        names, variables = model._get_torch_save_params()
         try:
-            model.policy.load_state_dict(tensors("policy.pth"))
-            model.policy.optimizer.load_state_dict(tensors("policy.optimizer.pth"))
-            if "policy.cost_optimizer.pth" in members:
-                model.policy.cost_optimizer.load_state_dict(tensors("policy.cost_optimizer.pth"))
+            # what SB3's save wrote, module by module and optimiser by optimiser (PPO: the policy
+            # and its optimisers; SAC: the policy, actor and critic optimisers, the cost critics)
+            for name in names:
+                recursive_getattr(model, name).load_state_dict(tensors(f"{name}.pth"))
+            if variables:       # SAC's entropy temperature: set in place, its optimiser holds it
+                saved = tensors("pytorch_variables.pth")
+                for name in variables:
+                    if saved.get(name) is not None:
+                        recursive_getattr(model, name).data.copy_(saved[name])
         except (RuntimeError, ValueError, KeyError) as error:
             if isinstance(error, IncompleteSave):
                 raise

@@ -136,3 +136,79 @@ def test_a_multiplier_at_its_cap_warns_and_the_evaluation_says_which_limits_hold
     assert "(at its cap)" in text
     met = result["rule_cost"]["blue-until-green"] <= 0.0
     assert ("(met by" if met else "(NOT met by") in text
+
+
+# -- SAC-Lagrangian and its counterfactual replay -----------------------------------------
+SAC_FAST = {"learning_starts": 64, "batch_size": 32, "buffer_size": 2000, "policy_kwargs": {"net_arch": [32, 32]},
+            "cost_net_arch": [32, 32], "dual_every": 4}
+
+
+@pytest.mark.parametrize("method", ["sac", "sac-lag", "sac-ltl"])
+def test_sac_methods_train_save_and_evaluate_on_zones(tmp_path, method):
+    pytest.importorskip("mujoco")
+    from ltlmon_rl.algos import SACLagrangian
+    from ltlmon_rl.runs.evaluation import load_trained
+
+    config = RunConfig(env="zones-memory-10hz", method=method, spec="specs/zones-safety.toml", steps=1024,
+                       algo=SAC_FAST)
+    model = train(config, tmp_path, quiet=True)
+    assert isinstance(model, SACLagrangian) and model.num_timesteps >= 1024
+    assert model.replay_buffer.fraction == (0.5 if method == "sac-ltl" else 0.0)
+    header = (tmp_path / "progress.csv").read_text().splitlines()[0]
+    assert "train/cost_critic_loss" in header and "cost/blue-before-green/violation_rate" in header
+    # the safe loader rebuilds the run and fills every network: the same deterministic actions
+    _, env, loaded, normalize = load_trained(tmp_path)
+    obs, _ = env.reset(seed=5)
+    for _ in range(5):
+        a = model.predict(normalize(obs), deterministic=True)[0]
+        assert np.allclose(a, loaded.predict(normalize(obs), deterministic=True)[0])
+        obs, *_ = env.step(a)
+    probe = torch.as_tensor(normalize(obs)[None], dtype=torch.float32)
+    action = torch.zeros((1, env.action_space.shape[0]))
+    assert torch.allclose(model.cost_critic(probe, action), loaded.cost_critic(probe, action))
+    assert evaluate(tmp_path, episodes=1)["method"] == method
+
+
+def test_the_counterfactual_replay_relabels_from_the_monitors():
+    from ltlmon_rl.algos.sac_lagrangian import CostReplayBuffer
+    from gymnasium import spaces
+
+    model = VectorCostModel(RULES, 1)
+    sizes = tuple(int(n) for n in model.bank.num_states)
+    layout = StateLayout(2, sizes)
+    n_obs = 2 + sum(sizes)
+    buffer = CostReplayBuffer(500, spaces.Box(-10, 10, (n_obs,), np.float32), spaces.Box(-1, 1, (1,), np.float32),
+                              device="cpu", n_envs=1, num_costs=len(RULES))
+    rng = np.random.default_rng(0)
+    for t in range(300):
+        states = np.stack([rng.integers(0, s, 1) for s in sizes], axis=1)
+        obs = _onehot_obs(rng.normal(size=(1, 2)), states, sizes)
+        letter = rng.integers(0, 1 << len(model.atoms), 1)
+        costs, nxt = model.step_from(states, letter)
+        buffer.stage(costs.astype(np.float32), letter, np.zeros(1, dtype=bool))
+        buffer.add(obs, _onehot_obs(obs[:, :2], nxt, sizes), np.zeros((1, 1)), np.zeros(1), np.zeros(1),
+                   [{}])
+    def stored_row(obs_row):     # the stored transition of a sampled row, found by its env part
+        return np.flatnonzero((buffer.observations[:300, 0, :2] == obs_row[:2]).all(axis=1))[0]
+
+    plain = buffer.sample(64)        # no relabelling yet: the rows as stored
+    for obs_row, cost_row in zip(plain.observations.numpy(), plain.costs.numpy()):
+        i = stored_row(obs_row)
+        assert np.array_equal(obs_row, buffer.observations[i, 0]) and np.array_equal(cost_row, buffer.costs[i, 0])
+    buffer.enable_counterfactual(model, layout, fraction=1.0, seed=1)
+    batch = buffer.sample(256)
+    obs, next_obs, costs = (x.numpy() for x in (batch.observations, batch.next_observations, batch.costs))
+    rows_states = layout.states(obs)
+    # every row: its monitor states replaced, its costs and next states those of the monitors
+    for i in range(len(obs)):
+        stored = stored_row(obs[i])
+        expected_costs, expected_next = model.step_from(rows_states[i:i + 1], buffer.letters[stored:stored + 1, 0])
+        assert np.allclose(costs[i], expected_costs[0])
+        assert np.array_equal(layout.states(next_obs[i:i + 1])[0], expected_next[0])
+    assert len({tuple(s) for s in rows_states}) == sizes[0] * sizes[1]       # random states, all of them
+
+
+def test_sac_needs_a_continuous_env_preset(tmp_path):
+    config = RunConfig(env="gridworld", method="sac-ltl", spec="specs/gridworld.toml", steps=64)
+    with pytest.raises(ValueError, match="SAC needs continuous actions"):
+        train(config, tmp_path, quiet=True)
