@@ -17,9 +17,11 @@ from ltlmon_rl.runs.training import train  # noqa: E402
 from ltlmon_rl.runs.evaluation import evaluate  # noqa: E402
 
 FAST = {"n_steps": 64, "batch_size": 64, "n_epochs": 2}
+#: the PPO-based methods, which every env trains (the SAC ones: tests/rl/test_automaton_learners.py)
+PPO_METHODS = [name for name, m in METHODS.items() if m.algorithm == "ppo"]
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", PPO_METHODS)
 def test_every_method_runs_on_the_grid_world(tmp_path, method):
     config = RunConfig(env="gridworld", method=method, spec="specs/gridworld.toml", steps=512, algo=FAST)
     model = train(config, tmp_path, quiet=True)
@@ -30,7 +32,7 @@ def test_every_method_runs_on_the_grid_world(tmp_path, method):
     assert result["method"] == method and set(result["violation_rate"]) == {"blue-until-green"}
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", PPO_METHODS)
 def test_methods_run_on_zones(tmp_path, method):
     pytest.importorskip("mujoco")
     config = RunConfig(env="zones", method=method, spec="specs/zones.toml", steps=256, algo=FAST)
@@ -41,7 +43,7 @@ def test_methods_run_on_zones(tmp_path, method):
         assert model.observation_space.shape == (89 + 5 + 2,)
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", PPO_METHODS)
 def test_methods_run_on_driving(tmp_path, method):
     pytest.importorskip("highway_env")
     # highway-env runs ~40 steps/s here: a very short run, enough to exercise every piece
