@@ -60,6 +60,12 @@ class Monitor:
         if len(self.atoms) <= TABLE_ATOMS and (n + 1) * self._width <= TABLE_CELLS:
             rows = machine.table()
             self._table = [t for row in [*rows, rows[0]] for t in row]
+            # The dict hot path: per state, the successor of each tuple of our atoms' values
+            # seen from it (filled by _learn once the letter has been checked): one C call
+            # (itemgetter) and one lookup a step, no bitmask arithmetic.
+            self._by_values: list[dict[tuple, int]] = [{} for _ in range(n + 1)]
+            self._values_of = self.encoder.values_of
+            self._loose = allow_unknown
         else:  # no dense table: the same two methods on decision diagrams (instance attributes)
             self._diagrams = [decision_diagram(row) for row in machine.delta]
             self._diagrams.append(self._diagrams[0])
@@ -112,17 +118,27 @@ class Monitor:
         """Read one letter; return the verdict of the prefix read so far."""
         if type(letter) is int and 0 <= letter < self._width:
             state = self._table[self._state * self._width + letter]
-        elif type(letter) is dict and (len(letter) == self._num_atoms or self.encoder.allow_unknown):
-            # the labels' hot path: the bitmask of these values, seen before (LetterEncoder)
-            try:
-                code = self.encoder.known_codes[self.encoder.values_of(letter)]
+        elif type(letter) is dict and (self._loose or len(letter) == self._num_atoms):
+            try:    # the labels' hot path: these values seen before in this state
+                state = self._by_values[self._state][self._values_of(letter)]
             except (KeyError, TypeError):
-                code = self.encoder.encode(letter)
-            state = self._table[self._state * self._width + code]
+                state = self._learn(letter)
         else:
             state = self._table[self._state * self._width + self.encoder.encode(letter)]
         self._state = state
         return self._verdicts[state]
+
+    def _learn(self, letter: dict) -> int:
+        """The successor on the dict ``letter`` by the checked path (:meth:`LetterEncoder.encode`
+        raises on bad input), remembered for its tuple of values where that is hashable."""
+        state = self._table[self._state * self._width + self.encoder.encode(letter)]
+        row = self._by_values[self._state]
+        if len(row) < 4096:     # labels are mostly bools: a few tuples per state
+            try:
+                row[self._values_of(letter)] = state
+            except (KeyError, TypeError):  # a missing atom read as false, unhashable values
+                pass
+        return state
 
     def advance(self, code: int) -> int:
         """Read one letter known to be an int bitmask in ``range(2**len(atoms))``, unchecked,
