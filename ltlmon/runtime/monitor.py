@@ -116,13 +116,13 @@ class Monitor:
 
     def step(self, letter: Letter) -> Verdict:
         """Read one letter; return the verdict of the prefix read so far."""
-        if type(letter) is int and 0 <= letter < self._width:
-            state = self._table[self._state * self._width + letter]
-        elif type(letter) is dict and (self._loose or len(letter) == self._num_atoms):
-            try:    # the labels' hot path: these values seen before in this state
+        if type(letter) is dict and (self._loose or len(letter) == self._num_atoms):
+            try:    # the labels' hot path, tested first: these values seen before in this state
                 state = self._by_values[self._state][self._values_of(letter)]
             except (KeyError, TypeError):
                 state = self._learn(letter)
+        elif type(letter) is int and 0 <= letter < self._width:
+            state = self._table[self._state * self._width + letter]
         else:
             state = self._table[self._state * self._width + self.encoder.encode(letter)]
         self._state = state
