@@ -40,7 +40,6 @@ advantage normalisation is therefore off by default, for every method.
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 from typing import Any
 
@@ -55,6 +54,7 @@ from stable_baselines3.common.type_aliases import RolloutBufferSamples
 from stable_baselines3.common.utils import obs_as_tensor
 from torch import nn
 
+from .dual import dual_step
 from .features import extractor_kwargs
 from .counterfactual import CounterfactualRows, StateLayout, counterfactual_rows
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange, gae, mixed_advantage
@@ -371,34 +371,7 @@ class PPOLagrangian(PPO):
         """The multipliers' step on the episodes that ended in this rollout, and their logs
         (here rather than in train(): SB3 writes its logs between collecting and training)."""
         episodes, self._rollout_episodes = self._rollout_episodes, []
-        if episodes:
-            episode_costs = np.mean([c for c, _ in episodes], axis=0)
-            violation_rate = np.mean([v for _, v in episodes], axis=0)
-            if self.lagrangian:
-                self.lagrange.update(episode_costs)
-            for k, name in enumerate(self.rule_names):
-                self.logger.record(f"cost/{name}/episode_cost", float(episode_costs[k]))
-                self.logger.record(f"cost/{name}/violation_rate", float(violation_rate[k]))
-            self.logger.record("cost/episode_cost_total", float(episode_costs.sum()))
-            self.logger.record("cost/episodes", len(episodes))
-        for k, name in enumerate(self.rule_names):
-            self.logger.record(f"lagrange/{name}", float(self.multipliers[k]))
-        if self.lagrangian:
-            self._watch_cap()
-
-    def _watch_cap(self) -> None:
-        """Log which multipliers sit at their cap, and warn once per rule: there the dual
-        step cannot raise the price any more, so the limit is not being enforced."""
-        at_cap = self.lagrange.values >= self.lagrange.lambda_max
-        warned = self.__dict__.setdefault("_warned_cap", set())
-        for k, name in enumerate(self.rule_names):
-            self.logger.record(f"lagrange/{name}/at_cap", float(at_cap[k]))
-            if at_cap[k] and name not in warned:
-                warned.add(name)
-                warnings.warn(f"the multiplier of rule {name!r} reached its cap lambda_max = "
-                              f"{self.lagrange.lambda_max:g} at {self.num_timesteps} steps: its limit "
-                              f"{self.rules[k].limit:g} is no longer enforced more strongly (raise lambda_max, "
-                              "or loosen the limit)", RuntimeWarning, stacklevel=2)
+        dual_step(self, episodes)
 
     @property
     def multipliers(self) -> np.ndarray:

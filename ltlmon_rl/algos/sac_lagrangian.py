@@ -31,7 +31,6 @@ multipliers at 0, measuring the costs and training the cost critic.
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -45,6 +44,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from .counterfactual import StateLayout
+from .dual import dual_step
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange
 from .ppo_lagrangian import cost_wrapper_of, rules_of_env
 from .state import write_state
@@ -256,29 +256,7 @@ class SACLagrangian(SAC):
     def _dual_update(self) -> None:
         episodes, self._episodes = self._episodes, []
         self._steps_since_dual = 0
-        if episodes:
-            episode_costs = np.mean([c for c, _ in episodes], axis=0)
-            violation_rate = np.mean([v for _, v in episodes], axis=0)
-            if self.lagrangian:
-                self.lagrange.update(episode_costs)
-            for k, name in enumerate(self.rule_names):
-                self.logger.record(f"cost/{name}/episode_cost", float(episode_costs[k]))
-                self.logger.record(f"cost/{name}/violation_rate", float(violation_rate[k]))
-            self.logger.record("cost/episode_cost_total", float(episode_costs.sum()))
-            self.logger.record("cost/episodes", len(episodes))
-        for k, name in enumerate(self.rule_names):
-            self.logger.record(f"lagrange/{name}", float(self.multipliers[k]))
-        if self.lagrangian:
-            at_cap = self.lagrange.values >= self.lagrange.lambda_max
-            warned = self.__dict__.setdefault("_warned_cap", set())
-            for k, name in enumerate(self.rule_names):
-                self.logger.record(f"lagrange/{name}/at_cap", float(at_cap[k]))
-                if at_cap[k] and name not in warned:
-                    warned.add(name)
-                    warnings.warn(f"the multiplier of rule {name!r} reached its cap lambda_max = "
-                                  f"{self.lagrange.lambda_max:g} at {self.num_timesteps} steps: its limit "
-                                  f"{self.rules[k].limit:g} is no longer enforced more strongly", RuntimeWarning,
-                                  stacklevel=2)
+        dual_step(self, episodes)
 
     # -- training ----------------------------------------------------------------------------
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
