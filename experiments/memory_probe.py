@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from ltlmon_rl.runs.evaluation import load_trained, run_episodes
-from ltlmon_rl.experiments import Experiment, run_dir
+from ltlmon_rl.experiments import Experiment, run_dir, split_labels
 from ltlmon_rl.runs.config import read_config
 from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
@@ -107,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
-    wanted = [s for s in args.labels.split(",") if s]
+    wanted = split_labels(args.labels, exp)
     rules = [s for s in args.rule.split(",") if s]
     columns = {"reward": lambda r: r["reward"], f"{args.count} steps": lambda r: r["count_steps"],
                f"{rules[0]} violated": lambda r: float(r["violated"][rules[0]])}

@@ -10,7 +10,7 @@ from typing import Sequence
 
 from ltlmon import LTLError
 
-from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment
+from .experiments import Experiment, RunFailed, aggregate, plot, run_experiment, split_labels
 from .experiments.compare import compare_rows, format_comparison, load_row, tests_json
 from .runs.config import add_run_arguments, config_from_args
 from .runs.evaluation import MANUAL_EVAL, evaluate, format_table, plain_eval_stem, save_evaluation
@@ -89,7 +89,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     failed = None
     if not args.aggregate_only:
         try:
-            run_experiment(exp, out, labels=args.methods.split(",") if args.methods else None, backend=backend,
+            run_experiment(exp, out, labels=split_labels(args.methods, exp) if args.methods else None, backend=backend,
                            force=args.force, cache=not args.no_cache)
         except RunFailed as failure:     # the finished runs still make a table
             failed = failure

@@ -46,11 +46,11 @@ and ``pareto.png`` (reward and task progress against violations, per seed).
 """
 
 
-from .config import Experiment, MethodEntry, run_dir
+from .config import Experiment, MethodEntry, run_dir, split_labels
 from .plots import mean_curve, plot, smooth
 from .running import jobs_of, run_experiment
 from .tables import aggregate, comparisons, load_runs, train_seconds, training_violation_rates, untimed
 from ..sweep.runner import RunFailed
 
 __all__ = ["Experiment", "MethodEntry", "RunFailed", "aggregate", "comparisons", "jobs_of", "load_runs", "mean_curve",
-           "plot", "run_dir", "run_experiment", "smooth", "train_seconds", "training_violation_rates", "untimed"]
+           "plot", "run_dir", "run_experiment", "smooth", "split_labels", "train_seconds", "training_violation_rates", "untimed"]

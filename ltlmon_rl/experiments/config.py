@@ -172,6 +172,19 @@ class Experiment:
         return exp
 
 
+def split_labels(text: str, exp: "Experiment") -> list[str]:
+    """The method labels in the comma-separated ``text`` (``--methods``): a label of ``exp``
+    that itself holds commas is read whole; an unknown piece is kept for the caller to name."""
+    known = {m.label for m in exp.methods}
+    pieces = text.split(",")
+    labels, i = [], 0
+    while i < len(pieces):
+        j = next((j for j in range(len(pieces), i, -1) if ",".join(pieces[i:j]) in known), i + 1)
+        labels.append(",".join(pieces[i:j]))
+        i = j
+    return [label for label in labels if label]
+
+
 def run_dir(out: Path, entry: MethodEntry, seed: int) -> Path:
     return out / "runs" / f"{entry.label}-s{seed}"
 

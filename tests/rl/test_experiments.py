@@ -379,3 +379,14 @@ def test_a_test_cell_leaves_out_a_ratio_to_zero_and_a_p_value_of_one_seed():
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.1, "ratio": 2.0, "p": 0.01}) == "0.200 vs 0.100 (×2.00, p=0.01)"
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": 0.04}) == "0.200 vs 0.000 (p=0.04)"
     assert _test_cell({"mean": 0.2, "baseline_mean": 0.0, "ratio": float("inf"), "p": float("nan")}) == "0.200 vs 0.000"
+
+
+def test_method_labels_with_commas_are_read_whole():
+    from ltlmon_rl.experiments import Experiment, split_labels
+
+    exp = Experiment.load("experiments/zones-episode-cost.toml")
+    labels = [m.label for m in exp.methods]
+    with_comma = next(label for label in labels if "," in label)
+    other = next(label for label in labels if "," not in label)
+    assert split_labels(f"{with_comma},{other}", exp) == [with_comma, other]
+    assert split_labels(f"{other},nonsense", exp) == [other, "nonsense"]    # left for the caller to name
