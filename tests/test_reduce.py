@@ -2,6 +2,8 @@
 
 from itertools import cycle
 
+import pytest
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -120,3 +122,38 @@ def test_a_deterministic_automaton_s_bisimulation_is_its_mutual_direct_simulatio
     assert reduced.num_states() <= aut.num_states() // 2
     for prefix, loop in ws:
         assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop)
+
+
+def test_the_simulation_gives_up_beyond_its_budget_with_the_identity():
+    """Above the budget (or SIMULATION_ROUNDS rounds) the refinement stops with the identity,
+    a simulation too: the long chains of bounded operators take a round per step."""
+    identity = [{q} for q in range(123)]
+    aut = translate("X[60] a & F b", "tgba")               # 123 states, a round per step
+    full = direct_simulation(aut, relaxed=False)
+    assert aut.num_states() == 123 and any(len(s) > 1 for s in full)
+    assert direct_simulation(aut, relaxed=False, budget=10) == identity
+    assert direct_simulation(aut, relaxed=False, budget=10 ** 9) == identity      # too many rounds
+    short = translate("X[10] a & F b", "tgba")
+    assert direct_simulation(short, relaxed=False, budget=10 ** 9) == direct_simulation(short, relaxed=False)
+
+
+def test_large_tableaux_with_many_equivalent_states_are_reduced_as_spot_s():
+    """kv-psi (Spot's genltl) at n = 6: 640 tableau states above SIMULATION_SMALL, reduced
+    to Spot's 319 by the signature refinement (skipped above 256 states before)."""
+    text = ("(!d U (d & X((a | b) & X((a | b) & X((a | b) & X((a | b) & X((a | b) & X((a | b) & XGc)))))))) & "
+            "F(c & ((Xa & G(d -> Xa)) | (Xb & G(d -> Xb))) & ((XXa & G(d -> XXa)) | (XXb & G(d -> XXb))) & "
+            "((XXXa & G(d -> XXXa)) | (XXXb & G(d -> XXXb))) & ((XXXXa & G(d -> XXXXa)) | (XXXXb & G(d -> XXXXb))) & "
+            "((XXXXXa & G(d -> XXXXXa)) | (XXXXXb & G(d -> XXXXXb))) & ((XXXXXXa & G(d -> XXXXXXa)) | "
+            "(XXXXXXb & G(d -> XXXXXXb))) & XXXXXXXc) & G(!(a & b) & !(a & c) & !(a & d) & !(b & c) & !(b & d) & "
+            "!(c & d))")
+    assert translate(text, "tgba").num_states() == 319
+
+
+@pytest.mark.parametrize("text", ["X[30] a & F b", "G(a -> F[0..30] b)"])
+def test_past_its_rounds_the_class_refinement_hands_over_to_the_pair_refinement(text):
+    """Counter chains take a round of the class refinement per step; beyond
+    SIMULATION_ROUNDS the pair refinement finishes from the classes' relation: the same
+    relation as the definition's."""
+    aut = translate(text, "tgba")
+    for relaxed in (False, True):
+        assert direct_simulation(aut, relaxed=relaxed) == reference_simulation(aut, relaxed)

@@ -53,6 +53,12 @@ from strategies import formula_with_atoms, lassos
     ("G a W b", "G a | b"), ("F G a W b", "b | F G a"), ("F a M b", "F a & b"), ("G F a M b", "b & G F a"),
     ("G F(a | G F b)", "G F(a | b)"), ("G F(a | F G b)", "G F(a | G b)"), ("F G(a & G F b)", "G F b & F G a"),
     ("F G(a & F G b)", "F G(a & b)"),
+    # Spot's rules for X beside suspendable operands and inside GF / FG (issue 38)
+    ("G F(a | X b)", "G F(a | b)"), ("G F(a -> X X X a)", "true"), ("F G(a & X b)", "F G(a & b)"),
+    ("G F a U X X b", "X X(G F a U b)"), ("X b U G F a", "G F a"), ("X b W F G a", "X(b W F G a)"),
+    ("G F a U G X X b", "X X(G F a U G b)"), ("G(G F a U G b)", "G F a U G b"),
+    ("F(F G a R F b)", "F G a R F b"),
+    ("G F a2 U G(G F a1 U G(G F a0 U X X b))", "X X(G F a2 U (G F a1 U G(G F a0 U b)))"),
     # negation normal form
     ("!(a U b)", "!a R !b"), ("!(a W b)", "!a M !b"), ("!F a", "G !a"), ("!X a", "X !a"),
     ("a -> b", "!a | b"), ("!(a -> b)", "a & !b"),
@@ -86,7 +92,9 @@ def test_simplify_is_idempotent_and_never_grows_nnf(f):
 @pytest.mark.parametrize("text", ["a U (b | G a)", "a W (b | c | G a)", "a R (b & F a)", "a M (b & c & F a)",
                                   "(a | c) U (b | G(a | c))", "G !a | F(a & F b)",
                                   "G(a | c) | F(!a & !c & F b & GF d)", "FG(a | X b) W c", "GF(a & X b) M c",
-                                  "GF(a | GF(b & c))", "FG(a & X GF b)"])
+                                  "GF(a | GF(b & c))", "FG(a & X GF b)",
+                                  "GF(a | X b)", "FG(a & X !b)", "GF a U XX b", "X b M GF a", "GF a R G X b",
+                                  "FG a W F X b", "G(GF a U G b)", "F(FG a R F b)", "G(GF a U (b & G c))"])
 def test_the_until_with_its_own_globally_rules_agree_with_the_semantics_on_every_short_lasso(text):
     """``a U (b | G a) = a W b``, its duals and ``G x | F(!x & e) = x W (!x & e)``, on every
     lasso over the formula's atoms with a prefix of at most two letters and a loop of one or two."""

@@ -72,3 +72,24 @@ PRECEDENCE = ["a | b xor c", "a xor b | c", "a xor b & c", "a & b xor c", "a -> 
 @pytest.mark.parametrize("text", PRECEDENCE)
 def test_precedence_agrees_with_spot(text):
     assert spot_print(str(parse(text))) == spot_print(text)
+
+
+def _genltl_cases():
+    import spot.gen as gen
+
+    cases = []
+    for code in range(gen.LTL_BEGIN, gen.LTL_END):
+        name, length = gen.ltl_pattern_name(code), gen.ltl_pattern_max(code)
+        ns = range(1, length + 1, 4) if length else range(1, 3)    # list families: every 4th formula
+        for n in ns:
+            text = str(gen.ltl_pattern(code, *((n,) * gen.ltl_pattern_argc(code))))
+            if len(text) < 400:
+                cases.append(pytest.param(text, id=f"{name}-{n}"))
+    return cases
+
+
+@pytest.mark.parametrize("kind", ["buchi", "tba", "tgba"])
+@pytest.mark.parametrize("text", _genltl_cases())
+def test_genltl_families_are_equivalent_to_spot(text, kind):
+    """Every LTL pattern of Spot's genltl (the scaling benchmark's families), small n."""
+    check_equivalent(text, kind)

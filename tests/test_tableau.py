@@ -95,3 +95,41 @@ def test_the_loop_lets_simulation_merge_the_waiting_states():
 
     aut = translate("(FGa3 | GFb3) & ((FGa2 & GFb2) | ((FGa1 | GFb1) & FGa0 & GFb0))", "tgba")
     assert (aut.num_states(), aut.num_edges()) == (7, 31)
+
+
+@pytest.mark.parametrize("text, states", [
+    ("GF(a1 & X(a2 & X a3))", 3),                       # an attempt in progress starts no other
+    ("GF(a1 & X(a2 & X(a3 & X(a4 & X a5))))", 5),
+    ("GF(a <-> X X X a)", 7),                           # gf-equiv-xn, n = 3: 2n + 1 (3^n before)
+    ("GF(a <-> X X X X X a)", 11),
+    ("F(b1 & F(b2 & F(b3 & F b4))) & GF(a1 & X(a2 & X(a3 & X a4)))", 8),   # ms-example, n = 4: 2n
+    ("F(b1 & F(b2 & F(b3 & F(b4 & F(b5 & F b6))))) & GF(a1 & X(a2 & X(a3 & X(a4 & X(a5 & X a6)))))", 12),
+])
+def test_a_fulfilled_suspendable_formula_waits_behind_the_rest_of_its_attempt(text, states):
+    """Spot's sizes (genltl's gf-equiv-xn and ms-example): the suspendable conjunct is deferred
+    into the X chain of the attempt that fulfilled it, and the states of an attempt in progress
+    postpone its eventualities, so that the reductions drop the attempts beside other obligations."""
+    from ltlmon import translate
+
+    assert translate(text, "tgba").num_states() == states
+
+
+@pytest.mark.parametrize("text", ["GF(a1 & X(a2 & X a3))", "GF(a <-> X X a) & G(b -> X X c)",
+                                  "F(b & F c) & GF(a & X !a)", "G(a -> X X b) & GF(c & X c)",
+                                  "X(a & GF(b & X b)) | GF(c & X(d U b))", "(GF(a & X b) U c) & G F(b & X X a)"])
+def test_deferred_suspendable_formulas_keep_the_language(text):
+    """The deferral on every short lasso: the automaton of each type accepts exactly the
+    lassos that satisfy the formula (prefix up to two letters, loop up to two)."""
+    from ltlmon import translate
+
+    atoms = sorted(parse(text).atoms())
+    letters = list(range(1 << len(atoms)))
+    words = [(p, l) for p in [(), *((x,) for x in letters), *((x, y) for x in letters for y in letters)]
+             for l in [*((x,) for x in letters), *((x, y) for x in letters for y in letters)]]
+    for kind in ("tgba", "tba", "buchi"):
+        aut = translate(text, kind)
+        index = [aut.atoms.index(a) for a in atoms]
+        for prefix, loop in words[:: max(1, len(words) // 300)]:
+            as_sets = [[{atoms[i] for i in range(len(atoms)) if x >> i & 1} for x in w] for w in (prefix, loop)]
+            mine = [[sum(1 << index[i] for i in range(len(atoms)) if x >> i & 1) for x in w] for w in (prefix, loop)]
+            assert aut.accepts_letters(*mine) == holds(text, *as_sets), (kind, prefix, loop)

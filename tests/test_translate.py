@@ -93,3 +93,22 @@ def test_deep_nesting_is_a_translation_error_not_a_traceback():
         f = fm.U(fm.Atom("a"), f)
     with pytest.raises(TranslationError, match="nested too deeply"):
         translate(f)
+
+
+@pytest.mark.parametrize("text, states", [("GF(a <-> X a)", 2), ("GF(a & X(b U c))", 2),
+                                          ("GF((p1 & X !p1) | (!p1 & X p1) | (p0 & X !p0) | (!p0 & X p0))", 4)])
+def test_gf_of_a_guarantee_gets_the_deterministic_automaton_of_its_wdba(text, states):
+    """GF φ, φ a syntactic guarantee: the minimal WDBA of F φ with the edges into its
+    accepting sink marked and sent where the start goes (Spot's gf-guarantee sizes)."""
+    aut = translate(text, "tgba")
+    assert aut.is_deterministic() and aut.num_states() == states
+    assert translate(text, "tba").num_states() == states
+
+
+def test_nested_alternating_junctions_simplify_in_linear_time():
+    """eil-gsi (genltl) at n = 16, alternating & and | 16 deep: 34 states (the simplifier
+    rebuilt the nested junctions 2^n times before its junctions were memoised)."""
+    inner = "b"
+    for i in range(1, 17):
+        inner = f"(({inner} & {'X' * i}a) | {'X' * i}b)"
+    assert translate(f"{inner} -> {'X' * 16}c", "tgba").num_states() == 34

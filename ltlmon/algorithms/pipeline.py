@@ -10,17 +10,18 @@ from __future__ import annotations
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
 from ..errors import TranslationError
+from ..logic import formula as fm
 from ..logic.formula import Formula, Not
 from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
-from ..logic.syntactic import is_syntactic_obligation
+from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation
 from .containment import drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
 from .product import product
-from .reduce import cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
+from .reduce import SIMULATION_SMALL, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -135,6 +136,10 @@ def _candidates(f: Formula, type: str, every_variant: bool = False,
     wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64))
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
+    dba = _gf_guarantee_dba(g, alphabet)
+    if dba is not None:     # preferred on ties, after the WDBA: it is deterministic
+        candidates.insert(1 if wdba is not None else 0,
+                          simulation_reduce(prune(degeneralize(dba))) if type == "buchi" else dba)
     return candidates, tgbas
 
 
@@ -163,14 +168,24 @@ VARIANT_RATIO = 3
 def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
     (neither is always smaller).  Automata above :data:`~ltlmon.algorithms.reduce.SIMULATION_LIMIT`
-    states (the counter chains of bounded operators) get no simulation
-    reductions (see :func:`reduce_tgba`)."""
+    states, and the counter chains of bounded operators above
+    :data:`~ltlmon.algorithms.reduce.SIMULATION_SMALL`, get no simulation
+    reductions (see :func:`~ltlmon.algorithms.reduce.simulation_reduce`)."""
     # The variant with separate successors first: where the merged one blows
     # up it does (((p1 R p2) R ...) R p10: 512 merged-successor states against
     # 10), and the merged one is built only up to VARIANT_RATIO times its size.
     # On the literature set the raw sizes never differ by more than 2x, and
-    # the raw-larger variant never wins.
-    return [reduce_tgba(a) for a in tableau_variants(g, alphabet, VARIANT_RATIO)]
+    # the raw-larger variant never wins.  So a variant above SIMULATION_SMALL
+    # states and twice the other's is not reduced at all (the simulations of
+    # pps-arbiter-strict's 413 merged-successor states, against 175, took 5 s).
+    variants = tableau_variants(g, alphabet, VARIANT_RATIO)
+    fewest = min(a.num_states() for a in variants)
+    return [reduce_tgba(a) for a in variants
+            if a.num_states() <= max(SIMULATION_SMALL, LARGER_VARIANT_RATIO * fewest)]
+
+
+# The raw-larger tableau variant is dropped beyond this many times the other's states.
+LARGER_VARIANT_RATIO = 2
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that
@@ -213,6 +228,44 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakD
     if not product(wdba.to_automaton(), negation).is_empty():
         return None
     return wdba
+
+
+def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
+    """For ``g = GF φ`` with ``φ`` a syntactic guarantee: a deterministic Büchi automaton
+    (transition-based), from the minimal WDBA of ``F φ`` (Spot's ``gf_guarantee``
+    translation, after Esparza, Křetínský & Sickert).  That WDBA finds a position
+    where ``φ`` holds and reaches its accepting sink at the end of the witness; here
+    the edges into the sink carry the mark and go where the start goes on the same
+    letter (the search begins again with the attempts from this position on), or to
+    the start itself where that too is the sink.  A mark means an occurrence of
+    ``φ`` at or after the previous mark's position, so infinitely many marks mean
+    infinitely many occurrences, and conversely.  ``GF(a <-> X a)``: 2 states, as
+    Spot, not the tableau's 3.  None for other formulas, or a subset construction
+    beyond :data:`WDBA_LIMIT` states."""
+    if g.op != fm.G_OP or g.children[0].op != fm.F_OP or not is_syntactic_guarantee(g.children[0].children[0]):
+        return None
+    eventually = simplified(g.children[0], alphabet)
+    tgba = min(_tgbas(eventually, alphabet), key=_size)
+    wdba = weak_dba(tgba, limit=WDBA_LIMIT)
+    if wdba is None or wdba.accepting[wdba.initial]:
+        return None
+    keep = [q for q in range(wdba.num_states()) if not wdba.accepting[q]]
+    number = {q: i for i, q in enumerate(keep)}
+    start = wdba.delta[wdba.initial]
+    edges = []
+    for q in keep:
+        row = []
+        for guard, t in wdba.delta[q]:
+            if t in number:
+                row.append(Edge(number[t], guard, 0))
+                continue
+            for h, u in start:                 # restart: where the start goes on the letter
+                part = guard & h
+                if part:
+                    row.append(Edge(number.get(u, number[wdba.initial]), part, 1))
+        edges.append(row)
+    aut = Automaton(alphabet, edges, initial=number[wdba.initial], num_sets=1)
+    return simulation_reduce(prune(merge_edges(aut)))
 
 
 def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:

@@ -206,7 +206,7 @@ def _relaxed_marks(aut: Automaton, scc_of: list[int]) -> tuple[list[list[int]], 
     return low, high
 
 
-def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
+def direct_simulation(aut: Automaton, relaxed: bool = True, budget: int | None = None) -> list[set[int]]:
     """``sim[q]``: the states that directly simulate ``q`` (``q`` included).
 
     ``r`` simulates ``q`` when every edge ``q -(g, M)-> q'`` is matched, on
@@ -216,60 +216,141 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     each pair still gives L(q) ⊆ L(r), but the relation is not transitive,
     so it may justify neither a quotient nor removing edges, only the
     redirection of transient states (:func:`_redirect_transients`).  Computed as the
-    greatest fixpoint by refinement from a work-list of pairs.
+    greatest fixpoint by refining classes of states (:func:`_signature_simulation`).
+
+    A pair is checked by one BDD implication (as Spot computes simulation):
+    auxiliary variables above the alphabet's encode a class of states
+    (``point``) and the acceptance marks.  q's edge (g, M, q') becomes the term
+    g & point(class of q') & down(M), with down(M) the mark valuations within M;
+    r's edge (g', M', r') the term g' & below(class of r') & down(M'), with
+    below the points of the classes that r' simulates.  Every term of q implies
+    the disjunction of r's terms exactly when each letter of each q edge is read
+    by an r edge with M ⊆ M' into a state simulating q' (take the valuation M
+    itself).  ``budget``: the most work (edge terms and pair checks) the refinement
+    may take, and then in at most :data:`SIMULATION_ROUNDS` rounds, beyond which it
+    gives up and returns the identity (a simulation too).
     """
     if relaxed:
         scc_of, _ = scc_info(aut)
         low, high = _relaxed_marks(aut, scc_of)
     else:
         low = high = [[e.marks for e in out] for out in aut.edges]
+    return _signature_simulation(aut, low, high, budget)
+
+
+def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[int]],
+                          budget: int | None = None) -> list[set[int]]:
+    """:func:`direct_simulation` by refining classes of states with equal signatures
+    (Spot's way), not pairs: each round gives every state the signature of its
+    edges over the current classes, ``ask`` (``g & point(class of q') & down(M)``,
+    marks ``low``) and ``offer`` (``g & below(class of r') & down(M)``, marks
+    ``high``), as the pair refinement's terms with classes for states; the states
+    of one class with equal signatures form a new class, and a new class ``A``
+    simulates ``B`` when ``A``'s old class simulated ``B``'s and ``ask(B)``
+    implies ``offer(A)``.  The relation only shrinks (one step of the greatest
+    fixpoint per round, each a preorder of classes), so it stops where a round
+    splits no class and drops no pair: the same relation, after a few rounds of
+    (states + related class pairs) BDD operations, where equivalent states are many
+    (GF(a <-> X^n a)'s, kv-psi's tableaux) rather than (candidate pairs) ones."""
+    n = aut.num_states()
+    atoms = len(aut.alphabet.atoms)
+    bits = max(1, (n - 1).bit_length())
+    marks_at, num_sets = atoms + bits, aut.num_sets
+    empty = FALSE.node
+    parts = [[(e.dst, e.guard.node & _down(marks_at, num_sets, lo), e.guard.node & _down(marks_at, num_sets, hi))
+              for e, lo, hi in zip(out, low[q], high[q])] for q, out in enumerate(aut.edges)]
+    klass = [0] * n
+    above: list[set[int]] = [{0}]          # above[c]: the classes that simulate class c (c too)
+    pairs = 1
+    edges = sum(len(out) for out in parts)
+    if budget is not None and 2 * edges > budget:    # not even the two rounds of a fixpoint
+        return [{q} for q in range(n)]
+    work = rounds = 0
+    while True:
+        work += edges                  # the round's edge terms, then its pair checks below
+        rounds += 1
+        if rounds > SIMULATION_ROUNDS:
+            if budget is not None:
+                return [{q} for q in range(n)]
+            return _pair_refinement(aut, low, high, _states_above(klass, above))
+        if budget is not None and work > budget:
+            return [{q} for q in range(n)]     # (checked before the round's edge terms)
+        count = len(above)
+        point = [_point(atoms, bits, c) for c in range(count)]
+        below = [empty] * count            # below[c]: the points of the classes c simulates
+        for c, ups in enumerate(above):
+            for d in ups:
+                below[d] = below[d] | point[c]
+        keys: dict[tuple, int] = {}
+        new_klass = [0] * n
+        asks: list = []
+        offers: list = []
+        olds: list[int] = []
+        for q in range(n):
+            ask = _disjunction([part & point[klass[dst]] for dst, part, _ in parts[q]], empty)
+            offer = _disjunction([part & below[klass[dst]] for dst, _, part in parts[q]], empty)
+            key = (klass[q], ask, offer)
+            c = keys.get(key)
+            if c is None:
+                c = keys[key] = len(asks)
+                asks.append(ask)
+                offers.append(offer)
+                olds.append(klass[q])
+            new_klass[q] = c
+        members_of_old: list[list[int]] = [[] for _ in range(count)]
+        for c, old in enumerate(olds):
+            members_of_old[old].append(c)
+        new_above: list[set[int]] = []
+        new_pairs = 0
+        for b, old in enumerate(olds):
+            ask = asks[b]
+            candidates = [a for up in above[old] for a in members_of_old[up]]
+            work += len(candidates)
+            if budget is not None and work > budget:
+                return [{q} for q in range(n)]
+            ups = {a for a in candidates if a == b or ask & ~offers[a] == empty}
+            new_above.append(ups)
+            new_pairs += len(ups)
+        klass = new_klass
+        done = len(new_above) == count and new_pairs == pairs
+        above, pairs = new_above, new_pairs
+        if done:
+            break
+    return _states_above(klass, above)
+
+
+def _states_above(klass: list[int], above: list[set[int]]) -> list[set[int]]:
+    """Per state, the states whose class is above its class."""
+    members: list[list[int]] = [[] for _ in above]
+    for q, c in enumerate(klass):
+        members[c].append(q)
+    by_class = [{r for a in ups for r in members[a]} for ups in above]
+    return [set(by_class[c]) for c in klass]
+
+
+def _pair_refinement(aut: Automaton, low: list[list[int]], high: list[list[int]],
+                     sim: list[set[int]]) -> list[set[int]]:
+    """The greatest simulation within the candidates ``sim`` (``sim[q]``: the states
+    that may simulate ``q``, a superset of those that do), by refining pairs from a
+    work-list: where the class refinement would take a round per step, on the long
+    chains of counter states that bounded operators give (X[100] a), it takes over
+    after :data:`SIMULATION_ROUNDS` rounds.  The terms are the class refinement's,
+    with a point per state."""
     n = aut.num_states()
     edges = aut.edges
     into: list[set[int]] = [set() for _ in range(n)]  # predecessors of each state
     for q, out in enumerate(edges):
         for e in out:
             into[e.dst].add(q)
-
-    # A pair is checked by one BDD implication (as Spot computes simulation):
-    # auxiliary variables above the alphabet's encode a state (``point``)
-    # and the acceptance marks.  q's edge (g, M, q') becomes the term
-    # g & point(q') & down(M), with down(M) the mark valuations within M;
-    # r's edge (g', M', r') the term g' & below(r') & down(M'), with
-    # below(r') the points of the states that r' simulates.  Every term of
-    # q implies the disjunction of r's terms exactly when each letter of
-    # each q edge is read by an r edge with M ⊆ M' into a state simulating
-    # q' (take the valuation M itself).  below(r) shrinks with sim, so r's
-    # disjunction is rebuilt when one of its targets lost a state.
     atoms = len(aut.alphabet.atoms)
     bits = max(1, (n - 1).bit_length())
     point = [_point(atoms, bits, q) for q in range(n)]
     marks_at, num_sets = atoms + bits, aut.num_sets
-
-    def down(marks: int):
-        return _down(marks_at, num_sets, marks)
-
     empty = FALSE.node
-    # Candidates: r reads every letter q does with at least the same marks (the
-    # successors aside: one step of the refinement).  States are grouped by these
-    # local signatures so that this costs (distinct signatures)^2, not n^2.
-    asked: dict[object, list[int]] = {}
-    offering: dict[object, list[int]] = {}
-    for q, out in enumerate(edges):
-        ask = _disjunction([e.guard.node & down(m) for e, m in zip(out, low[q])], empty)
-        offer = _disjunction([e.guard.node & down(m) for e, m in zip(out, high[q])], empty)
-        asked.setdefault(ask, []).append(q)
-        offering.setdefault(offer, []).append(q)
-    sim: list[set[int]] = [set() for _ in range(n)]
-    for ask, members in asked.items():
-        above = {r for offer, rs in offering.items() if ask & ~offer == empty for r in rs}
-        for q in members:
-            sim[q] = set(above)
-    asks = []
-    for q, out in enumerate(edges):
-        asks.append(_disjunction([e.guard.node & point[e.dst] & down(need) for e, need in zip(out, low[q])],
-                                 empty))
+    asks = [_disjunction([e.guard.node & point[e.dst] & _down(marks_at, num_sets, need)
+                          for e, need in zip(out, low[q])], empty) for q, out in enumerate(edges)]
     # r's edges as (target, guard & down(marks)); the offer adds below(target)
-    offered = [[(e.dst, e.guard.node & down(marks)) for e, marks in zip(out, high[q])]
+    offered = [[(e.dst, e.guard.node & _down(marks_at, num_sets, marks)) for e, marks in zip(out, high[q])]
                for q, out in enumerate(edges)]
     below = [empty] * n
     simulated: list[set[int]] = [set() for _ in range(n)]  # simulated[r]: the q with r in sim[q]
@@ -278,9 +359,6 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
             below[r] = below[r] | point[q]
             simulated[r].add(q)
     offers: list = [empty] * n
-
-    def refresh(r: int) -> None:
-        offers[r] = _disjunction([part & below[dst] for dst, part in offered[r]], empty)
 
     # Greatest fixpoint in rounds: when r stops simulating q, below(r)
     # shrinks, so the offers of r's predecessors s do, and only the pairs
@@ -296,7 +374,7 @@ def direct_simulation(aut: Automaton, relaxed: bool = True) -> list[set[int]]:
     stale = set(range(n))
     while todo:
         for r in stale:
-            refresh(r)
+            offers[r] = _disjunction([part & below[dst] for dst, part in offered[r]], empty)
         stale = set()
         pairs: set[tuple[int, int]] = set()
         columns: set[int] = set()
@@ -341,16 +419,27 @@ def _disjunction(nodes: list, empty):
     return nodes[0]
 
 
-# direct_simulation lists the pairs to recheck after a removal (q, r) when q
+# _pair_refinement lists the pairs to recheck after a removal (q, r) when q
 # has at most this many predecessors, else rechecks the columns of r's.
 FEW_PREDECESSORS = 4
 
 
-# Simulation-based reductions are skipped on automata larger than this (as
-# Spot's simul-max): computing the relation is at least quadratic in the
-# states, and the long counter chains of bounded operators (X[1000] a) come
-# out of the tableau with nothing left for simulation to merge.
-SIMULATION_LIMIT = 256
+# Simulation-based reductions are skipped on automata larger than this (Spot's
+# simul-max); above SIMULATION_SMALL states the relation is given up (no
+# reduction) beyond SIMULATION_WORK edge terms and pair checks (direct_simulation's
+# budget) or SIMULATION_ROUNDS rounds: a round of the class refinement splits off
+# what one more step tells apart, so the long counter chains of bounded operators
+# (X[1000] a, which come out of the tableau with nothing left for simulation to
+# merge) take as many rounds as the chain is long, with ever more related pairs,
+# and dense automata (ccj-alpha's 441 states with 53k edges) cost much per round,
+# where tableaux with many equivalent states take a dozen rounds (kv-psi at n = 7:
+# 1408 states down to Spot's 639 in 0.8 s all told; skipped above 256 states
+# before).  Up to SIMULATION_SMALL states the pair refinement finishes what
+# SIMULATION_ROUNDS rounds of classes leave.
+SIMULATION_LIMIT = 4096
+SIMULATION_SMALL = 256
+SIMULATION_WORK = 80_000
+SIMULATION_ROUNDS = 24
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
@@ -361,20 +450,24 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         return aut
     if aut.num_states() > SIMULATION_LIMIT:
         return aut
+    budget = None if aut.num_states() <= SIMULATION_SMALL else SIMULATION_WORK
     # A deterministic automaton needs no preorder: two of its states simulate
     # each other exactly when they are bisimilar (each letter has one successor),
     # and no two edges of a state share a letter, so there is no little brother.
     # ((p1 U p2) U ...) U p9: 256 states, 15760 edges; the preorder took 0.9 s.
     deterministic = aut.is_deterministic()
-    sim = _bisimulation(aut) if deterministic else direct_simulation(aut, relaxed=False)
-    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim)))))
+    sim = _bisimulation(aut) if deterministic else direct_simulation(aut, relaxed=False, budget=budget)
+    if budget is not None and not deterministic and all(len(s) == 1 for s in sim):
+        return aut    # given up (or nothing simulates anything): the relaxed relation and the
+                      # little brothers of the identity would cost as much for next to nothing
+    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim))), budget))
     if deterministic:     # (the quotient and the redirections keep it deterministic)
         return prune(merged)
     # Where neither step changed anything (automata that come out of the
     # tableau already reduced), the relation is still the one computed above.
     if not same_automaton(merged, aut):
         sim = None
-    return prune(merge_edges(_prune_little_brothers(merged, sim)))
+    return prune(merge_edges(_prune_little_brothers(merged, sim, budget)))
 
 
 def _bisimulation(aut: Automaton) -> list[set[int]]:
@@ -443,7 +536,7 @@ def _quotient(aut: Automaton, sim: list[set[int]]) -> Automaton:
     return _rebuild(aut, classes, edges_of, rep[aut.initial])
 
 
-def _redirect_transients(aut: Automaton) -> Automaton:
+def _redirect_transients(aut: Automaton, budget: int | None = None) -> Automaton:
     """Send the edges into a transient state q (one on no cycle) to a state r
     on a cycle with the same language, and drop q.
 
@@ -460,7 +553,7 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     cyclic = {q for q in aut.states() if q in succ[q] or scc_size[scc_of[q]] > 1}
     if not cyclic or len(cyclic) == aut.num_states():       # no transient state, or nowhere to send one
         return aut
-    sim = direct_simulation(aut, relaxed=True)
+    sim = direct_simulation(aut, relaxed=True, budget=budget)
     pred: list[set[int]] = [set() for _ in succ]
     for q, targets in enumerate(succ):
         for t in targets:
@@ -494,14 +587,15 @@ def _redirect_transients(aut: Automaton) -> Automaton:
     return _rebuild(aut, [initial] + keep, edges_of, initial)
 
 
-def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None) -> Automaton:
+def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
+                           budget: int | None = None) -> Automaton:
     """Remove letters of an edge that a strictly better edge of the same state
     reads: one into a strictly simulating state with at least the same marks,
     or into the same state with more marks (Clemente & Mayr's pruning with
     direct simulation, which needs the unrelaxed relation; ``sim`` when it is
     known).  ``aut`` itself when nothing is pruned."""
     if sim is None:
-        sim = direct_simulation(aut, relaxed=False)
+        sim = direct_simulation(aut, relaxed=False, budget=budget)
     edges = []
     changed = False
     for out in aut.edges:

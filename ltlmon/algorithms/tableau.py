@@ -17,6 +17,11 @@ Two sound reductions happen during expansion: terms with equal ``next`` and
 ``postponed`` are merged, and a term is removed on the letters where another
 term asks for a subset of its obligations while postponing a subset of its
 eventualities (any run through the first can use the second instead).
+
+A suspendable conjunct (``GF a``-like, ``s ≡ X s``) that a term fulfils is
+deferred into the rest of its attempt, ``X(b & X(c & s))``, until that rest is
+read (:meth:`Tableau.defer_suspendable`): ``GF(a <-> X^n a)`` has 2n + 1
+states, as Spot's, not 3^n.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from ..logic import formula as fm
 from ..logic.formula import Formula, TextMemo
 from ..logic.simplify import _Simplifier
 from ..logic.printer import to_spot
-from ..logic.syntactic import is_eventual, is_syntactic_safety
+from ..logic.syntactic import is_eventual, is_suspendable, is_syntactic_safety
 
 Obligations = frozenset[Formula]
 Term = tuple[Guard, Obligations, Obligations]
@@ -64,6 +69,13 @@ class Tableau:
         self.implied_by: dict[Formula, set[Formula]] = {}
         self.successors: dict[frozenset[Obligations], Formula] = {}
         self.safety: dict[Formula, bool] = {}
+        self.state_memo: dict[Formula, list[Term]] = {}
+        self.postponable: dict[Formula, Obligations] = {}
+        self.own_next: dict[Formula, Obligations] = {}
+        self.deferred: dict[tuple[Obligations, Formula], Obligations] = {}
+        self.hidden: dict[Formula, frozenset[Formula]] = {}
+        # whether any subformula is suspendable: set by _tableau from its formula (None: look)
+        self.suspendables: bool | None = None
 
     def without_implied(self, obligations: Obligations) -> Obligations:
         """Drop obligations without eventualities that another such obligation
@@ -120,6 +132,128 @@ class Tableau:
         if cached is None:
             cached = self.memo[f] = self._expand(f)
         return cached
+
+    def state_terms(self, state: Formula) -> list[Term]:
+        """The terms of a state: :meth:`terms`, with each suspendable conjunct deferred
+        behind the next step's ``X`` obligations on the terms that fulfil it
+        (:meth:`defer_suspendable`)."""
+        if self.suspendables is False:
+            return self.terms(state)
+        cached = self.state_memo.get(state)
+        if cached is None:
+            cached = self.state_memo[state] = self.defer_suspendable(state, self.terms(state))
+        return cached
+
+    def defer_suspendable(self, state: Formula, terms: list[Term]) -> list[Term]:
+        """``a & X(b & X c) & s = a & X(b & X(c & s))`` for a suspendable ``s``
+        (``s ≡ X s``, as Spot's simplifier writes it), applied to a term's next
+        obligations where the state has ``s`` as a conjunct, the term asks for ``s``
+        again and postpones none of the eventualities of ``s``: the term fulfils
+        them.  Then ``s`` is not expanded again until the ``X`` chain is read
+        (``GF(a1 & X(a2 & X a3))`` has 3 states, not 4: an attempt in progress
+        starts no other), and the edges meanwhile, which postpone nothing of
+        ``s``, are each preceded by an edge that fulfilled ``s``'s eventualities.
+        (Deferring ``s`` on the other terms too is not sound: a run could defer
+        it for ever, never fulfilling it, on edges that count as fulfilling it.)
+
+        A state that holds a deferred ``s`` (inside its ``X`` obligations, not also
+        as a conjunct) postpones the eventualities of ``s`` on every term: fewer
+        accepting edges, so no more words; and none fewer, as ``s`` comes back
+        as a conjunct after the chain and stays one until fulfilled again.  Then
+        the state of ``s`` alone simulates the states of an attempt in progress
+        (their edges no longer carry the marks it lacks), so that the reductions
+        can drop the attempts where ``s`` waits beside other obligations
+        (``F(b1 & F(b2 & F b3)) & GF(a1 & X(a2 & X a3))``: 2n states, as Spot)."""
+        parts = conjuncts(state) or _EMPTY
+        held = [k for k in parts if k.op != fm.TRUE_OP and is_suspendable(k)]
+        waiting = _EMPTY
+        for k in parts:
+            if k.op == fm.X_OP:
+                for s in self._hidden_in(k):
+                    if s not in held:
+                        waiting = waiting | self._postponable(s)
+        held = [s for s in held if any(k.op == fm.X_OP for k in self._own_next(s))]    # deferrable
+        if not held and not waiting:
+            return terms
+        out = []
+        changed = False
+        for g, n, p in terms:
+            for s in held:
+                if s in n and not p & self._postponable(s):
+                    deferred = self._defer(n, s)
+                    if deferred != n:
+                        n = deferred
+                        changed = True
+            if waiting and not waiting <= p:
+                p = p | waiting
+                changed = True
+            out.append((g, n, p))
+        return self._normalise(out) if changed else terms
+
+    def _hidden_in(self, x: Formula) -> frozenset[Formula]:
+        """The suspendable formulas in the ``X`` chains of ``x`` (an ``X`` formula),
+        through the conjuncts of each ``X``'s operand."""
+        cached = self.hidden.get(x)
+        if cached is None:
+            found: set[Formula] = set()
+            todo = [x]
+            while todo:
+                body = todo.pop().children[0]
+                for k in body.children if body.op == fm.AND else (body,):
+                    if k.op == fm.X_OP:
+                        todo.append(k)
+                    elif k.op != fm.TRUE_OP and is_suspendable(k):
+                        found.add(k)
+            cached = self.hidden[x] = frozenset(found)
+        return cached
+
+    def _own_next(self, s: Formula) -> Obligations:
+        """The next obligations that some term of ``s`` asks for."""
+        cached = self.own_next.get(s)
+        if cached is None:
+            cached = _EMPTY
+            for _, n, _ in self.terms(s):
+                cached = cached | n
+            self.own_next[s] = cached
+        return cached
+
+    def _postponable(self, s: Formula) -> Obligations:
+        """The eventualities that some term of ``s`` postpones."""
+        cached = self.postponable.get(s)
+        if cached is None:
+            cached = _EMPTY
+            for _, _, p in self.terms(s):
+                cached = cached | p
+            self.postponable[s] = cached
+        return cached
+
+    def _defer(self, n: Obligations, s: Formula) -> Obligations:
+        """``n`` with ``s`` moved into its deepest ``X`` obligation among those that the
+        terms of ``s`` itself ask for (the rest of the attempt that fulfils ``s``; ``n``
+        itself when there is none).  (Behind the ``X`` obligations of other conjuncts
+        the deferred copy is one more state beside the one where ``s`` waits.)"""
+        key = (n, s)
+        cached = self.deferred.get(key)
+        if cached is None:
+            rest = n - {s}
+            inner = _deepest_next(rest & self._own_next(s), self.sort_key)
+            cached = _EMPTY if inner is None else (rest - {inner}) | {self._push(inner, s)}
+            self.deferred[key] = cached
+        return cached or n      # (never empty when deferred: it holds the X obligation)
+
+    def _push(self, x: Formula, s: Formula) -> Formula:
+        """``X y`` with ``s`` conjoined as deep as the ``X`` chain of ``y``'s conjuncts goes."""
+        key = self.sort_key
+        chain = []             # (an X obligation of the chain, the other conjuncts of its body)
+        while x is not None:
+            body = conjuncts(x.children[0]) or _EMPTY
+            inner = _deepest_next(body, key)
+            chain.append((x, body - {inner} if inner is not None else body))
+            x = inner
+        result = s
+        for _, parts in reversed(chain):
+            result = fm.X(fm.And(*sorted(parts | {result}, key=key)) if parts else result)
+        return result
 
     # -- expansion rules -----------------------------------------------------
     def _expand(self, f: Formula) -> list[Term]:
@@ -242,6 +376,27 @@ class Tableau:
         return out
 
 
+def _next_depth(x: Formula) -> int:
+    """How deep the chains of ``X`` obligations from ``x`` (an ``X`` formula) go
+    through conjuncts."""
+    deepest = 0
+    todo = [(x, 1)]
+    while todo:
+        x, depth = todo.pop()
+        deepest = max(deepest, depth)
+        body = x.children[0]
+        todo.extend((k, depth + 1) for k in (body.children if body.op == fm.AND else (body,)) if k.op == fm.X_OP)
+    return deepest
+
+
+def _deepest_next(obligations: Obligations, key) -> Formula | None:
+    """The ``X`` obligation with the deepest chain (the first by text among those)."""
+    nexts = [f for f in obligations if f.op == fm.X_OP]
+    if not nexts:
+        return None
+    return min(nexts, key=lambda f: (-_next_depth(f), key(f)))
+
+
 def _key_size(key: tuple[Obligations, Obligations]) -> int:
     return len(key[0]) + len(key[1])
 
@@ -362,6 +517,7 @@ def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
     postponed set share a letter (where they do not, merging changes nothing)."""
     alphabet = alphabet or Alphabet(f.atoms())
     tab = Tableau(alphabet)
+    tab.suspendables = any(k.op not in (fm.TRUE_OP, fm.FALSE_OP) and is_suspendable(k) for k in f.subformulas())
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"]), False
     states = Exploration([f], limit=limit)
@@ -370,7 +526,7 @@ def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
     shared = False
     for _, state in states:
         out = []
-        terms = tab.terms(state)
+        terms = tab.state_terms(state)
         if not shared:
             shared = _share_letters(terms)
         successors = _combine if merge_successors else _separate

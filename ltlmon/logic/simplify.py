@@ -22,7 +22,12 @@ random lasso words).  Rules, with ``a``/``b`` arbitrary, ``e`` eventual
   (suspendable operands too, and ``F a | e = F(a | e)``: one postponed
   eventuality instead of several, Spot's ``F(G a | GF b)`` for ``FG a | GF b``),
   ``F G a & F G b = F G(a & b)``, ``G F a | G F b = G F(a | b)``,
-  ``X a U X b = X(a U b)`` (also for R, W, M).
+  ``X a U X b = X(a U b)`` (also for R, W, M), and with a suspendable operand, which is
+  its own ``X``, as are ``G X a = X G a`` and ``F X a = X F a``: ``s U X b = X(s U b)``,
+  ``X a U s = X(a U s)``, ``s U G X b = X(s U G b)``;
+  ``GF(a | X b) = GF(a | b)``, ``FG(a & X b) = FG(a & b)`` (``GF`` distributes over ``|``,
+  ``FG`` over ``&``, and ``GF X a = GF a``); ``G(s U u) = s U u`` and ``F(s R e) = s R e``
+  (``s U u`` is universal, ``s R e`` eventual).
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ class _Simplifier:
     def __init__(self) -> None:
         self.memo: dict[Formula, Formula] = {}
         self.implications: dict[tuple[Formula, Formula], bool] = {}
+        self.junctions: dict[tuple[str, tuple[Formula, ...]], Formula] = {}
         self.negations = Converter()
         self.windows = Windows()
 
@@ -110,6 +116,8 @@ class _Simplifier:
         if is_eventual(a):
             return a
         op, kids = a.op, a.children
+        if op == fm.R_OP and is_suspendable(kids[0]) and is_eventual(kids[1]):
+            return a  # s R e is eventual: F(s R e) = s R e
         if op == fm.U_OP:
             return self._f(kids[1])
         if op == fm.M_OP:
@@ -131,6 +139,10 @@ class _Simplifier:
             body = kids[0]
             if body.op == fm.X_OP:
                 return self._f(self._g(body.children[0]))  # FG X a = FG a
+            if body.op == fm.AND and any(k.op == fm.X_OP for k in body.children):
+                # FG(a & X b) = FG a & FG X b = FG(a & b)
+                return self._f(self._g(self._and([k.children[0] if k.op == fm.X_OP else k
+                                                  for k in body.children])))
             if body.op == fm.AND:
                 # FG(a & s) = FG a & s
                 susp = [k for k in body.children if is_suspendable(k)]
@@ -149,6 +161,8 @@ class _Simplifier:
         if is_universal(a):
             return a
         op, kids = a.op, a.children
+        if op == fm.U_OP and is_suspendable(kids[0]) and is_universal(kids[1]):
+            return a  # s U u is universal: G(s U u) = s U u
         if op == fm.R_OP:
             return self._g(kids[1])
         if op == fm.W_OP:
@@ -174,6 +188,10 @@ class _Simplifier:
             body = kids[0]
             if body.op == fm.X_OP:
                 return self._g(self._f(body.children[0]))  # GF X a = GF a
+            if body.op == fm.OR and any(k.op == fm.X_OP for k in body.children):
+                # GF(a | X b) = GF a | GF X b = GF(a | b)
+                return self._g(self._f(self._or([k.children[0] if k.op == fm.X_OP else k
+                                                 for k in body.children])))
             if body.op == fm.OR:
                 # GF(a | s) = GF a | s
                 susp = [k for k in body.children if is_suspendable(k)]
@@ -237,7 +255,25 @@ class _Simplifier:
                 return self._binary(fm.M_OP, a, rest)
         if a.op == fm.X_OP and b.op == fm.X_OP:
             return self._x(self._binary(op, a.children[0], b.children[0]))
+        # X a U X b = X(a U b) where an operand is X of something without being written
+        # so: a suspendable s is X s, G X a is X G a, F X a is X F a (R, W, M too):
+        # s U X b = X(s U b), s U G X b = X(s U G b)
+        if not (is_suspendable(a) and is_suspendable(b)):
+            inner_a, inner_b = self._next_of(a), self._next_of(b)
+            if inner_a is not None and inner_b is not None:
+                return self._x(self._binary(op, inner_a, inner_b))
         return fm.CONSTRUCTORS[op](a, b)
+
+    def _next_of(self, f: Formula) -> Formula | None:
+        """``g`` with ``f ≡ X g`` when one is at hand, else None."""
+        if f.op == fm.X_OP:
+            return f.children[0]
+        if is_suspendable(f):
+            return f
+        if f.op in (fm.G_OP, fm.F_OP) and f.children[0].op == fm.X_OP:
+            inner = f.children[0].children[0]
+            return self._g(inner) if f.op == fm.G_OP else self._f(inner)
+        return None
 
     def _without(self, op: str, f: Formula, part: Formula) -> Formula | None:
         """``f`` (an ``op`` junction or a single formula) without the operand ``part``,
@@ -255,6 +291,15 @@ class _Simplifier:
         return self._junction(fm.OR, kids)
 
     def _junction(self, op: str, kids: list[Formula]) -> Formula:
+        # memoised: _in_context rebuilds the operands of nested junctions, which for
+        # alternating &/| n deep (eil-gsi's) would otherwise take 2^n calls
+        key = (op, tuple(kids))
+        done = self.junctions.get(key)
+        if done is None:
+            done = self.junctions[key] = self._build_junction(op, kids)
+        return done
+
+    def _build_junction(self, op: str, kids: list[Formula]) -> Formula:
         is_and = op == fm.AND
         unit, zero = (fm.TRUE, fm.FALSE) if is_and else (fm.FALSE, fm.TRUE)
         merge_op = fm.G_OP if is_and else fm.F_OP  # G a & G b, F a | F b
