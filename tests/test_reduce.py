@@ -157,3 +157,41 @@ def test_past_its_rounds_the_class_refinement_hands_over_to_the_pair_refinement(
     aut = translate(text, "tgba")
     for relaxed in (False, True):
         assert direct_simulation(aut, relaxed=relaxed) == reference_simulation(aut, relaxed)
+
+
+
+def _moore_classes(aut: Automaton) -> list[set[int]]:
+    """Moore's refinement in full rounds, every state's signature taken again each
+    round: the reference for _bisimulation, which looks again only at the states
+    whose successors changed class."""
+    n = aut.num_states()
+    block, count = [0] * n, 1
+    while True:
+        keys: dict[tuple, int] = {}
+        refined = []
+        for q, out in enumerate(aut.edges):
+            letters: dict[tuple[int, int], object] = {}
+            for e in out:
+                if e.guard:
+                    key = (block[e.dst], e.marks)
+                    letters[key] = e.guard.node if key not in letters else letters[key] | e.guard.node
+            refined.append(keys.setdefault((block[q], frozenset(letters.items())), len(keys)))
+        block = refined
+        if len(keys) == count:
+            break
+        count = len(keys)
+    return [{r for r in range(n) if block[r] == block[q]} for q in range(n)]
+
+
+@pytest.mark.parametrize("text", ["G(req -> F[0..40] ack)", "G(a -> G[1..30] !b)", "X[25] a & G(b -> X c)"])
+@pytest.mark.parametrize("choices", [[True], [False, True, True]])
+def test_the_bisimulation_of_long_counter_chains_is_moore_s(text, choices):
+    """Counter chains split one state a round, so _bisimulation's rounds look again
+    only at the states whose successors changed class (quadratic before:
+    3 s for F[0..1000]); doubled states must still come out bisimilar."""
+    aut = _unfolded(weak_dba(translate(text, "tgba")).to_automaton(), choices)
+    assert aut.is_deterministic()
+    classes = _bisimulation(aut)
+    assert classes == _moore_classes(aut)
+    assert len({frozenset(c) for c in classes}) <= aut.num_states() // 2
+

@@ -475,27 +475,56 @@ def _bisimulation(aut: Automaton) -> list[set[int]]:
     (same letters, same marks, bisimilar successors), which is its mutual direct
     simulation: Moore's refinement, the letters of the edges into one class with
     the same marks joined into one guard.  Shaped as :func:`direct_simulation`'s
-    result, for :func:`_quotient`."""
+    result, for :func:`_quotient`.
+
+    Only the states with a successor that changed class since their signature was
+    taken are looked at again (the others keep theirs, so they stay together): a
+    chain of n counter states (``F[0..1000] ack``) splits one state a round for n
+    rounds, which a full round over every state made quadratic (3 s at n = 1000)."""
     n = aut.num_states()
+    edges = aut.edges
+    pred: list[set[int]] = [set() for _ in range(n)]
+    for q, out in enumerate(edges):
+        for e in out:
+            if e.guard:            # an edge that reads nothing is no part of the relation
+                pred[e.dst].add(q)
     block = [0] * n
-    count = 1
-    while True:
-        signatures: dict[tuple, int] = {}
-        refined = []
-        for q, out in enumerate(aut.edges):
+    size = [n]
+    kept: list[frozenset | None] = [None]   # kept[b]: the signature of b's unchanged states
+    dirty = set(range(n))
+    while dirty:
+        signature = {}
+        for q in dirty:            # all against the blocks at the start of the round
             joined: dict[tuple[int, int], object] = {}
-            for e in out:
-                if not e.guard:        # reads nothing: no part of the relation
+            for e in edges[q]:
+                if e.guard:
+                    key = (block[e.dst], e.marks)
+                    g = joined.get(key)
+                    joined[key] = e.guard.node if g is None else g | e.guard.node
+            signature[q] = frozenset(joined.items())
+        by_block: dict[int, dict[frozenset, list[int]]] = {}
+        for q, sig in signature.items():
+            by_block.setdefault(block[q], {}).setdefault(sig, []).append(q)
+        moved: list[int] = []
+        for b, groups in by_block.items():
+            if size[b] == sum(len(qs) for qs in groups.values()):
+                # every state of b was looked at: its largest group keeps the block
+                stay = max(groups, key=lambda s: len(groups[s]))
+                kept[b] = stay
+            else:
+                stay = kept[b]
+            for sig, qs in groups.items():
+                if sig == stay:
                     continue
-                key = (block[e.dst], e.marks)
-                g = joined.get(key)
-                joined[key] = e.guard.node if g is None else g | e.guard.node
-            refined.append(signatures.setdefault((block[q], frozenset(joined.items())), len(signatures)))
-        block = refined
-        if len(signatures) == count:
-            break
-        count = len(signatures)
-    members: list[set[int]] = [set() for _ in range(count)]
+                new = len(size)
+                size.append(len(qs))
+                kept.append(sig)
+                size[b] -= len(qs)
+                for q in qs:
+                    block[q] = new
+                moved.extend(qs)
+        dirty = {p for q in moved for p in pred[q]}
+    members: list[set[int]] = [set() for _ in size]
     for q, b in enumerate(block):
         members[b].add(q)
     return [members[b] for b in block]
