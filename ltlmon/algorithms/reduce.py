@@ -300,14 +300,19 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
         members_of_old: list[list[int]] = [[] for _ in range(count)]
         for c, old in enumerate(olds):
             members_of_old[old].append(c)
+        if budget is not None:
+            # the round's pair checks are counted before any is made: a round that
+            # would go over the budget gives up at once, not after the BDD checks up
+            # to it (the result, the identity, is the same)
+            splits = [len(members) for members in members_of_old]
+            work += sum(splits[up] for old in olds for up in above[old])
+            if work > budget:
+                return [{q} for q in range(n)]
         new_above: list[set[int]] = []
         new_pairs = 0
         for b, old in enumerate(olds):
             ask = asks[b]
             candidates = [a for up in above[old] for a in members_of_old[up]]
-            work += len(candidates)
-            if budget is not None and work > budget:
-                return [{q} for q in range(n)]
             ups = {a for a in candidates if a == b or ask & ~offers[a] == empty}
             new_above.append(ups)
             new_pairs += len(ups)
