@@ -112,3 +112,18 @@ def test_nested_alternating_junctions_simplify_in_linear_time():
     for i in range(1, 17):
         inner = f"(({inner} & {'X' * i}a) | {'X' * i}b)"
     assert translate(f"{inner} -> {'X' * 16}c", "tgba").num_states() == 34
+
+
+def test_a_raw_larger_tableau_variant_above_simulation_small_is_not_reduced(monkeypatch):
+    """Above SIMULATION_SMALL states the raw-larger tableau variant is dropped, not given
+    the budgeted simulations (which cost 0.7 s on Declare-10's 301 states against 201,
+    for an automaton that lost): ((p1 R p2) R p3) R p4's variants have 8 and 4 states."""
+    from ltlmon.algorithms import pipeline
+    from ltlmon.automata.guards import Alphabet
+
+    f = parse("((p1 R p2) R p3) R p4")
+    alphabet = Alphabet(f.atoms())
+    g = pipeline.simplified(f, alphabet)
+    assert sorted(a.num_states() for a in pipeline._tgbas(g, alphabet)) == [4, 8]
+    monkeypatch.setattr(pipeline, "SIMULATION_SMALL", 4)
+    assert [a.num_states() for a in pipeline._tgbas(g, alphabet)] == [4]

@@ -176,16 +176,14 @@ def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     # 10), and the merged one is built only up to VARIANT_RATIO times its size.
     # On the literature set the raw sizes never differ by more than 2x, and
     # the raw-larger variant never wins.  So a variant above SIMULATION_SMALL
-    # states and twice the other's is not reduced at all (the simulations of
-    # pps-arbiter-strict's 413 merged-successor states, against 175, took 5 s).
+    # states, where the simulations are budgeted and cost most, is dropped when
+    # the other has fewer states (pps-arbiter-strict's 413 merged-successor
+    # states, against 175: 5 s; Declare-10's 301, against 201: 0.7 s before the
+    # budget gave up; kv-psi n = 6's 1032, against 648: 0.7 s for 640 states
+    # against 319).
     variants = tableau_variants(g, alphabet, VARIANT_RATIO)
     fewest = min(a.num_states() for a in variants)
-    return [reduce_tgba(a) for a in variants
-            if a.num_states() <= max(SIMULATION_SMALL, LARGER_VARIANT_RATIO * fewest)]
-
-
-# The raw-larger tableau variant is dropped beyond this many times the other's states.
-LARGER_VARIANT_RATIO = 2
+    return [reduce_tgba(a) for a in variants if a.num_states() <= max(SIMULATION_SMALL, fewest)]
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that
