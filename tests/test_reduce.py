@@ -195,3 +195,15 @@ def test_the_bisimulation_of_long_counter_chains_is_moore_s(text, choices):
     assert classes == _moore_classes(aut)
     assert len({frozenset(c) for c in classes}) <= aut.num_states() // 2
 
+
+def test_a_kept_simulation_is_handed_out_as_a_copy():
+    """direct_simulation keeps its last relations for the same edges: a caller that
+    changes the sets it got changes nothing for the next caller."""
+    aut = translate("G(a -> F b) & G(c -> X d)", "tgba")
+    first = direct_simulation(aut, relaxed=False)
+    expected = [set(s) for s in first]
+    for s in first:
+        s.clear()
+    again = Automaton(aut.alphabet, [list(out) for out in aut.edges], initial=aut.initial,
+                      num_sets=aut.num_sets, state_based=aut.state_based)
+    assert direct_simulation(again, relaxed=False) == expected

@@ -229,13 +229,30 @@ def direct_simulation(aut: Automaton, relaxed: bool = True, budget: int | None =
     itself).  ``budget``: the most work (edge terms and pair checks) the refinement
     may take, and then in at most :data:`SIMULATION_ROUNDS` rounds, beyond which it
     gives up and returns the identity (a simulation too).
+
+    The last few relations are kept, by the automaton's edges: :func:`reduce_tgba`'s
+    last round of reductions is on the automaton that the round before it left,
+    whose relations that round's transient redirection and pruning computed
+    (Declare-10's 161-state tableau: 2 of its 5 relations).
     """
-    if relaxed:
-        scc_of, _ = scc_info(aut)
-        low, high = _relaxed_marks(aut, scc_of)
-    else:
-        low = high = [[e.marks for e in out] for out in aut.edges]
-    return _signature_simulation(aut, low, high, budget)
+    key = (tuple(tuple(out) for out in aut.edges), aut.num_sets, relaxed, budget)
+    cached = _SIMULATIONS.pop(key, None)
+    if cached is None:
+        if relaxed:
+            scc_of, _ = scc_info(aut)
+            low, high = _relaxed_marks(aut, scc_of)
+        else:
+            low = high = [[e.marks for e in out] for out in aut.edges]
+        cached = _signature_simulation(aut, low, high, budget)
+        if len(_SIMULATIONS) >= SIMULATIONS_KEPT:
+            del _SIMULATIONS[next(iter(_SIMULATIONS))]      # the least recently used
+    _SIMULATIONS[key] = cached
+    return [set(s) for s in cached]      # (copies: callers may change theirs)
+
+
+# direct_simulation's last relations, least recently used first
+_SIMULATIONS: dict[tuple, list[set[int]]] = {}
+SIMULATIONS_KEPT = 8
 
 
 def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[int]],
