@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, translate
-from ltlmon.algorithms.reduce import _bisimulation, direct_simulation, simulation_reduce
+from ltlmon.algorithms.reduce import _bisimulation, _quotient, direct_simulation, simulation_reduce
 from ltlmon.algorithms.wdba import weak_dba
 from ltlmon.automata.automaton import Edge
 from strategies import formulas, lassos
@@ -183,17 +183,21 @@ def _moore_classes(aut: Automaton) -> list[set[int]]:
     return [{r for r in range(n) if block[r] == block[q]} for q in range(n)]
 
 
-@pytest.mark.parametrize("text", ["G(req -> F[0..40] ack)", "G(a -> G[1..30] !b)", "X[25] a & G(b -> X c)"])
+@pytest.mark.parametrize("text", ["G(req -> F[0..40] ack)", "G(a -> G[1..30] !b)", "X[25] a & G(b -> X c)",
+                                  "G(a -> !Y O[0..30] a)"])
 @pytest.mark.parametrize("choices", [[True], [False, True, True]])
 def test_the_bisimulation_of_long_counter_chains_is_moore_s(text, choices):
     """Counter chains split one state a round, so _bisimulation's rounds look again
-    only at the states whose successors changed class (quadratic before:
-    3 s for F[0..1000]); doubled states must still come out bisimilar."""
+    only at the states whose successors changed class, and the largest part of a
+    split keeps its block (the past window's states all lead back to its start);
+    doubled states must still come out bisimilar.  The quotient's once-per-class
+    representatives are those of the pairwise search."""
     aut = _unfolded(weak_dba(translate(text, "tgba")).to_automaton(), choices)
     assert aut.is_deterministic()
     classes = _bisimulation(aut)
     assert classes == _moore_classes(aut)
     assert len({frozenset(c) for c in classes}) <= aut.num_states() // 2
+    assert _quotient(aut, classes, equivalence=True).edges == _quotient(aut, classes).edges
 
 
 def test_a_kept_simulation_is_handed_out_as_a_copy():

@@ -482,7 +482,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     if budget is not None and not deterministic and all(len(s) == 1 for s in sim):
         return aut    # given up (or nothing simulates anything): the relaxed relation and the
                       # little brothers of the identity would cost as much for next to nothing
-    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim))), budget))
+    merged = merge_edges(_redirect_transients(prune(merge_edges(_quotient(aut, sim, deterministic))), budget))
     if deterministic:     # (the quotient and the redirections keep it deterministic)
         return prune(merged)
     # Where neither step changed anything (automata that come out of the
@@ -500,9 +500,14 @@ def _bisimulation(aut: Automaton) -> list[set[int]]:
     result, for :func:`_quotient`.
 
     Only the states with a successor that changed class since their signature was
-    taken are looked at again (the others keep theirs, so they stay together): a
-    chain of n counter states (``F[0..1000] ack``) splits one state a round for n
-    rounds, which a full round over every state made quadratic (3 s at n = 1000)."""
+    taken are looked at again (the others keep theirs, so they stay together), and
+    of the parts a block splits into the largest keeps the block, the others move
+    (Hopcroft's "all but the largest"): a state moves only into a part at most half
+    its block, so at most log n times, and each move has its predecessors looked at
+    again.  A chain of n counter states (``F[0..1000] ack``) splits one state a round
+    for n rounds, which full rounds made quadratic (3 s at n = 1000); the past window
+    of ``G(a -> !Y O[0..1000] a)``, every state with an edge back to the start, took
+    0.9 s while the unchanged states rather than the largest part kept the block."""
     n = aut.num_states()
     edges = aut.edges
     pred: list[set[int]] = [set() for _ in range(n)]
@@ -511,7 +516,7 @@ def _bisimulation(aut: Automaton) -> list[set[int]]:
             if e.guard:            # an edge that reads nothing is no part of the relation
                 pred[e.dst].add(q)
     block = [0] * n
-    size = [n]
+    members: list[set[int]] = [set(range(n))]
     kept: list[frozenset | None] = [None]   # kept[b]: the signature of b's unchanged states
     dirty = set(range(n))
     while dirty:
@@ -529,26 +534,27 @@ def _bisimulation(aut: Automaton) -> list[set[int]]:
             by_block.setdefault(block[q], {}).setdefault(sig, []).append(q)
         moved: list[int] = []
         for b, groups in by_block.items():
-            if size[b] == sum(len(qs) for qs in groups.values()):
-                # every state of b was looked at: its largest group keeps the block
-                stay = max(groups, key=lambda s: len(groups[s]))
-                kept[b] = stay
-            else:
-                stay = kept[b]
-            for sig, qs in groups.items():
-                if sig == stay:
+            clean = len(members[b]) - sum(len(qs) for qs in groups.values())
+            sizes = {sig: len(qs) for sig, qs in groups.items()}
+            if clean:              # the unchanged states, with the dirty ones that kept their signature
+                sizes[kept[b]] = sizes.get(kept[b], 0) + clean
+            largest = max(sizes, key=sizes.__getitem__)
+            for sig in sizes:
+                if sig == largest:
                     continue
-                new = len(size)
-                size.append(len(qs))
+                if clean and sig == kept[b]:
+                    part = members[b].difference(*(qs for s, qs in groups.items() if s != sig))
+                else:
+                    part = set(groups[sig])
+                new = len(members)
+                members.append(part)
                 kept.append(sig)
-                size[b] -= len(qs)
-                for q in qs:
+                members[b] -= part
+                for q in part:
                     block[q] = new
-                moved.extend(qs)
+                moved.extend(part)
+            kept[b] = largest
         dirty = {p for q in moved for p in pred[q]}
-    members: list[set[int]] = [set() for _ in size]
-    for q, b in enumerate(block):
-        members[b].add(q)
     return [members[b] for b in block]
 
 
@@ -558,8 +564,9 @@ def same_automaton(a: Automaton, b: Automaton) -> bool:
             and a.edges == b.edges)
 
 
-def _quotient(aut: Automaton, sim: list[set[int]]) -> Automaton:
-    """Merge states that directly simulate each other.
+def _quotient(aut: Automaton, sim: list[set[int]], equivalence: bool = False) -> Automaton:
+    """Merge states that directly simulate each other (``equivalence``: ``sim[q]`` is
+    q's class of an equivalence, as :func:`_bisimulation` gives).
 
     The relation is the genuine one: a preorder, so a class's representative
     simulates every member and its edges suffice.  Representatives are the
@@ -573,10 +580,17 @@ def _quotient(aut: Automaton, sim: list[set[int]]) -> Automaton:
         return (-depth[scc_of[q]], q)
 
     rep = list(range(n))
-    for q in range(n):
-        for r in sim[q]:
-            if q in sim[r] and preference(r) < preference(rep[q]):
-                rep[q] = r
+    if equivalence:         # a class's best member, once per class (a class of 1004 states: 0.17 s)
+        for q in range(n):
+            if rep[q] == q:
+                best = min(sim[q], key=preference)
+                for r in sim[q]:
+                    rep[r] = best
+    else:
+        for q in range(n):
+            for r in sim[q]:
+                if q in sim[r] and preference(r) < preference(rep[q]):
+                    rep[q] = r
     classes = sorted(set(rep), key=lambda q: (q != rep[aut.initial], q))
     if len(classes) == n:
         return aut
