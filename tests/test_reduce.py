@@ -8,7 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, translate
-from ltlmon.algorithms.reduce import _bisimulation, _quotient, direct_simulation, simulation_reduce
+from ltlmon.algorithms import reduce
+from ltlmon.algorithms.reduce import (SIMULATION_ROUNDS, _bisimulation, _quotient, _transient_depth,
+                                      direct_simulation, simulation_reduce)
 from ltlmon.algorithms.wdba import weak_dba
 from ltlmon.automata.automaton import Edge
 from strategies import formulas, lassos
@@ -198,6 +200,18 @@ def test_the_bisimulation_of_long_counter_chains_is_moore_s(text, choices):
     assert classes == _moore_classes(aut)
     assert len({frozenset(c) for c in classes}) <= aut.num_states() // 2
     assert _quotient(aut, classes, equivalence=True).edges == _quotient(aut, classes).edges
+
+
+def test_with_a_budget_a_long_chain_of_transient_states_gets_the_identity_at_once(monkeypatch):
+    """The refinement takes a round per state of a transient counter chain, so with a
+    budget a chain longer than SIMULATION_ROUNDS gets the identity without any round;
+    shorter ones (kv-psi's 7-9, rv-counter's 5-6) still get the relation."""
+    long, short = translate("X[30] a", "tgba"), translate("X[10] a & F b", "tgba")
+    assert _transient_depth(long) == 31 > SIMULATION_ROUNDS >= _transient_depth(short) == 11
+    with monkeypatch.context() as m:
+        m.setattr(reduce, "_signature_simulation", None)     # not called: no round at all
+        assert direct_simulation(long, relaxed=True, budget=10 ** 9) == [{q} for q in long.states()]
+    assert any(len(s) > 1 for s in direct_simulation(short, relaxed=True, budget=10 ** 9))
 
 
 def test_a_kept_simulation_is_handed_out_as_a_copy():

@@ -228,7 +228,9 @@ def direct_simulation(aut: Automaton, relaxed: bool = True, budget: int | None =
     by an r edge with M ⊆ M' into a state simulating q' (take the valuation M
     itself).  ``budget``: the most work (edge terms and pair checks) the refinement
     may take, and then in at most :data:`SIMULATION_ROUNDS` rounds, beyond which it
-    gives up and returns the identity (a simulation too).
+    gives up and returns the identity (a simulation too); with a budget, an automaton
+    with a path through more than SIMULATION_ROUNDS transient states gets the
+    identity at once.
 
     The last few relations are kept, by the automaton's edges: :func:`reduce_tgba`'s
     last round of reductions is on the automaton that the round before it left,
@@ -237,6 +239,12 @@ def direct_simulation(aut: Automaton, relaxed: bool = True, budget: int | None =
     """
     key = (tuple(tuple(out) for out in aut.edges), aut.num_sets, relaxed, budget)
     cached = _SIMULATIONS.pop(key, None)
+    if cached is None and budget is not None and _transient_depth(aut) > SIMULATION_ROUNDS:
+        # a chain of transient counter states (the 1000 of F(a & F[1..1000] b), of
+        # X[1000] a) takes the refinement a round per state: it would give up after
+        # SIMULATION_ROUNDS rounds (0.1-0.2 s) for the same identity.  kv-psi's chains:
+        # 7-9 states; rv-counter's, whose transient states this relation redirects: 5-6.
+        cached = [{q} for q in range(aut.num_states())]
     if cached is None:
         if relaxed:
             scc_of, _ = scc_info(aut)
@@ -650,6 +658,21 @@ def _redirect_transients(aut: Automaton, budget: int | None = None) -> Automaton
     initial = target.get(aut.initial, aut.initial)
     keep.remove(initial)
     return _rebuild(aut, [initial] + keep, edges_of, initial)
+
+
+def _transient_depth(aut: Automaton) -> int:
+    """The most transient states (states on no cycle) on one path."""
+    scc_of, _ = scc_info(aut)
+    succ = aut.successors()
+    size = Counter(scc_of)
+    cyclic = {q for q in aut.states() if q in succ[q] or size[scc_of[q]] > 1}
+    depth = [0] * len(succ)
+    # an edge never leads to a larger SCC number, and a transient state's successors
+    # other than itself are in other SCCs: increasing numbers see successors first
+    for q in sorted(range(len(succ)), key=scc_of.__getitem__):
+        if q not in cyclic:
+            depth[q] = 1 + max((depth[t] for t in succ[q]), default=0)
+    return max(depth, default=0)
 
 
 def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
