@@ -2,11 +2,15 @@
 
 from itertools import cycle
 
+import pytest
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ltlmon import Automaton, translate
-from ltlmon.algorithms.reduce import _bisimulation, direct_simulation, simulation_reduce
+from ltlmon.algorithms import reduce
+from ltlmon.algorithms.reduce import (SIMULATION_ROUNDS, _bisimulation, _quotient, _transient_depth,
+                                      direct_simulation, simulation_reduce)
 from ltlmon.algorithms.wdba import weak_dba
 from ltlmon.automata.automaton import Edge
 from strategies import formulas, lassos
@@ -120,3 +124,104 @@ def test_a_deterministic_automaton_s_bisimulation_is_its_mutual_direct_simulatio
     assert reduced.num_states() <= aut.num_states() // 2
     for prefix, loop in ws:
         assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop)
+
+
+def test_the_simulation_gives_up_beyond_its_budget_with_the_identity():
+    """Above the budget (or SIMULATION_ROUNDS rounds) the refinement stops with the identity,
+    a simulation too: the long chains of bounded operators take a round per step."""
+    identity = [{q} for q in range(123)]
+    aut = translate("X[60] a & F b", "tgba")               # 123 states, a round per step
+    full = direct_simulation(aut, relaxed=False)
+    assert aut.num_states() == 123 and any(len(s) > 1 for s in full)
+    assert direct_simulation(aut, relaxed=False, budget=10) == identity
+    assert direct_simulation(aut, relaxed=False, budget=10 ** 9) == identity      # too many rounds
+    short = translate("X[10] a & F b", "tgba")
+    assert direct_simulation(short, relaxed=False, budget=10 ** 9) == direct_simulation(short, relaxed=False)
+
+
+def test_large_tableaux_with_many_equivalent_states_are_reduced_as_spot_s():
+    """kv-psi (Spot's genltl) at n = 6: 640 tableau states above SIMULATION_SMALL, reduced
+    to Spot's 319 by the signature refinement (skipped above 256 states before)."""
+    text = ("(!d U (d & X((a | b) & X((a | b) & X((a | b) & X((a | b) & X((a | b) & X((a | b) & XGc)))))))) & "
+            "F(c & ((Xa & G(d -> Xa)) | (Xb & G(d -> Xb))) & ((XXa & G(d -> XXa)) | (XXb & G(d -> XXb))) & "
+            "((XXXa & G(d -> XXXa)) | (XXXb & G(d -> XXXb))) & ((XXXXa & G(d -> XXXXa)) | (XXXXb & G(d -> XXXXb))) & "
+            "((XXXXXa & G(d -> XXXXXa)) | (XXXXXb & G(d -> XXXXXb))) & ((XXXXXXa & G(d -> XXXXXXa)) | "
+            "(XXXXXXb & G(d -> XXXXXXb))) & XXXXXXXc) & G(!(a & b) & !(a & c) & !(a & d) & !(b & c) & !(b & d) & "
+            "!(c & d))")
+    assert translate(text, "tgba").num_states() == 319
+
+
+@pytest.mark.parametrize("text", ["X[30] a & F b", "G(a -> F[0..30] b)"])
+def test_past_its_rounds_the_class_refinement_hands_over_to_the_pair_refinement(text):
+    """Counter chains take a round of the class refinement per step; beyond
+    SIMULATION_ROUNDS the pair refinement finishes from the classes' relation: the same
+    relation as the definition's."""
+    aut = translate(text, "tgba")
+    for relaxed in (False, True):
+        assert direct_simulation(aut, relaxed=relaxed) == reference_simulation(aut, relaxed)
+
+
+
+def _moore_classes(aut: Automaton) -> list[set[int]]:
+    """Moore's refinement in full rounds, every state's signature taken again each
+    round: the reference for _bisimulation, which looks again only at the states
+    whose successors changed class."""
+    n = aut.num_states()
+    block, count = [0] * n, 1
+    while True:
+        keys: dict[tuple, int] = {}
+        refined = []
+        for q, out in enumerate(aut.edges):
+            letters: dict[tuple[int, int], object] = {}
+            for e in out:
+                if e.guard:
+                    key = (block[e.dst], e.marks)
+                    letters[key] = e.guard.node if key not in letters else letters[key] | e.guard.node
+            refined.append(keys.setdefault((block[q], frozenset(letters.items())), len(keys)))
+        block = refined
+        if len(keys) == count:
+            break
+        count = len(keys)
+    return [{r for r in range(n) if block[r] == block[q]} for q in range(n)]
+
+
+@pytest.mark.parametrize("text", ["G(req -> F[0..40] ack)", "G(a -> G[1..30] !b)", "X[25] a & G(b -> X c)",
+                                  "G(a -> !Y O[0..30] a)"])
+@pytest.mark.parametrize("choices", [[True], [False, True, True]])
+def test_the_bisimulation_of_long_counter_chains_is_moore_s(text, choices):
+    """Counter chains split one state a round, so _bisimulation's rounds look again
+    only at the states whose successors changed class, and the largest part of a
+    split keeps its block (the past window's states all lead back to its start);
+    doubled states must still come out bisimilar.  The quotient's once-per-class
+    representatives are those of the pairwise search."""
+    aut = _unfolded(weak_dba(translate(text, "tgba")).to_automaton(), choices)
+    assert aut.is_deterministic()
+    classes = _bisimulation(aut)
+    assert classes == _moore_classes(aut)
+    assert len({frozenset(c) for c in classes}) <= aut.num_states() // 2
+    assert _quotient(aut, classes, equivalence=True).edges == _quotient(aut, classes).edges
+
+
+def test_with_a_budget_a_long_chain_of_transient_states_gets_the_identity_at_once(monkeypatch):
+    """The refinement takes a round per state of a transient counter chain, so with a
+    budget a chain longer than SIMULATION_ROUNDS gets the identity without any round;
+    shorter ones (kv-psi's 7-9, rv-counter's 5-6) still get the relation."""
+    long, short = translate("X[30] a", "tgba"), translate("X[10] a & F b", "tgba")
+    assert _transient_depth(long) == 31 > SIMULATION_ROUNDS >= _transient_depth(short) == 11
+    with monkeypatch.context() as m:
+        m.setattr(reduce, "_signature_simulation", None)     # not called: no round at all
+        assert direct_simulation(long, relaxed=True, budget=10 ** 9) == [{q} for q in long.states()]
+    assert any(len(s) > 1 for s in direct_simulation(short, relaxed=True, budget=10 ** 9))
+
+
+def test_a_kept_simulation_is_handed_out_as_a_copy():
+    """direct_simulation keeps its last relations for the same edges: a caller that
+    changes the sets it got changes nothing for the next caller."""
+    aut = translate("G(a -> F b) & G(c -> X d)", "tgba")
+    first = direct_simulation(aut, relaxed=False)
+    expected = [set(s) for s in first]
+    for s in first:
+        s.clear()
+    again = Automaton(aut.alphabet, [list(out) for out in aut.edges], initial=aut.initial,
+                      num_sets=aut.num_sets, state_based=aut.state_based)
+    assert direct_simulation(again, relaxed=False) == expected
