@@ -61,6 +61,12 @@ METHODS: dict[str, Method] = {m.name: m for m in (
 )}
 
 
+#: the methods of the paper's kind, whose rows an experiment tests against the others: the
+#: monitors' own costs under a Lagrangian, the automaton state observed
+LTL_METHODS = tuple(m.name for m in METHODS.values()
+                    if m.lagrangian and m.observe_automaton and not m.memoryless_costs)
+
+
 def _zones(**options: Any) -> Callable[[int | None], Any]:
     def make(seed: int | None):
         register_envs()

@@ -38,7 +38,7 @@ seed by seed; a run with an ``eval.json`` for the full budget is skipped, one
 finished under the same configuration and code in another experiment folder is
 copied (the run cache), an interrupted one resumes from its last checkpoint.
 ``aggregate`` writes ``table.md`` (per method the mean over seeds with a 95%
-Student-t interval; Welch tests of each PPO-LTL method against the other methods,
+Student-t interval; Welch tests of each PPO-LTL or SAC-LTL method against the other methods,
 and of ablation rows against the full PPO-LTL rows; the violation rates seen in the
 last tenth of training), ``results.csv`` and ``tests.json``; ``plot`` draws
 ``learning_curves.png`` (reward, per-rule violation rate and λ against steps)

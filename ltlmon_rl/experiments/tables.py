@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..registry import LTL_METHODS
 from ..runs.atomic import DamagedFile
 from ..runs.evaluation import SUMMARY_KEYS, UnverifiedResult, read_evaluation
 from ..runs.progress_log import read_progress
@@ -96,12 +97,12 @@ def rules_in(rows: list[tuple[MethodEntry, list[dict]]]) -> list[str]:
 
 
 def _is_baseline_of(baseline: MethodEntry, method: MethodEntry, spec: str = "") -> bool:
-    """Whether ``method`` (a PPO-LTL row) is tested against ``baseline``: every method
-    that is not PPO-LTL, and for an ablation row (rules dropped, or the automaton state
+    """Whether ``method`` (a PPO-LTL or SAC-LTL row, :data:`~ltlmon_rl.registry.LTL_METHODS`)
+    is tested against ``baseline``: every method that is not one of those, and for an ablation row (rules dropped, or the automaton state
     hidden) the full PPO-LTL rows that are otherwise trained alike (so that the test
     isolates what was left out).  ``spec`` is the experiment's: a row that names it is
     trained like one that names none."""
-    if baseline.method != "ppo-ltl":
+    if baseline.method not in LTL_METHODS:
         return True
     def training(entry: MethodEntry) -> list:     # how a row is trained, less what an ablation leaves out
         return [entry.spec or spec if name == "spec" else getattr(entry, name) for name in METHOD_KEYS.values()
@@ -113,13 +114,13 @@ def _is_baseline_of(baseline: MethodEntry, method: MethodEntry, spec: str = "") 
 
 def comparisons(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str],
                 metrics: list[str], spec: str = "") -> list[dict]:
-    """Welch tests over seeds of every PPO-LTL method against every other method
+    """Welch tests over seeds of every PPO-LTL (or SAC-LTL) method against every other method
     (PPO, PPO-Lagrangian, the shields) and of each ablation row against the full
     PPO-LTL rows, on each rule's violation rate and on ``metrics``: per pair, the two
     means, their ratio and the p-value (:func:`ltlmon_rl.experiments.compare.welch_pair`).  ``spec``:
     the experiment's, which rows without their own use."""
     return [{"method": method.label, "baseline": baseline.label} | welch_pair(evals, base_evals, rules, metrics)
-            for method, evals in rows if method.method == "ppo-ltl"
+            for method, evals in rows if method.method in LTL_METHODS
             for baseline, base_evals in rows if _is_baseline_of(baseline, method, spec)]
 
 
@@ -194,7 +195,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
     tests = comparisons(rows, rules, metrics, spec=exp.spec)
     test_keys = [f"{r} viol." for r in rules] + metrics
     names = [PROGRESS.get(k, k.replace("_mean", "")) for k in test_keys]
-    test_lines = [_row(["PPO-LTL method", "vs"] + names), "|" + "---|" * (2 + len(test_keys))]
+    test_lines = [_row(["LTL method", "vs"] + names), "|" + "---|" * (2 + len(test_keys))]
     for test in tests:
         test_lines.append(_row([test["method"], test["baseline"]]
                                + [_test_cell(test[k]) if k in test else "-" for k in test_keys]))
@@ -208,7 +209,7 @@ def aggregate(exp: Experiment, out: str | Path) -> str:
         + ("\n† the rule was left out of training (no cost, no automaton state): measured only; the cost "
            "column counts the rules trained on.\n"
            if any(e.get("dropped_rules") for _, evals in rows for e in evals) else "")
-        + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL method against each other "
+        + "\n## Tests\n\nWelch's t-test over seeds (two-sided), each PPO-LTL or SAC-LTL method against each other "
         "method, and each ablation row (a rule dropped, or the automaton state hidden) against the full "
         "PPO-LTL rows trained alike: "
         "the two means, their ratio and the p-value.\n\n" + "\n".join(test_lines) + "\n"
