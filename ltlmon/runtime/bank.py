@@ -300,7 +300,18 @@ class MonitorBank:
         touching the bank's own states: ``(next_states, verdicts)``, both of shape
         ``(n, num_monitors)``.  Counterfactual experience replays one step's letter from
         monitor states the environment was not in; ``n`` need not be :attr:`num_envs`."""
+        import numpy as np
+
+        if self.backend != "numpy":
+            raise NotImplementedError("MonitorBank.successors runs on the numpy backend only")
+        states = np.asarray(states, dtype=np.int64)
+        if states.ndim != 2 or states.shape[1] != len(self.machines):
+            raise ValueError(f"states must have shape (n, {len(self.machines)}), not {states.shape}")
+        if ((states < 0) | (states >= self.num_states)).any():
+            raise ValueError(f"states out of range: monitor k has states 0..{list(self.num_states - 1)}[k]")
         letters = self._xp.letters(letters, len(letters), len(self.atoms))
+        if len(letters) != len(states):
+            raise ValueError(f"{len(states)} state rows but {len(letters)} letters")
         rows = self._offset + states * self._width
         if self._projection is not None:
             local = self._xp.gather(self._projection, letters[:, None] * len(self.machines) + self._monitor_index)

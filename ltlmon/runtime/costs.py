@@ -383,10 +383,12 @@ class VectorCostModel:
         """
         import numpy as np
 
+        if self.bank.backend != "numpy":
+            raise NotImplementedError("VectorCostModel.step_from runs on the numpy backend only")
         states = np.asarray(states, dtype=np.int64)
         bank = self.bank
+        nxt, verdicts = bank.successors(states, letters)      # checks the states' shape and range
         before = np.take(bank._verdict_at, bank._offset + states * bank._width) == 2
-        nxt, verdicts = bank.successors(states, letters)
         violated = verdicts == 2
         stay = ~self._reset_on_violation
         events = violated & ~(before & stay)

@@ -49,14 +49,25 @@ class AutomatonStateExtractor(BaseFeaturesExtractor):
         self.mode, self.env_size, self.sizes = mode, int(env_size), tuple(int(n) for n in sizes)
         if mode == "embed":
             self.tables = nn.ModuleList(nn.Linear(n, embed_dim, bias=False) for n in self.sizes)
-            for table in self.tables:   # N(0, 1) like a normalised input (Linear's default is ~1/sqrt(n))
-                nn.init.normal_(table.weight)
         else:
             self.layer = nn.Linear(env_size, film_dim)
             self.scale = nn.ModuleList(nn.Linear(n, film_dim, bias=False) for n in self.sizes)
             self.shift = nn.ModuleList(nn.Linear(n, film_dim, bias=False) for n in self.sizes)
-            for table in (*self.scale, *self.shift):
-                nn.init.zeros_(table.weight)
+        self.init_tables()
+
+    def init_tables(self) -> None:
+        """The state tables' own initialisation: N(0, 1) embeddings, like a normalised input
+        (Linear's default is ~1/sqrt(n)), and FiLM gates at 0.  An SB3 policy re-initialises
+        every Linear of its extractor orthogonally while it builds, so it calls this after
+        (:class:`~ltlmon_rl.algos.ppo_lagrangian.CostAwarePolicy`); in place, which keeps
+        its optimiser's parameters."""
+        with th.no_grad():
+            if self.mode == "embed":
+                for table in self.tables:
+                    nn.init.normal_(table.weight)
+            else:
+                for table in (*self.scale, *self.shift):
+                    nn.init.zeros_(table.weight)
 
     def _blocks(self, obs: th.Tensor) -> list[th.Tensor]:
         blocks, start = [], self.env_size

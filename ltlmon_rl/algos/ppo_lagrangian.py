@@ -84,6 +84,10 @@ class CostAwarePolicy(ActorCriticPolicy):
 
     def _build(self, lr_schedule) -> None:
         super()._build(lr_schedule)
+        for extractor in {id(e): e for e in (self.features_extractor, self.pi_features_extractor,
+                                             self.vf_features_extractor)}.values():
+            if hasattr(extractor, "init_tables"):  # after SB3's orthogonal init overwrote them
+                extractor.init_tables()
         if self.cost_critic == "shared":
             # One value layer with 1 + k outputs, [V, V_c1..V_ck]: the cost values cost no
             # extra module, autograd op or optimiser tensor (a separate head was +5% time).

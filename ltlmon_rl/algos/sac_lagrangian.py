@@ -40,6 +40,7 @@ from gymnasium import spaces
 from stable_baselines3 import SAC
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.common.vec_env import unwrap_vec_normalize
 from torch import nn
 from torch.nn import functional as F
 
@@ -174,7 +175,9 @@ class SACLagrangian(SAC):
         self.counterfactual_fraction = float(counterfactual_fraction)
         self.cost_net_arch = tuple(cost_net_arch)
         self.dual_every = int(dual_every)
-        self.rules = tuple(rules) if rules is not None else (rules_of_env(env) if env is not None else None)
+        if rules is None and env is None:
+            raise ValueError("SACLagrangian needs its rules, or an env whose cost wrapper has them")
+        self.rules = tuple(rules) if rules is not None else rules_of_env(env)
         if env is not None and not isinstance(env.observation_space, spaces.Box):
             raise ValueError(f"SACLagrangian trains MLPs on Box observations, not {env.observation_space}")
         self.lambda_config = dict(method=lambda_method, lr=lambda_lr, init=lambda_init, lambda_max=lambda_max,
@@ -215,6 +218,11 @@ class SACLagrangian(SAC):
         self._cost_wrapper = cost_wrapper_of(self.env)
         if self._cost_wrapper is None:
             raise ValueError("SACLagrangian reads each step's costs from a VecLTLCostWrapper in the VecEnv chain")
+        if unwrap_vec_normalize(self.env) is not None:
+            # SB3 would store VecNormalize's raw observations (without the one-hot states appended
+            # outside it) and this buffer does not normalise what it samples
+            raise ValueError("SACLagrangian trains on raw observations: no VecNormalize (--normalize "
+                             "observations=false --normalize reward=false, as the zones-sac preset)")
         if self.counterfactual_costs:
             wrapper = self._cost_wrapper
             if not wrapper.observe_automaton or wrapper.memoryless:
@@ -267,11 +275,15 @@ class SACLagrangian(SAC):
         self._update_learning_rate(optimizers)
         lambdas = th.as_tensor(self.multipliers, dtype=th.float32, device=self.device)
         losses: dict[str, list[float]] = {"actor": [], "critic": [], "cost_critic": [], "ent_coef": []}
+        ent_coefs: list[float] = []
         for step in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            if self.use_sde:
+                self.actor.reset_noise()
             actions_pi, log_prob = self.actor.action_log_prob(data.observations)
             log_prob = log_prob.reshape(-1, 1)
             ent_coef = self._entropy_step(log_prob, losses)
+            ent_coefs.append(float(ent_coef.item()))
             with th.no_grad():
                 next_actions, next_log_prob = self.actor.action_log_prob(data.next_observations)
                 next_q = th.cat(self.critic_target(data.next_observations, next_actions), dim=1)
@@ -303,6 +315,8 @@ class SACLagrangian(SAC):
             losses["cost_critic"].append(cost_loss.item())
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        if ent_coefs:
+            self.logger.record("train/ent_coef", float(np.mean(ent_coefs)))
         for name, values in losses.items():
             if values:
                 self.logger.record(f"train/{name}_loss", float(np.mean(values)))
@@ -317,5 +331,4 @@ class SACLagrangian(SAC):
         loss.backward()
         self.ent_coef_optimizer.step()
         losses["ent_coef"].append(loss.item())
-        self.logger.record("train/ent_coef", float(ent_coef.item()))
         return ent_coef

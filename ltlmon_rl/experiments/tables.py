@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..registry import LTL_METHODS
+from ..registry import LTL_METHODS, METHODS
 from ..runs.atomic import DamagedFile
 from ..runs.evaluation import SUMMARY_KEYS, UnverifiedResult, read_evaluation
 from ..runs.progress_log import read_progress
@@ -143,7 +143,7 @@ def limit_lines(rows: list[tuple[MethodEntry, list[dict]]], rules: list[str]) ->
             trained = [e for e in evals if r in e["lambda"] and "lambda_max" in e]
             capped = sum(e["lambda"][r] >= e["lambda_max"] for e in trained)
             cells += [f"{limit:g}", f"{met}/{len(evals)}",
-                      f"{capped}/{len(trained)}" if trained and entry.method != "ppo" else "-"]
+                      f"{capped}/{len(trained)}" if trained and METHODS[entry.method].lagrangian else "-"]
         lines.append(_row(cells))
     return lines
 

@@ -92,6 +92,22 @@ def test_networks_on_the_monitor_state_train_save_and_evaluate(tmp_path, feature
     assert result["episodes"] == 2
 
 
+@pytest.mark.parametrize("features", ["embed", "film"])
+def test_a_policy_keeps_the_state_tables_own_initialisation(features):
+    # SB3 re-initialises every Linear of a policy's extractor orthogonally while it builds
+    from ltlmon_rl.runs.build import build_model
+
+    config = RunConfig(env="gridworld-memory", method="ppo-ltl", spec="specs/gridworld.toml", steps=64,
+                       algo={**FAST, "automaton_features": features})
+    extractor = build_model(config).policy.features_extractor
+    if features == "film":
+        assert all(not t.weight.any() for t in (*extractor.scale, *extractor.shift))
+    else:       # N(0, 1) entries, not an orthogonal matrix of gain sqrt(2)
+        weights = torch.cat([t.weight.detach().flatten() for t in extractor.tables])
+        gram = extractor.tables[0].weight.detach().T @ extractor.tables[0].weight.detach()
+        assert 0.5 < float(weights.std()) < 1.5 and not torch.allclose(gram, 2 * torch.eye(len(gram)), atol=1e-3)
+
+
 def test_a_state_network_needs_the_state_in_the_observation(tmp_path):
     config = RunConfig(env="gridworld-memory", method="ppo-lag", spec="specs/gridworld.toml", steps=64,
                        algo={**FAST, "automaton_features": "film"})
@@ -206,6 +222,22 @@ def test_the_counterfactual_replay_relabels_from_the_monitors():
         assert np.allclose(costs[i], expected_costs[0])
         assert np.array_equal(layout.states(next_obs[i:i + 1])[0], expected_next[0])
     assert len({tuple(s) for s in rows_states}) == sizes[0] * sizes[1]       # random states, all of them
+
+
+def test_sac_refuses_normalised_observations(tmp_path):
+    pytest.importorskip("mujoco")
+    config = RunConfig(env="zones-memory-10hz", method="sac-ltl", spec="specs/zones-safety.toml", steps=64,
+                       normalize={"observations": True}, algo=SAC_FAST)
+    with pytest.raises(ValueError, match="no VecNormalize"):
+        train(config, tmp_path, quiet=True)
+
+
+def test_step_from_checks_its_states():
+    model = VectorCostModel(RULES, 1)
+    with pytest.raises(ValueError, match="out of range"):
+        model.step_from(np.asarray([[0, 5]]), np.asarray([0]))
+    with pytest.raises(ValueError, match="shape"):
+        model.step_from(np.asarray([0, 0]), np.asarray([0]))
 
 
 def test_sac_needs_a_continuous_env_preset(tmp_path):
