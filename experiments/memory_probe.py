@@ -35,6 +35,7 @@ import numpy as np
 
 from ltlmon_rl.runs.evaluation import load_trained, run_episodes
 from ltlmon_rl.experiments import Experiment, run_dir, split_labels
+from ltlmon_rl.experiments.statistics import paired_test
 from ltlmon_rl.runs.config import read_config
 from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
@@ -113,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
                f"{rules[0]} violated": lambda r: float(r["violated"][rules[0]])}
     groups = {f"{args.by}": True, "other starts": False} if args.by else {"all episodes": None}
     header = None
+    paired = []       # per method: each seed's mean reward over all episodes, trained and hidden
     for entry in exp.methods:
         runs = [run_dir(out, entry, seed) for seed in exp.seeds]
         runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
@@ -133,6 +135,16 @@ def main(argv: list[str] | None = None) -> int:
                     for mode in ("trained", "hidden"))
                 cells.append(f"{trained:.2f} / {hidden:.2f}")
         print(f"| {entry.label} | {len(per_seed)} | {' | '.join(cells)} |")
+        paired.append((entry.label, [[_mean(result[mode], columns["reward"]) for result in per_seed]
+                                     for mode in ("trained", "hidden")]))
+    if paired:
+        print("\nReward over all episodes, per seed as trained and hidden (a paired t-test over seeds):\n")
+        print("| method | seeds | trained | hidden | hidden / trained | p |\n|---|---|---|---|---|---|")
+        for label, (trained, hidden) in paired:
+            p = paired_test(trained, hidden)[1]
+            ratio = statistics.mean(hidden) / statistics.mean(trained) if statistics.mean(trained) else float("nan")
+            print(f"| {label} | {len(trained)} | {' '.join(f'{x:.2f}' for x in trained)} | "
+                  f"{' '.join(f'{x:.2f}' for x in hidden)} | {ratio:.2f} | {p:.3g} |")
     return 0
 
 

@@ -120,3 +120,17 @@ def welch_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
     t = diff / math.sqrt(vx + vy)
     dof = (vx + vy) ** 2 / (vx ** 2 / (x.size - 1) + vy ** 2 / (y.size - 1))
     return float(t), float(t_two_sided_p(t, dof))
+
+
+def paired_test(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
+    """The paired two-sided t-test of ``a`` against ``b`` (the same seeds measured twice): (t, p)
+    on the differences.  Constant differences give p = 1 when all zero and p = 0 otherwise;
+    fewer than two pairs give NaN."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    if d.size < 2:
+        return math.nan, math.nan
+    sd = d.std(ddof=1)
+    if sd == 0:
+        return (0.0, 1.0) if d.mean() == 0 else (math.copysign(math.inf, d.mean()), 0.0)
+    t = d.mean() / (sd / math.sqrt(d.size))
+    return float(t), float(t_two_sided_p(t, d.size - 1))

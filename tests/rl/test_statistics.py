@@ -73,3 +73,15 @@ def test_t_cell_is_the_mean_and_its_t_interval_leaving_missing_values_out():
     low, high = t_interval([1.0, 2.0, 3.0])
     assert t_cell([1.0, None, 2.0, float("nan"), 3.0]) == f"2.000 [{low:.3f}, {high:.3f}]"
     assert t_cell([2.5], digits=2) == "2.50" and t_cell([None]) == "-"
+
+
+def test_paired_test_matches_scipy_and_its_edge_cases():
+    from ltlmon_rl.experiments.statistics import paired_test
+
+    scipy_stats = pytest.importorskip("scipy.stats")
+    a, b = [15.93, 16.02, 16.33, 14.1], [2.67, 2.68, 1.36, 3.0]
+    t, p = paired_test(a, b)
+    expected = scipy_stats.ttest_rel(a, b)
+    assert t == pytest.approx(expected.statistic) and p == pytest.approx(expected.pvalue)
+    assert paired_test([1, 2], [1, 2]) == (0.0, 1.0) and paired_test([2, 3], [1, 2])[1] == 0.0
+    assert all(map(math.isnan, paired_test([1], [2])))
