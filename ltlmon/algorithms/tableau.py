@@ -210,22 +210,20 @@ class Tableau:
     def _own_next(self, s: Formula) -> Obligations:
         """The next obligations that some term of ``s`` asks for."""
         cached = self.own_next.get(s)
-        if cached is None:
-            cached = _EMPTY
-            for _, n, _ in self.terms(s):
-                cached = cached | n
-            self.own_next[s] = cached
-        return cached
+        return self._terms_union(self.own_next, s, 1) if cached is None else cached
 
     def _postponable(self, s: Formula) -> Obligations:
         """The eventualities that some term of ``s`` postpones."""
         cached = self.postponable.get(s)
-        if cached is None:
-            cached = _EMPTY
-            for _, _, p in self.terms(s):
-                cached = cached | p
-            self.postponable[s] = cached
-        return cached
+        return self._terms_union(self.postponable, s, 2) if cached is None else cached
+
+    def _terms_union(self, cache: dict, s: Formula, field: int) -> Obligations:
+        """The union of field ``field`` over the terms of ``s``, stored in ``cache``."""
+        union = _EMPTY
+        for term in self.terms(s):
+            union = union | term[field]
+        cache[s] = union
+        return union
 
     def _defer(self, n: Obligations, s: Formula) -> Obligations:
         """``n`` with ``s`` moved into its deepest ``X`` obligation among those that the
