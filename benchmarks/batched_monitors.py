@@ -12,7 +12,8 @@ one step advances every rule's monitor in every environment.  Rows:
   (and on the GPU when torch sees one); ``jax``: ``bank_jax.step`` under
   ``jax.jit`` (CPU, or the default device), the letters already on the device.
 
-Each figure is the best of 3 timings of ``--steps`` steps; targets (issue 37):
+Each figure is the best of 5 timings of ``--steps`` steps (the shared machine's noise
+moves single timings by up to 2x); targets (issue 37):
 numpy >= 800 M env·rule steps/s at 4096 envs x 8 rules; torch and JAX on the CPU
 within 2x of numpy.
 """
@@ -35,7 +36,7 @@ from ltlmon.runtime.bank import MonitorBank, bank_tables, _machines  # noqa: E40
 
 def best_of(fn, letters, steps: int, sync=lambda x: x) -> float:
     best = float("inf")
-    for _ in range(3):
+    for _ in range(5):
         t0 = time.perf_counter()
         out = None
         for i in range(steps):
@@ -54,14 +55,17 @@ def main() -> None:
     print(f"{time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
           f"numpy {np.__version__}; {rules} rules; command: python benchmarks/batched_monitors.py")
     print(f"{'backend':24} {'envs':>6} {'M steps/s':>10} {'us/step':>9}")
+    print(f"load average at start {' '.join(open('/proc/loadavg').read().split()[:3])}")
     tables = bank_tables(_machines(RULES))
+    rates: dict[tuple[int, str], float] = {}
     for envs in [int(e) for e in args.envs.split(",")]:
         rng = np.random.default_rng(0)
         letters = [rng.integers(0, 1 << len(tables["atoms"]), envs) for _ in range(16)]
         rows_of = {}
 
         def report(name, seconds):
-            print(f"{name:24} {envs:6d} {envs * rules / seconds / 1e6:10.1f} {seconds * 1e6:9.1f}", flush=True)
+            rates[envs, name] = envs * rules / seconds / 1e6
+            print(f"{name:24} {envs:6d} {rates[envs, name]:10.1f} {seconds * 1e6:9.1f}", flush=True)
 
         # the former step: allocating gathers over int64 tables
         nxt, verdict_at = tables["next"].astype(np.int64), tables["verdict_at"]
@@ -107,6 +111,14 @@ def main() -> None:
             jax_step(on[0]).block_until_ready()  # compile outside the timing
             report(f"jax ({jax.default_backend()}, jit)",
                    best_of(jax_step, on, args.steps, lambda out: out.block_until_ready()))
+
+    if 4096 in {envs for envs, _ in rates}:
+        numpy_rate = rates[4096, "numpy"]
+        print(f"targets at 4096 envs: numpy {numpy_rate:.0f} M/s (>= 800: {'met' if numpy_rate >= 800 else 'NOT met'}); "
+              + "; ".join(f"{name} {numpy_rate / rate:.2f}x slower than numpy "
+                          f"(<= 2x: {'met' if numpy_rate / rate <= 2 else 'NOT met'})"
+                          for (envs, name), rate in rates.items()
+                          if envs == 4096 and name.startswith(("torch (cpu", "jax (cpu"))))
 
 
 if __name__ == "__main__":

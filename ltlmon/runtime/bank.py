@@ -2,9 +2,11 @@
 
 All monitors of a :class:`MonitorBank` live in one flat table: a monitor
 state is identified by the start of its row, and a step of every monitor in
-every environment is two gathers, ``row = next[row + local letter]`` and
-``verdict = verdict_at[row]``, after projecting each environment's letter
-(a bitmask over the bank's atoms) onto each monitor's own atoms.
+every environment is a gather, ``row = next[row + local letter]``, after
+projecting each environment's letter (a bitmask over the bank's atoms) onto
+each monitor's own atoms.  The bank runs on row *codes*, ``4 * row + verdict``
+(:func:`coded_tables`): the verdict then comes with the row, a bitwise and
+instead of a second gather (which was half of a step).
 
 ``backend="numpy"`` (the default) keeps the arrays in numpy;
 ``backend="torch"`` keeps them as torch tensors on ``device`` (any torch
@@ -69,6 +71,24 @@ def bank_tables(machines: Sequence[MonitorAutomaton]) -> dict[str, Any]:
             "has_finite": np.asarray([m.finite is not None for m in machines])}
 
 
+def coded_tables(tables: dict[str, Any]) -> dict[str, Any]:
+    """:func:`bank_tables` over row codes ``4 * row + verdict``, the bank's running state:
+    ``next[code + 4 * local]`` is the code of the successor row (each row's entry repeated
+    over the four low bits, which the index carries through unchanged), ``projection``
+    holds ``4 * local`` letters, ``start`` is each monitor's initial code and
+    ``finite[code]`` the LTLf code of its row.  ``code & 3`` is the verdict,
+    ``code >> 2`` the row."""
+    import numpy as np
+
+    nxt, verdict_at = tables["next"], tables["verdict_at"]
+    index = np.int32 if 4 * len(nxt) < 2**31 else np.int64
+    target = 4 * nxt.astype(index) + verdict_at[nxt]
+    projection = tables["projection"]
+    return {"next": np.repeat(target, 4), "finite": np.repeat(tables["finite_at"], 4),
+            "projection": None if projection is None else 4 * projection.astype(index),
+            "start": 4 * tables["offset"].astype(index) + verdict_at[tables["offset"]]}
+
+
 def _machines(specs) -> list[MonitorAutomaton]:
     machines = []
     for spec in specs:
@@ -118,11 +138,17 @@ class _Numpy:
 
     def advance(self, projection, table, rows, letters, scratch):
         """``rows = table[rows + projection[letters]]`` in place (buffers reused: the
-        allocations were two thirds of a step)."""
+        allocations were two thirds of a step).  The indices are in range by construction
+        (letters checked by the caller): ``mode="wrap"`` spares numpy's buffered bounds
+        check, 20-40% of a gather."""
         local, index = scratch
-        self.np.take(projection, letters, axis=0, out=local)
+        self.np.take(projection, letters, axis=0, out=local, mode="wrap")
         self.np.add(rows, local, out=index)
-        self.np.take(table, index, out=rows)
+        self.np.take(table, index, out=rows, mode="wrap")
+
+    def verdicts(self, codes):
+        """The verdict codes (int8) carried in the low bits of row codes (a new array)."""
+        return self.np.bitwise_and(codes, 3, out=self.np.empty(codes.shape, self.np.int8), casting="unsafe")
 
     def empty_like(self, array):
         return self.np.empty_like(array)
@@ -171,6 +197,9 @@ class _Torch:
         self.torch.add(rows, local, out=index)
         self.torch.index_select(table, 0, index.view(-1), out=rows.view(-1))
 
+    def verdicts(self, codes):
+        return (codes & 3).to(self.torch.int8)
+
     def empty_like(self, array):
         return self.torch.empty_like(array)
 
@@ -201,37 +230,41 @@ class MonitorBank:
         self.atoms: tuple[str, ...] = tables["atoms"]
         self.num_envs = num_envs
         self.encoder = LetterEncoder(self.atoms)
-        self._next = xp.const(tables["next"])
+        coded = coded_tables(tables)
+        self._next = xp.const(coded["next"])        # the step's table, over row codes
+        self._finite_of = xp.const(coded["finite"])
+        self._start = xp.const(coded["start"])
+        # per row start, uncoded (VectorCostModel.step_from reads them)
         self._verdict_at = xp.const(tables["verdict_at"])
         self._finite_at = xp.const(tables["finite_at"])
         self._offset = xp.const(tables["offset"])
         self._width = xp.const(tables["width"])
         self._has_finite = tables["has_finite"]
         self._positions = tables["positions"]
-        self._projection = None if tables["projection"] is None else xp.const(tables["projection"])
+        self._projection = None if coded["projection"] is None else xp.const(coded["projection"])
         self._monitor_index = xp.const(np.arange(len(machines), dtype=np.int64))  # column of projection
         self.num_states = np.asarray([m.num_states() for m in machines], dtype=np.int64)
-        self._rows = xp.zeros((num_envs, len(machines)), self._offset) + self._offset
+        self._codes = xp.zeros((num_envs, len(machines)), self._start) + self._start
         self._fresh = xp.const(np.ones((num_envs, len(machines)), dtype=bool))  # nothing read yet
         self._some_fresh = True  # whether _fresh may hold a True (step clears it only then)
         self._limit = 1 << len(self.atoms)
-        self._scratch = (xp.empty_like(self._rows), xp.empty_like(self._rows))
+        self._scratch = (xp.empty_like(self._codes), xp.empty_like(self._codes))
 
     def reset(self, mask=None) -> None:
         """Reset all environments, or those where the boolean ``mask`` is true."""
         if mask is None:
-            self._rows[:] = self._offset
+            self._codes[:] = self._start
             self._fresh[:] = True
         else:
             mask = self._xp.mask(mask, self.num_envs)
-            self._rows[mask] = self._offset
+            self._codes[mask] = self._start
             self._fresh[mask] = True
         self._some_fresh = True
 
     def restart(self, which) -> None:
         """Put single monitors back to their initial state: ``which`` is a
         boolean array of shape ``(num_envs, num_monitors)``."""
-        self._rows = self._xp.where(which, self._offset, self._rows)
+        self._codes = self._xp.where(which, self._start, self._codes)
         self._fresh |= which
         self._some_fresh = True
 
@@ -249,18 +282,18 @@ class MonitorBank:
         nothing (:meth:`finish` is the checked version)."""
         selected = self._xp.mask(mask, self.num_envs)
         judged = selected[:, None] & ~self._fresh
-        codes = self._xp.gather(self._finite_at, self._rows)
+        codes = self._xp.gather(self._finite_of, self._codes)
         return self._xp.where(judged, codes, codes * 0)
 
     @property
     def states(self):
         """Local state numbers, shape ``(num_envs, num_monitors)``."""
-        return (self._rows - self._offset) // self._width
+        return ((self._codes >> 2) - self._offset) // self._width
 
     @property
     def verdicts(self):
         """Verdict codes, shape ``(num_envs, num_monitors)``."""
-        return self._xp.gather(self._verdict_at, self._rows)
+        return self._xp.verdicts(self._codes)
 
     def encode(self, letters: Sequence[Letter]):
         """Bitmasks over :attr:`atoms` for one letter per environment (sets of true
@@ -284,15 +317,15 @@ class MonitorBank:
         if check and self.num_envs and (int(letters.min()) < 0 or int(letters.max()) >= self._limit):
             raise LetterError(f"letter bitmasks must lie in [0, {self._limit})")
         if self._projection is not None:
-            self._xp.advance(self._projection, self._next, self._rows, letters, self._scratch)
+            self._xp.advance(self._projection, self._next, self._codes, letters, self._scratch)
         else:
-            local = self._stack([project_letters(letters, p) for p in self._positions])
-            self._rows = self._xp.gather(self._next, self._rows + local.to(self._rows.dtype)
-                                         if self.backend == "torch" else self._rows + local)
+            local = 4 * self._stack([project_letters(letters, p) for p in self._positions])
+            self._codes = self._xp.gather(self._next, self._codes + local.to(self._codes.dtype)
+                                          if self.backend == "torch" else self._codes + local)
         if self._some_fresh:
             self._fresh[:] = False
             self._some_fresh = False
-        return self._xp.gather(self._verdict_at, self._rows)
+        return self._xp.verdicts(self._codes)
 
     def successors(self, states, letters):
         """Where every monitor goes from ``states`` (local state numbers, shape
@@ -313,12 +346,13 @@ class MonitorBank:
         if len(letters) != len(states):
             raise ValueError(f"{len(states)} state rows but {len(letters)} letters")
         rows = self._offset + states * self._width
+        codes = 4 * rows + self._verdict_at[rows]
         if self._projection is not None:
             local = self._xp.gather(self._projection, letters[:, None] * len(self.machines) + self._monitor_index)
         else:
-            local = self._stack([project_letters(letters, p) for p in self._positions])
-        rows = self._xp.gather(self._next, rows + local)
-        return (rows - self._offset) // self._width, self._xp.gather(self._verdict_at, rows)
+            local = 4 * self._stack([project_letters(letters, p) for p in self._positions])
+        codes = self._xp.gather(self._next, codes + local)
+        return ((codes >> 2) - self._offset) // self._width, self._xp.verdicts(codes)
 
     def _stack(self, columns):
         if self.backend == "torch":
@@ -347,5 +381,5 @@ class MonitorBank:
             pairs = [tuple(map(int, p)) for p in np.argwhere(self._xp.host(empty))[:5]]
             raise EmptyTraceError(f"finish() on empty traces (env, monitor) {pairs}: "
                                   "LTLf has no verdict on the empty trace")
-        codes = self._xp.gather(self._finite_at, self._rows)
+        codes = self._xp.gather(self._finite_of, self._codes)
         return self._xp.where(selected[:, None], codes, codes * 0)

@@ -26,16 +26,18 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .bank import _machines, bank_tables
+from .bank import _machines, bank_tables, coded_tables
 from .costs import Rule, compile_rules
 
 
 class Tables(NamedTuple):
-    """A bank's flat tables on the device (see :func:`ltlmon.runtime.bank.bank_tables`)."""
+    """A bank's flat tables on the device, over row codes ``4 * row + verdict`` as
+    :class:`~ltlmon.MonitorBank` runs them (:func:`ltlmon.runtime.bank.coded_tables`):
+    a step is one gather, the verdict is ``code & 3``."""
 
     next: Any
-    verdict_at: Any
-    finite_at: Any
+    finite: Any
+    start: Any
     offset: Any
     width: Any
     projection: Any
@@ -51,7 +53,7 @@ class Costs(NamedTuple):
 
 
 class Carry(NamedTuple):
-    """The running state of a cost bank: monitor rows, and per (env, rule) whether
+    """The running state of a cost bank: monitor row codes, and per (env, rule) whether
     it is violated (for "stay" rules), was charged since reset, read no letter yet."""
 
     rows: Any
@@ -75,14 +77,15 @@ def _to_device(t: dict[str, Any]) -> Tables:
     if t["projection"] is None:
         raise ValueError(f"the JAX bank projects letters by table: at most 16 atoms, not {len(t['atoms'])}")
     jnp = _jnp()
-    return Tables(*(jnp.asarray(t[k]) for k in ("next", "verdict_at", "finite_at", "offset", "width",
-                                                 "projection")))
+    coded = coded_tables(t)
+    return Tables(jnp.asarray(coded["next"]), jnp.asarray(coded["finite"]), jnp.asarray(coded["start"]),
+                  jnp.asarray(t["offset"]), jnp.asarray(t["width"]), jnp.asarray(coded["projection"]))
 
 
 def initial_rows(t: Tables, num_envs: int):
-    """Every monitor of every environment in its initial state."""
+    """Every monitor of every environment in its initial state (row codes)."""
     jnp = _jnp()
-    return jnp.broadcast_to(t.offset, (num_envs, t.offset.shape[0]))
+    return jnp.broadcast_to(t.start, (num_envs, t.start.shape[0]))
 
 
 def pack(labels):
@@ -93,19 +96,20 @@ def pack(labels):
 
 def step(t: Tables, rows, letters):
     """``(rows, verdicts)`` after one letter per environment (bitmasks ``[envs]`` or
-    bool labels ``[envs, atoms]``); verdict codes 0 undecided, 1 satisfied, 2 violated."""
+    bool labels ``[envs, atoms]``); ``rows`` are row codes (:func:`states` decodes them),
+    verdict codes (int8) 0 undecided, 1 satisfied, 2 violated."""
     jnp = _jnp()
     if letters.ndim == 2:
         letters = pack(letters)
     # take with mode="clip": no bounds handling in the gather (the fastest form on the
     # CPU); letters are not checked inside a compiled step: they must lie in range
     rows = jnp.take(t.next, rows + jnp.take(t.projection, letters, axis=0, mode="clip"), mode="clip")
-    return rows, jnp.take(t.verdict_at, rows, mode="clip")
+    return rows, (rows & 3).astype(jnp.int8)
 
 
 def states(t: Tables, rows):
     """Each monitor's local state number (as :attr:`MonitorBank.states`)."""
-    return (rows - t.offset) // t.width
+    return ((rows >> 2) - t.offset) // t.width
 
 
 def cost_tables(rules: Sequence[Rule]) -> tuple[Tables, Costs]:
@@ -131,7 +135,7 @@ def cost_reset(t: Tables, carry: Carry, mask) -> Carry:
     """A fresh episode in the environments where the bool ``mask`` ``[envs]`` is true."""
     m = mask[:, None]
     jnp = _jnp()
-    return Carry(jnp.where(m, t.offset, carry.rows), carry.was_violated & ~m, carry.charged & ~m, carry.fresh | m)
+    return Carry(jnp.where(m, t.start, carry.rows), carry.was_violated & ~m, carry.charged & ~m, carry.fresh | m)
 
 
 def cost_step(t: Tables, c: Costs, carry: Carry, letters) -> tuple[Carry, tuple[Any, Any, Any]]:
@@ -143,7 +147,7 @@ def cost_step(t: Tables, c: Costs, carry: Carry, letters) -> tuple[Carry, tuple[
     events = violated & ~carry.was_violated
     costs = events * c.weight + (verdicts == 0) * c.pending
     restart = events & c.reset_on_violation
-    rows = jnp.where(restart, t.offset, rows)
+    rows = jnp.where(restart, t.start, rows)
     was_violated = (carry.was_violated | violated) & ~c.reset_on_violation
     return Carry(rows, was_violated, carry.charged | events, restart), (costs, events, verdicts)
 
@@ -154,6 +158,6 @@ def cost_finish(t: Tables, c: Costs, carry: Carry) -> tuple[Any, Any, Any]:
     violation of it was charged since reset; LTLf codes 1 satisfied, 2 violated, 0
     none (a monitor that read no letter since its restart, or no LTLf output)."""
     jnp = _jnp()
-    codes = jnp.where(carry.fresh, 0, jnp.take(t.finite_at, carry.rows, mode="clip")).astype(jnp.int8)
+    codes = jnp.where(carry.fresh, 0, jnp.take(t.finite, carry.rows, mode="clip")).astype(jnp.int8)
     charged = c.charge_at_end & ~carry.charged & (codes == 2)
     return charged * c.weight, charged, codes
