@@ -27,31 +27,7 @@ import numpy as np
 
 from ltlmon import VectorCostModel
 
-
-@dataclass(frozen=True)
-class StateLayout:
-    """Where the monitors' one-hot states sit in a flat observation: after ``env_size``
-    entries of the environment's own, one block of ``sizes[k]`` entries per rule."""
-
-    env_size: int
-    sizes: tuple[int, ...]
-
-    @property
-    def offsets(self) -> np.ndarray:
-        """Column of each rule's block."""
-        return self.env_size + np.cumsum((0,) + self.sizes[:-1])
-
-    def states(self, obs: np.ndarray) -> np.ndarray:
-        """Each row's monitor states, shape ``(n, rules)``, read off the one-hot blocks."""
-        return np.stack([obs[:, o:o + n].argmax(axis=1) for o, n in zip(self.offsets, self.sizes)], axis=1)
-
-    def with_state(self, obs: np.ndarray, rule: int, states: np.ndarray) -> np.ndarray:
-        """A copy of ``obs`` whose block of ``rule`` is the one-hot of ``states`` (one per row)."""
-        out = obs.copy()
-        start = int(self.offsets[rule])
-        out[:, start:start + self.sizes[rule]] = 0.0
-        out[np.arange(len(obs)), start + states] = 1.0
-        return out
+from .env_chain import StateLayout
 
 
 @dataclass

@@ -5,7 +5,7 @@ environment's (normalised) observation; an MLP then sees them as a handful of
 0/1 entries among dozens of others, and the probes of ``results/`` found
 policies that ignore them.  :class:`AutomatonStateExtractor` is an SB3
 features extractor that separates the two parts (the layout of
-:class:`~ltlmon_rl.algos.counterfactual.StateLayout`) and gives the monitor
+:class:`~ltlmon_rl.algos.env_chain.StateLayout`) and gives the monitor
 state a learned role of its own:
 
 * ``"embed"``: each rule's state picks a learned vector (an embedding table of

@@ -56,7 +56,8 @@ from torch import nn
 
 from .dual import dual_step
 from .features import extractor_kwargs
-from .counterfactual import CounterfactualRows, StateLayout, counterfactual_rows
+from .counterfactual import CounterfactualRows, counterfactual_rows
+from .env_chain import StateLayout, cost_wrapper_of, observed_layout, rules_of_env
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange, gae, mixed_advantage
 from .state import write_state
 
@@ -254,7 +255,8 @@ class PPOLagrangian(PPO):
                 raise ValueError("cost_critic given twice, as an argument and in policy_kwargs, "
                                  "with different values")
             if env is not None and automaton_features != "onehot":
-                policy_kwargs.update(extractor_kwargs(automaton_features, *observed_layout(env)))
+                layout = observed_layout(env)
+                policy_kwargs.update(extractor_kwargs(automaton_features, layout.env_size, layout.sizes))
             kwargs["policy_kwargs"] = policy_kwargs
             gamma = kwargs.get("gamma", 0.99)
             lam = kwargs.get("gae_lambda", 0.95)
@@ -294,8 +296,7 @@ class PPOLagrangian(PPO):
 
     def state_layout(self) -> StateLayout:
         """Where the cost wrapper's one-hot monitor states sit in the observation."""
-        sizes = tuple(self._cost_wrapper.monitor_sizes)
-        return StateLayout(int(self.observation_space.shape[0]) - sum(sizes), sizes)
+        return observed_layout(self.env)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, others = super()._get_torch_save_params()
@@ -455,51 +456,3 @@ def _check_observation_space(space: spaces.Space) -> None:
     if not isinstance(space, spaces.Box):
         raise ValueError(f"PPOLagrangian trains an MLP on Box observations, not {space}; wrap the "
                          "environment in gymnasium.wrappers.FlattenObservation first")
-
-
-def cost_wrapper_of(env: Any):
-    """The :class:`~ltlmon_rl.VecLTLCostWrapper` in ``env``'s VecEnv chain, or None."""
-    layer = env
-    while layer is not None:
-        if getattr(type(layer), "is_ltl_cost_wrapper", False):
-            return layer
-        layer = getattr(layer, "venv", None)
-    return None
-
-
-def observed_layout(env: Any) -> tuple[int, tuple[int, ...]]:
-    """``(env_size, monitor sizes)`` of the observations of ``env``, whose cost wrapper (a
-    :class:`~ltlmon_rl.VecLTLCostWrapper` in a VecEnv chain, or a
-    :class:`~ltlmon_rl.LTLCostWrapper` in each sub-env) appends the monitors' one-hot states."""
-    wrapper = cost_wrapper_of(env)
-    if wrapper is not None:
-        observed, sizes = wrapper.observe_automaton, tuple(wrapper.monitor_sizes)
-    else:
-        try:
-            if hasattr(env, "get_attr"):
-                observed, sizes = env.get_attr("observe_automaton")[0], env.get_attr("monitor_sizes")[0]
-            else:
-                observed, sizes = env.get_wrapper_attr("observe_automaton"), env.get_wrapper_attr("monitor_sizes")
-        except AttributeError:
-            observed, sizes = False, ()
-        sizes = tuple(sizes)
-    if not observed:
-        raise ValueError("automaton_features other than 'onehot' read the monitors' states from the "
-                         "observation: observe the automaton (the method's default for ppo-ltl, "
-                         "observe_automaton = true otherwise)")
-    return int(env.observation_space.shape[0]) - sum(sizes), sizes
-
-
-def rules_of_env(env: Any):
-    """The rules of the cost wrapper around ``env``: a :class:`~ltlmon_rl.VecLTLCostWrapper`
-    in a VecEnv chain, or a :class:`~ltlmon_rl.LTLCostWrapper` in each sub-env or gymnasium env."""
-    wrapper = cost_wrapper_of(env)
-    if wrapper is not None:
-        return tuple(wrapper.rules)
-    try:
-        if hasattr(env, "get_attr"):
-            return tuple(env.get_attr("rules")[0])
-        return tuple(env.get_wrapper_attr("rules"))
-    except AttributeError:
-        raise ValueError("PPOLagrangian needs environments wrapped in ltlmon_rl.LTLCostWrapper or "
-                         "ltlmon_rl.VecLTLCostWrapper, or rules=...") from None

@@ -44,10 +44,9 @@ from stable_baselines3.common.vec_env import unwrap_vec_normalize
 from torch import nn
 from torch.nn import functional as F
 
-from .counterfactual import StateLayout
 from .dual import dual_step
 from .lagrange import DEFAULT_LAMBDA_LR, make_lagrange
-from .ppo_lagrangian import cost_wrapper_of, rules_of_env
+from .env_chain import StateLayout, cost_wrapper_of, observed_layout, rules_of_env
 from .state import write_state
 
 
@@ -228,9 +227,8 @@ class SACLagrangian(SAC):
             if not wrapper.observe_automaton or wrapper.memoryless:
                 raise ValueError("counterfactual_costs replays the monitors from other states: it needs "
                                  "observe_automaton=True and the monitors' own costs (not memoryless)")
-            sizes = tuple(wrapper.monitor_sizes)
-            layout = StateLayout(int(self.observation_space.shape[0]) - sum(sizes), sizes)
-            self.replay_buffer.enable_counterfactual(wrapper.model, layout, self.counterfactual_fraction, self.seed)
+            self.replay_buffer.enable_counterfactual(wrapper.model, observed_layout(self.env),
+                                                     self.counterfactual_fraction, self.seed)
         return super()._setup_learn(*args, **kwargs)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:

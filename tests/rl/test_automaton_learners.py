@@ -10,7 +10,8 @@ pytest.importorskip("stable_baselines3")
 torch = pytest.importorskip("torch")
 
 from ltlmon import Rule, VectorCostModel  # noqa: E402
-from ltlmon_rl.algos.counterfactual import StateLayout, counterfactual_rows  # noqa: E402
+from ltlmon_rl.algos.counterfactual import counterfactual_rows  # noqa: E402
+from ltlmon_rl.algos.env_chain import StateLayout  # noqa: E402
 from ltlmon_rl.algos.features import AutomatonStateExtractor, extractor_kwargs  # noqa: E402
 from ltlmon_rl.runs.config import RunConfig  # noqa: E402
 from ltlmon_rl.runs.evaluation import evaluate, format_table  # noqa: E402
