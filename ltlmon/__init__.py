@@ -21,6 +21,7 @@ from .algorithms.monitor import MonitorAutomaton, Verdict, monitor_automaton, mo
 from .algorithms.translate import translate
 from .automata.automaton import Automaton, Edge
 from .automata.dfa import DFA
+from .automata.explore import DEFAULT_STATE_BUDGET, state_budget
 from .automata.guards import Alphabet
 from .errors import (
     EmptyTraceError,
@@ -55,7 +56,8 @@ __all__ = [
     "Formula", "parse", "as_formula", "simplify", "nnf", "negate", "holds", "holds_finite",
     # automata and constructions
     "Alphabet", "Automaton", "Edge", "DFA", "MonitorAutomaton", "Verdict", "translate", "monitor_automaton",
-    "monitor_from_automaton", "classify", "Classification", "reach_avoid", "ReachAvoid",
+    "monitor_from_automaton", "classify", "Classification", "reach_avoid", "ReachAvoid", "state_budget",
+    "DEFAULT_STATE_BUDGET",
     # input and output
     "read_hoa", "read_hoa_all", "from_json", "render", "read_text",
     # run time

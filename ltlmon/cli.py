@@ -21,6 +21,7 @@ from .algorithms.decompose import reach_avoid
 from .algorithms.hierarchy import classify
 from .algorithms.monitor import monitor_automaton
 from .algorithms.translate import TYPES, translate
+from .automata.explore import DEFAULT_STATE_BUDGET, state_budget
 from .errors import LTLError, LTLSyntaxError, TranslationError
 from .io import render, to_dot, to_json
 from .io.textfile import MAX_FILE, read_lines, read_raw_lines
@@ -62,9 +63,8 @@ def _translating(item: Item, build: Callable[[], T]) -> T:
     try:
         return build()
     except TranslationError as err:
-        if item.where is None:
-            raise
-        raise type(err)(f"{item.where}: cannot translate the formula: {err}") from None
+        where = item.where if item.where is not None else f"formula {item.label!r}"
+        raise type(err)(f"{where}: cannot translate the formula: {err}") from None
 
 
 def plural(count: int, word: str) -> str:
@@ -112,6 +112,23 @@ def _add_inputs(p: argparse.ArgumentParser) -> None:
     p.add_argument("-f", "--formula", action="append", metavar="FORMULA", help="a formula (repeatable)")
     p.add_argument("-F", "--file", action="append", metavar="FILE",
                    help="a file with one formula per line ('-' for stdin; # starts a comment)")
+    _add_budget(p)
+
+
+def _add_budget(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--max-states", type=_budget_arg, default=DEFAULT_STATE_BUDGET, metavar="N",
+                   help=f"the most states one construction may build (default {DEFAULT_STATE_BUDGET}; "
+                        "0: no budget)")
+
+
+def _budget_arg(text: str) -> int | None:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of states: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a state budget is 0 (none) or positive, not {value}")
+    return value or None
 
 
 # -- building --------------------------------------------------------------------
@@ -295,6 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-v", "--verbose", action="store_true", help="print the verdicts after every step")
     p.add_argument("--missing-as-false", action="store_true",
                    help="atoms missing from an object line are false instead of an error")
+    _add_budget(p)
     p.set_defaults(run=cmd_check)
 
     p = sub.add_parser("draw", help="draw an automaton (svg, png or dot)",
@@ -331,7 +349,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        with state_budget(args.max_states):
+            return args.run(args)
     except LTLError as err:
         print(f"ltlmon: error: {err}", file=sys.stderr)
         return 2

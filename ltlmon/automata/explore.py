@@ -12,24 +12,61 @@ monitor construction, degeneralisation and the LDBA construction.
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Generic, TypeVar
 
 from ..errors import TooLarge
 
 K = TypeVar("K", bound=Hashable)
 
+DEFAULT_STATE_BUDGET = 100_000
+"""The most states any one construction may build unless :func:`state_budget` says
+otherwise.  Some formulas need exponentially many (``G(a -> X[n] b)`` remembers the last
+``n`` letters' ``a``: ``2**n`` monitor states, 65,537 at n = 16 in about a minute); past the
+budget a build stops with :class:`~ltlmon.errors.TooLarge` instead of running for hours."""
+
+_budget: ContextVar[int | None] = ContextVar("state_budget", default=DEFAULT_STATE_BUDGET)
+
+
+@contextmanager
+def state_budget(states: int | None) -> Iterator[None]:
+    """Within the ``with`` block, every construction may build up to ``states`` states
+    (``None``: no budget)::
+
+        with ltlmon.state_budget(1_000_000):
+            m = ltlmon.monitor("G(a -> X[18] b)")
+    """
+    if states is not None and (not isinstance(states, int) or isinstance(states, bool) or states < 1):
+        raise ValueError(f"a state budget is a positive int or None, not {states!r}")
+    token = _budget.set(states)
+    try:
+        yield
+    finally:
+        _budget.reset(token)
+
+
+def over_budget(budget: int) -> TooLarge:
+    """The error of a construction that went past the state budget."""
+    return TooLarge(f"the automaton needs more than {budget} states, the state budget (raise it with "
+                    f"`with ltlmon.state_budget(n):`, or --max-states n on the command line)")
+
 
 class Exploration(Generic[K]):
     """States numbered in order of discovery, visited in that order.
 
     ``limit``: discovering a state beyond ``limit`` states raises
-    ``too_many(limit)`` (the initial states are always admitted).
+    ``too_many(limit)`` (the initial states are always admitted).  The state budget
+    (:func:`state_budget`) caps every exploration, those with a larger ``limit`` or none.
     """
 
     def __init__(self, initial: Iterable[K] = (), limit: int | None = None,
                  too_many: Callable[[int], Exception] | None = None):
         self.index: dict[K, int] = {}
         self.keys: list[K] = []
+        budget = _budget.get()
+        if budget is not None and (limit is None or budget < limit):
+            limit, too_many = budget, over_budget
         self.limit = limit
         self.too_many = too_many
         for key in initial:
