@@ -72,3 +72,17 @@ def mixed_formulas(atoms: tuple[str, ...] = ATOM_POOL, max_size: int = 16) -> st
         return st.one_of(unary, binary)
 
     return st.recursive(leaves, extend, max_leaves=5).filter(lambda f: f.has_past and f.size <= max_size)
+
+
+def seeded_formula(rnd, atoms: tuple[str, ...], unary, binary, depth: int, unary_share: float) -> fm.Formula:
+    """A random formula drawn from ``rnd`` (a ``random.Random``), reproducible by its seed
+    alone, for the oracle tests that run without hypothesis: below ``depth`` levels of
+    ``unary`` (a share ``unary_share`` of the inner nodes) and ``binary`` operator
+    constructors, leaves are the ``atoms`` (three times as likely as each constant)."""
+    def draw(level: int) -> fm.Formula:
+        if level == 0 or rnd.random() < 0.2:
+            return rnd.choice([fm.Atom(a) for a in atoms] * 3 + [fm.TRUE, fm.FALSE])
+        if rnd.random() < unary_share:
+            return rnd.choice(unary)(draw(level - 1))
+        return rnd.choice(binary)(draw(level - 1), draw(level - 1))
+    return draw(depth)

@@ -21,7 +21,7 @@ from mona_oracle import (
     run_mona,
     to_ltlf2dfa,
 )
-from strategies import formula_with_atoms
+from strategies import formula_with_atoms, seeded_formula
 
 pytestmark = pytest.mark.skipif(not mona_available(),
                                 reason="needs MONA (apt-get install mona) and ltlf2dfa (pip install ltlf2dfa)")
@@ -99,15 +99,8 @@ def test_random_formulas_from_a_fixed_seed_agree():
     ops1 = (fm.Not, fm.X, fm.F, fm.G)
     ops2 = (fm.And, fm.Or, fm.Xor, fm.Implies, fm.Equiv, fm.U, fm.R, fm.W, fm.M)
 
-    def draw(depth):
-        if depth == 0 or rnd.random() < 0.2:
-            return rnd.choice([fm.Atom(a) for a in atoms] * 3 + [fm.TRUE, fm.FALSE])
-        if rnd.random() < 0.4:
-            return rnd.choice(ops1)(draw(depth - 1))
-        return rnd.choice(ops2)(draw(depth - 1), draw(depth - 1))
-
     for _ in range(30):
-        f = draw(4)
+        f = seeded_formula(rnd, atoms, ops1, ops2, depth=4, unary_share=0.4)
         check(f, all_traces(f.atoms(), 3))
 
 

@@ -48,7 +48,7 @@ import ltlmon
 from ltlmon import Verdict, holds_finite, parse, translate
 from ltlmon.logic import formula as fm
 from mona_oracle import at_last_position, is_pure_past, mona_available, mona_ppltl_dfa, to_ppltl
-from strategies import past_formulas
+from strategies import past_formulas, seeded_formula
 
 needs_mona = pytest.mark.skipif(not mona_available(),
                                 reason="needs MONA (apt-get install mona) and ltlf2dfa (pip install ltlf2dfa)")
@@ -143,15 +143,8 @@ def test_random_past_formulas_from_a_fixed_seed_match_mona():
     unary = (fm.Not, fm.Y, fm.Z, fm.O, fm.H)
     binary = (fm.And, fm.Or, fm.Xor, fm.Implies, fm.Equiv, fm.S, fm.T)
 
-    def draw(depth):
-        if depth == 0 or rnd.random() < 0.2:
-            return rnd.choice([fm.Atom(a) for a in ATOMS] * 3 + [fm.TRUE, fm.FALSE])
-        if rnd.random() < 0.45:
-            return rnd.choice(unary)(draw(depth - 1))
-        return rnd.choice(binary)(draw(depth - 1), draw(depth - 1))
-
     for _ in range(25):
-        f = draw(4)
+        f = seeded_formula(rnd, ATOMS, unary, binary, depth=4, unary_share=0.45)
         compare_with_mona(f, rnd, random_traces(f.atoms(), rnd, count=60))
 
 
