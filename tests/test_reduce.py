@@ -10,9 +10,11 @@ from hypothesis import strategies as st
 from ltlmon import Automaton, translate
 from ltlmon.algorithms import reduce
 from ltlmon.algorithms.reduce import (SIMULATION_ROUNDS, _bisimulation, _quotient, _transient_depth,
-                                      direct_simulation, simulation_reduce)
+                                      backward_reduce, backward_simulation, direct_simulation,
+                                      simulation_reduce)
 from ltlmon.algorithms.wdba import weak_dba
 from ltlmon.automata.automaton import Edge
+from ltlmon.automata.guards import Alphabet
 from strategies import formulas, lassos
 
 
@@ -225,3 +227,131 @@ def test_a_kept_simulation_is_handed_out_as_a_copy():
     again = Automaton(aut.alphabet, [list(out) for out in aut.edges], initial=aut.initial,
                       num_sets=aut.num_sets, state_based=aut.state_based)
     assert direct_simulation(again, relaxed=False) == expected
+
+
+def reference_backward_simulation(aut: Automaton) -> list[set[int]]:
+    """Backward simulation by its definition, letter by letter, as a naive greatest
+    fixpoint: ``r`` in ``sim[q]`` when ``q`` is not initial or ``r`` is, and every edge
+    into ``q`` is matched on each of its letters by an edge into ``r`` with at least its
+    marks from a state that backward-simulates its source."""
+    letters = range(1 << len(aut.atoms))
+    into: list[list[tuple[int, Edge]]] = [[] for _ in aut.states()]
+    for p, out in enumerate(aut.edges):
+        for e in out:
+            into[e.dst].append((p, e))
+    sim = [{r for r in aut.states() if q != aut.initial or r == aut.initial} for q in aut.states()]
+    changed = True
+    while changed:
+        changed = False
+        for q in aut.states():
+            for r in list(sim[q]):
+                ok = all(any(letter in f.guard and not e.marks & ~f.marks and s in sim[p] for s, f in into[r])
+                         for p, e in into[q] for letter in letters if letter in e.guard)
+                if not ok:
+                    sim[q].discard(r)
+                    changed = True
+    return sim
+
+
+def _raw_tableaux(f) -> list[Automaton]:
+    """Both tableau variants of ``f``, pruned, unreduced: where simulations find most."""
+    from ltlmon.algorithms.reduce import prune
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.simplify import simplify
+
+    return [prune(tableau_tgba(simplify(f), merge_successors=merge)) for merge in (True, False)]
+
+
+@settings(max_examples=150, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12))
+def test_backward_simulation_is_the_definition(f):
+    for aut in _raw_tableaux(f):
+        assert backward_simulation(aut) == reference_backward_simulation(aut)
+
+
+@settings(max_examples=150, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12), st.lists(lassos(("p0", "p1", "p2")), min_size=6, max_size=6))
+def test_backward_reduce_keeps_the_language(f, ws):
+    """The quotient adds no word (its product with the negation's tableau is empty:
+    exact) and loses none of the sampled lassos (against the formula's semantics)."""
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    negation = tableau_tgba(negate(simplify(f)), merge_successors=False)
+    for aut in _raw_tableaux(f):
+        reduced = backward_reduce(aut)
+        assert reduced.num_states() <= aut.num_states()
+        if reduced.num_states() == 1 and not reduced.edges[0]:
+            continue                # the empty language: nothing to intersect
+        reduced = Automaton(negation.alphabet, reduced.edges, initial=reduced.initial,
+                            num_sets=reduced.num_sets) if reduced.alphabet != negation.alphabet else reduced
+        assert product(reduced, negation).is_empty(), str(f)
+        for prefix, loop in ws:
+            assert reduced.accepts(prefix, loop) == holds(f, prefix, loop), (str(f), prefix, loop)
+
+
+def test_backward_reduce_merges_states_with_the_same_past():
+    """0 -a-> 1 and 0 -a-> 2, then 1 -b-> 3 and 2 -c-> 3, with 3 accepting anything:
+    1 and 2 are entered on the same letters from the same state, so they merge
+    (their futures differ: direct simulation keeps them apart); the language stays
+    a & X(b | c)."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    true = a | ~a
+    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a, 0)], [Edge(3, b, 0)], [Edge(3, c, 0)],
+                               [Edge(3, true, 1)]])
+    sim = direct_simulation(aut, relaxed=False)
+    assert 2 not in sim[1] and 1 not in sim[2]
+    reduced = backward_reduce(aut)
+    assert reduced.num_states() == 3
+    for prefix, loop, accepted in [([{"a"}, {"b"}], [set()], True), ([{"a"}, {"c"}], [set()], True),
+                                   ([{"a"}], [set()], False), ([{"b"}, {"b"}], [set()], False)]:
+        assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop) == accepted
+
+
+def _ab_automaton(rows: list[list[tuple[int, str, int]]]) -> Automaton:
+    """An automaton over a, b, c from rows of (target, atom, marks)."""
+    alphabet = Alphabet(("a", "b", "c"))
+    return Automaton(alphabet, [[Edge(t, alphabet.literal(x), m) for t, x, m in row] for row in rows])
+
+
+@pytest.mark.parametrize("rows, pair, word", [
+    # 0 and 1 have the same entries (a from 0), but only 0 is entered by the empty
+    # prefix: merged, b would be read first
+    ([[(0, "a", 0), (1, "a", 0)], [(2, "b", 0)], [(2, "b", 1)]], (1, 0), ([{"b"}], [{"b"}])),
+    # 1 and 2 are entered on a from 0, only 1 by a marked edge: merged, (a c)^ω would
+    # be accepted
+    ([[(1, "a", 1), (2, "a", 0)], [(0, "b", 0)], [(0, "c", 0)]], (2, 1), ([], [{"a"}, {"c"}])),
+])
+def test_backward_reduce_keeps_the_initial_state_and_the_marks_apart(rows, pair, word):
+    aut = _ab_automaton(rows)
+    q, r = pair
+    sim = backward_simulation(aut)
+    assert r in sim[q] and q not in sim[r]          # r backward-simulates q, not conversely
+    reduced = backward_reduce(aut)
+    assert reduced.num_states() == aut.num_states()
+    assert not aut.accepts(*word) and not reduced.accepts(*word)
+
+
+def test_backward_reduce_leaves_deterministic_automata_as_they_are():
+    """A prefix has one run in a deterministic automaton: only q backward-simulates q."""
+    aut = weak_dba(translate("G(a -> X b) & F c", "tgba")).to_automaton()
+    assert aut.is_deterministic()
+    assert backward_simulation(aut) == [{q} for q in aut.states()]
+    assert backward_reduce(aut) is aut
+
+
+@pytest.mark.parametrize("text, states", [
+    # Spot's genltl: sejk-f (n = 2) and kr-n (n = 1) and the dac pattern 44: Spot's
+    # sizes (direct simulation alone left 11, 10 and 12)
+    ("GFa2 U G(GFa1 U G(GFa0 U XXb))", 10),
+    ("c & X(a1 | b1 | d) & G((a1 | b1) -> X(c & X(a1 | b1 | d | Gc))) & (!d U (d & X((a1 | b1) & XGc))) & "
+     "F(c & X(!c & (((a1 & F(d & Fa1)) | (b1 & F(d & Fb1))) U c))) & G((c | d) -> !(a1 | b1)) & G(c -> !d) & "
+     "G(a1 -> !b1)", 9),
+    ("G((p0 & Fp1) -> (((p2 & X(!p1 U p3)) -> X(!p1 U (p3 & Fp4))) U p1))", 10),
+])
+def test_backward_simulation_brings_tgbas_to_spot_s_size(text, states):
+    assert translate(text, "tgba").num_states() == states

@@ -21,7 +21,7 @@ from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
 from .product import product
-from .reduce import SIMULATION_SMALL, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
+from .reduce import SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -64,7 +64,10 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         # (the breakpoint construction degeneralises them itself).
         # (only those smaller than every TBA: on the benchmark set the others
         # never gave the smallest LDBA).
-        tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet)  # more inputs, smaller LDBAs
+        # (without backward simulation: its merges make the TGBAs less deterministic, and
+        # on the literature set never gave a smaller LDBA: 647 -> 652 states)
+        tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet,
+                                  backward=False)  # more inputs, smaller LDBAs
         fewest = min(a.num_states() for a in tbas)
         inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
@@ -92,16 +95,17 @@ def _distinct(automata: list[Automaton]) -> list[Automaton]:
     return kept
 
 
-def _candidates(f: Formula, type: str, every_variant: bool = False,
-                alphabet: Alphabet | None = None) -> tuple[list[Automaton], list[Automaton]]:
+def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Alphabet | None = None,
+                backward: bool = True) -> tuple[list[Automaton], list[Automaton]]:
     """Correct automata of the requested type from the construction variants
     (the minimal WDBA, when there is one, first: preferred on ties), and the
     reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
     variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`).
-    ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s)."""
+    ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s).
+    ``backward``: reduce the TGBAs by backward simulation too (:func:`reduce_tgba`)."""
     alphabet = alphabet or Alphabet(f.atoms())
     g = simplified(f, alphabet)
-    tgbas = _tgbas(g, alphabet)
+    tgbas = _tgbas(g, alphabet, backward)
     if type == "tgba":
         candidates = list(tgbas)
     else:
@@ -165,12 +169,13 @@ def _size(aut: Automaton) -> tuple[int, int]:
 VARIANT_RATIO = 3
 
 
-def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
+def _tgbas(g: Formula, alphabet: Alphabet, backward: bool = True) -> list[Automaton]:
     """Reduced TGBAs of the NNF formula ``g`` from the two tableau variants
     (neither is always smaller).  Automata above :data:`~ltlmon.algorithms.reduce.SIMULATION_LIMIT`
     states, and the counter chains of bounded operators above
     :data:`~ltlmon.algorithms.reduce.SIMULATION_SMALL`, get no simulation
-    reductions (see :func:`~ltlmon.algorithms.reduce.simulation_reduce`)."""
+    reductions (see :func:`~ltlmon.algorithms.reduce.simulation_reduce`).
+    ``backward``: as for :func:`reduce_tgba`."""
     # The variant with separate successors first: where the merged one blows
     # up it does (((p1 R p2) R ...) R p10: 512 merged-successor states against
     # 10), and the merged one is built only up to VARIANT_RATIO times its size.
@@ -183,7 +188,7 @@ def _tgbas(g: Formula, alphabet: Alphabet) -> list[Automaton]:
     # against 319).
     variants = tableau_variants(g, alphabet, VARIANT_RATIO)
     fewest = min(a.num_states() for a in variants)
-    return [reduce_tgba(a) for a in variants if a.num_states() <= max(SIMULATION_SMALL, fewest)]
+    return [reduce_tgba(a, backward) for a in variants if a.num_states() <= max(SIMULATION_SMALL, fewest)]
 
 
 # Subset constructions beyond this many states are abandoned: a WDBA that
@@ -278,11 +283,20 @@ def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
     return merge_edges(Automaton(aut.alphabet, edges, num_sets=1))
 
 
-def reduce_tgba(aut: Automaton) -> Automaton:
-    """Prune, clean acceptance and reduce by simulation until nothing changes."""
+def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
+    """Prune, clean acceptance and reduce by direct simulation (and, with ``backward``,
+    backward simulation: :func:`~ltlmon.algorithms.reduce.backward_reduce`) until
+    nothing changes."""
     aut = cleanup_acceptance(prune(merge_edges(aut)))
     while True:
-        before = (aut.num_states(), aut.num_edges())
+        before = _size(aut)
         aut = cleanup_acceptance(simulation_reduce(aut))
-        if (aut.num_states(), aut.num_edges()) == before:
+        if _size(aut) != before:
+            continue
+        if not backward:
+            return aut
+        # backward simulation once direct simulation is done: the last round of a
+        # fixpoint then costs one backward relation, not one per round
+        aut = cleanup_acceptance(backward_reduce(aut))
+        if _size(aut) == before:
             return aut

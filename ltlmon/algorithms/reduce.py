@@ -264,7 +264,7 @@ SIMULATIONS_KEPT = 8
 
 
 def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[int]],
-                          budget: int | None = None) -> list[set[int]]:
+                          budget: int | None = None, alone: int | None = None) -> list[set[int]]:
     """:func:`direct_simulation` by refining classes of states with equal signatures
     (Spot's way), not pairs: each round gives every state the signature of its
     edges over the current classes, ``ask`` (``g & point(class of q') & down(M)``,
@@ -276,7 +276,9 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
     fixpoint per round, each a preorder of classes), so it stops where a round
     splits no class and drops no pair: the same relation, after a few rounds of
     (states + related class pairs) BDD operations, where equivalent states are many
-    (GF(a <-> X^n a)'s, kv-psi's tableaux) rather than (candidate pairs) ones."""
+    (GF(a <-> X^n a)'s, kv-psi's tableaux) rather than (candidate pairs) ones.
+    ``alone``: a state that no other state may simulate (it may simulate others):
+    the initial state of :func:`backward_simulation`'s reversed automaton."""
     n = aut.num_states()
     atoms = len(aut.alphabet.atoms)
     bits = max(1, (n - 1).bit_length())
@@ -287,6 +289,10 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
     klass = [0] * n
     above: list[set[int]] = [{0}]          # above[c]: the classes that simulate class c (c too)
     pairs = 1
+    if alone is not None and n > 1:        # class 1, {alone}, is above class 0 and below none
+        klass[alone] = 1
+        above = [{0, 1}, {1}]
+        pairs = 3
     edges = sum(len(out) for out in parts)
     if budget is not None and 2 * edges > budget:    # not even the two rounds of a fixpoint
         return [{q} for q in range(n)]
@@ -714,6 +720,81 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         return aut
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def backward_simulation(aut: Automaton, budget: int | None = None) -> list[set[int]]:
+    """``sim[q]``: the states that backward-simulate ``q`` (``q`` included).
+
+    ``r`` backward-simulates ``q`` when ``q`` is not the initial state or ``r`` is,
+    and every edge ``p -(g, M)-> q`` is matched, on each letter of ``g``, by edges
+    ``p' -(g', M')-> r`` with ``M ⊆ M'`` and ``p'`` backward-simulating ``p``: then
+    every run prefix that ends in ``q`` has a run prefix on the same word that ends
+    in ``r`` with at least its marks at every step.  This is the direct simulation
+    of the reversed automaton, with the initial state below no other at the start;
+    marks are taken as they are (a merge may close cycles through edges between
+    SCCs).  ``budget`` as for :func:`direct_simulation`."""
+    n = aut.num_states()
+    if budget is not None and _transient_depth(aut) > SIMULATION_ROUNDS:
+        return [{q} for q in range(n)]      # (as direct_simulation: a round per chain state)
+    into: list[list[Edge]] = [[] for _ in range(n)]
+    for p, out in enumerate(aut.edges):
+        for e in out:
+            into[e.dst].append(Edge(p, e.guard, e.marks))
+    reversed_aut = Automaton(aut.alphabet, into, initial=aut.initial, num_sets=aut.num_sets)
+    marks = [[e.marks for e in row] for row in into]
+    return _signature_simulation(reversed_aut, marks, marks, budget, alone=aut.initial)
+
+
+def backward_reduce(aut: Automaton) -> Automaton:
+    """Merge the states that backward-simulate each other (reverse simulation, after
+    Somenzi & Bloem, with transition marks); a merged state has all its members'
+    edges.  A run of the quotient is a run of ``aut``: by induction on its prefixes,
+    every member of the class reached has a run prefix of ``aut`` on the same word
+    with at least the quotient run's marks at each step (extend the one that ends
+    in the source of the merged edge taken), and these prefixes, a finitely
+    branching tree, hold an infinite run (König).  Direct simulation merges states
+    with equal futures, this one states with equal pasts.  ``aut`` itself when
+    nothing merges; not for state-based automata (a merged state would mix its
+    members' marks) nor above :data:`SIMULATION_LIMIT` states.  A deterministic
+    automaton is returned as it is: a word's prefix has one run there, so only
+    a state itself backward-simulates it (the bounded operators' counter
+    chains, deterministic, would pay a refinement for nothing)."""
+    n = aut.num_states()
+    if aut.state_based or n <= 1 or n > SIMULATION_LIMIT or aut.is_deterministic():
+        return aut
+    # states that backward-simulate each other are entered on the same letters: where no
+    # two are, there is no relation to compute (3 in 4 calls on the literature set)
+    entries = _entry_letters(aut)
+    others = [entries[q] for q in range(n) if q != aut.initial]
+    if len(set(others)) == len(others):
+        return aut
+    sim = backward_simulation(aut, None if n <= SIMULATION_SMALL else SIMULATION_WORK)
+    rep = [min(r for r in sim[q] if q in sim[r]) for q in range(n)]   # mutual: an equivalence
+    classes = sorted(set(rep), key=lambda c: (c != rep[aut.initial], c))
+    if len(classes) == n:
+        return aut
+    number = {c: i for i, c in enumerate(classes)}
+    rows: list[list[Edge]] = [[] for _ in classes]
+    names: list[list[str]] = [[] for _ in classes]
+    for q in range(n):
+        rows[number[rep[q]]].extend(Edge(number[rep[e.dst]], e.guard, e.marks) for e in aut.edges[q])
+        if aut.state_names is not None:
+            names[number[rep[q]]].append(aut.state_names[q])
+    # a merged state recognises the union of its members' languages
+    labels = [" | ".join(f"({x})" for x in ns) if len(ns) > 1 else ns[0] for ns in names] \
+        if aut.state_names is not None else None
+    merged = Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets,
+                       state_names=labels, name=aut.name)
+    return prune(merge_edges(merged))
+
+
+def _entry_letters(aut: Automaton) -> list:
+    """Per state, the BDD node of the letters its incoming edges read."""
+    entries = [FALSE.node] * aut.num_states()
+    for out in aut.edges:
+        for e in out:
+            entries[e.dst] = entries[e.dst] | e.guard.node
+    return entries
 
 
 def _others_guards(out: list[Edge]) -> list[Guard]:
