@@ -47,6 +47,31 @@ def test_dropping_keeps_the_language_on_every_short_lasso():
             assert aut.accepts_letters(p, loop) == holds(text, [names[x] for x in p], [names[x] for x in loop])
 
 
+@pytest.mark.parametrize("text, expected", [
+    # F over |, G over &: the operands are compared under the F (G) they distribute over
+    ("F(G p0 | GF(!p1 | (p0 & X p1)))", "GF(!p1 | (p0 & X p1))"),   # F G p0 ⊆ F GF(...)
+    ("F(a | (a & X b))", "F a"), ("G(F a & F(a | b))", "G F a"), ("F(G a | G b)", "F(G a | G b)"),
+    ("F(a & X b | b)", "F b"),   # F(a & X b) ⊆ F b, though a & X b does not imply b
+])
+def test_under_f_or_g_the_operands_are_compared_under_it(text, expected):
+    got, _ = _simplified(text)
+    assert simplify(got) == simplify(parse(expected)), str(got)
+
+
+@pytest.mark.parametrize("text", ["F(G p0 | GF(!p1 | (p0 & X p1)))", "F(a & X b | b)", "G(F a & F(a | b))"])
+def test_dropping_under_f_or_g_keeps_the_language_on_every_short_lasso(text):
+    got, alphabet = _simplified(text)
+    letters = [{a for i, a in enumerate(alphabet.atoms) if x >> i & 1} for x in range(1 << len(alphabet.atoms))]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters)]:
+            assert holds(got, prefix, loop) == holds(text, prefix, loop), (str(got), prefix, loop)
+
+
+def test_the_sejk_pattern_s_redundant_fg_costs_no_state():
+    """Spot's sejk-patterns n = 2: Spot 3 states; 4 while G p0 stayed beside GF(...)."""
+    assert translate("FG(Gp0 | F!p1 | GF(p0 & Xp1))", "tgba").num_states() == 1
+
+
 def test_formulas_too_large_are_left_alone():
     big = " & ".join(f"G(a{i} -> F b{i})" for i in range(7))     # 7 operands: above MAX_OPERANDS
     f = simplify(parse(big))

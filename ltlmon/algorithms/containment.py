@@ -1,5 +1,5 @@
-"""Containment-based simplification: operands of a top-level ``&`` or ``|`` that another
-operand makes redundant, found with automata (as Spot's simplifier does with its
+"""Containment-based simplification: operands of a top-level ``&`` or ``|`` (or of one
+under a top-level ``F`` or ``G``) that another operand makes redundant, found with automata (as Spot's simplifier does with its
 containment checks).
 
 ``A & B`` is ``B`` when ``L(B) ⊆ L(A)``, and ``A | B`` is ``B`` when ``L(A) ⊆ L(B)``.
@@ -15,6 +15,8 @@ pair (the operand is kept): each pair costs two tableaux and a product.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 from ..automata.automaton import Automaton
 from ..automata.guards import Alphabet
@@ -60,7 +62,23 @@ class _Inclusion:
 
 def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
     """``f`` without the operands of its top-level ``&`` (``|``) that another operand
-    implies (is implied by); ``f`` itself when nothing goes or it is too large to try."""
+    implies (is implied by); ``f`` itself when nothing goes or it is too large to try.
+    Under a top-level ``F`` over ``|`` (``G`` over ``&``), over which it distributes,
+    the operands are compared under it: ``F(a | b)`` is ``F b`` when ``F a ⊆ F b``
+    (the simplifier's ``F(G a | GF b)`` for ``FG a | GF b``), ``G(a & b)`` is ``G b``
+    when ``G b ⊆ G a``."""
+    if f.op == fm.F_OP and f.children[0].op == fm.OR:
+        inner = _drop(f.children[0], alphabet, fm.F)
+        return f if inner is f.children[0] else fm.F(inner)
+    if f.op == fm.G_OP and f.children[0].op == fm.AND:
+        inner = _drop(f.children[0], alphabet, fm.G)
+        return f if inner is f.children[0] else fm.G(inner)
+    return _drop(f, alphabet, None)
+
+
+def _drop(f: Formula, alphabet: Alphabet, under: Callable[[Formula], Formula] | None) -> Formula:
+    """The operands of the junction ``f`` less those another makes redundant, compared
+    as ``under(operand)`` (as they are when ``under`` is None)."""
     if f.op not in (fm.AND, fm.OR) or f.size > MAX_SIZE or len(f.children) > MAX_OPERANDS:
         return f
     inclusion = _Inclusion(alphabet)
@@ -74,6 +92,8 @@ def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
                 continue
             # A & B: drop A when B ⊆ A;  A | B: drop A when A ⊆ B
             small, large = (other, candidate) if f.op == fm.AND else (candidate, other)
+            if under is not None:
+                small, large = under(small), under(large)
             if inclusion.included(small, large):
                 kept.remove(candidate)
                 break
