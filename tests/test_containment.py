@@ -3,7 +3,7 @@
 import pytest
 
 from ltlmon import parse, translate
-from ltlmon.algorithms.containment import drop_redundant_operands, included
+from ltlmon.algorithms.containment import drop_nested_redundant_operands, drop_redundant_operands, included
 from ltlmon.automata.guards import Alphabet
 from ltlmon.logic.semantics import holds
 from ltlmon.logic.simplify import simplify
@@ -76,3 +76,22 @@ def test_formulas_too_large_are_left_alone():
     big = " & ".join(f"G(a{i} -> F b{i})" for i in range(7))     # 7 operands: above MAX_OPERANDS
     f = simplify(parse(big))
     assert drop_redundant_operands(f, Alphabet(f.atoms())) is f
+
+
+def test_a_junction_below_the_top_drops_what_another_operand_implies():
+    """``X !p1`` implies the ``U`` beside it (next, ``!p1 | p3`` holds), inside an ``X``
+    under the ``G``: dropped, and the language stays on every short lasso."""
+    f = simplify(parse("G((p0 & p1 & !p2 & Xp2) -> X(X!p1 | (p2 U (!p2 U (p2 U (!p1 | p3))))))"))
+    alphabet = Alphabet(f.atoms())
+    got = drop_nested_redundant_operands(f, alphabet)
+    assert got == simplify(parse("G(!p0 | !p1 | p2 | X(!p2 | (p2 U (!p2 U (p2 U (!p1 | p3))))))")), str(got)
+    letters = [{a for i, a in enumerate(alphabet.atoms) if x >> i & 1} for x in range(1 << len(alphabet.atoms))]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters[::3] for y in letters[::5])]:
+            assert holds(got, prefix, loop) == holds(f, prefix, loop), (prefix, loop)
+
+
+def test_the_nested_drop_brings_the_automata_to_spot_s_size():
+    text = "G((p0 & p1 & !p2 & Xp2) -> X(X!p1 | (p2 U (!p2 U (p2 U (!p1 | p3))))))"
+    assert [translate(text, t).num_states() for t in ("tgba", "tba", "buchi")] == [5, 5, 5]   # were 6, 5, 7
+

@@ -9,6 +9,9 @@ automaton, not a small one).  The syntactic rules of
 :mod:`ltlmon.logic.simplify` miss such pairs where the implication is semantic, e.g.
 ``G(a -> F b) & ((X a U b) | X(!a R (!a | !b))) = G(a -> F b)``.
 
+Junctions below the top level (:func:`drop_nested_redundant_operands`) get the same
+rule, for pairs of temporal operands where the one to drop has no atom of its own.
+
 Only formulas up to :data:`MAX_SIZE` nodes with at most :data:`MAX_OPERANDS`
 operands are tried, and a tableau above :data:`MAX_STATES` states gives up on that
 pair (the operand is kept): each pair costs two tableaux and a product.
@@ -19,13 +22,13 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..automata.automaton import Automaton
-from ..automata.guards import Alphabet
+from ..automata.guards import FALSE, Alphabet, Guard
 from ..errors import TooLarge
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.nnf import negate
 from .product import product
-from .tableau import tableau_tgba
+from .tableau import Tableau, tableau_tgba
 
 MAX_SIZE = 80
 MAX_OPERANDS = 6
@@ -44,6 +47,13 @@ class _Inclusion:
     def __init__(self, alphabet: Alphabet):
         self.alphabet = alphabet
         self.tableaux: dict[Formula, Automaton | None] = {}
+        self.expansion = Tableau(alphabet)
+
+    def first_letters_within(self, f: Formula, g: Formula) -> bool:
+        """Whether each letter that a term of ``f`` reads first, some term of ``g`` reads:
+        necessary for ``L(f) ⊆ L(g)`` where ``f``'s terms lead to non-empty states, and
+        cheaper than the automata (``p & X p ⊆ !p & X !p`` fails here)."""
+        return _reads(self.expansion.terms(f)).implies(_reads(self.expansion.terms(g)))
 
     def tableau(self, f: Formula) -> Automaton | None:
         if f not in self.tableaux:
@@ -58,6 +68,14 @@ class _Inclusion:
         if left is None or right is None:
             return None
         return product(left, right).is_empty()
+
+
+def _reads(terms) -> Guard:
+    """The letters that some of ``terms`` reads."""
+    letters = FALSE
+    for guard, _, _ in terms:
+        letters = letters | guard
+    return letters
 
 
 def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
@@ -76,12 +94,42 @@ def drop_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
     return _drop(f, alphabet, None)
 
 
-def _drop(f: Formula, alphabet: Alphabet, under: Callable[[Formula], Formula] | None) -> Formula:
+def drop_nested_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
+    """``f`` with :func:`drop_redundant_operands`'s rule applied to every junction below
+    its top level whose operands are not all Boolean, innermost first: replacing a
+    subformula by an equivalent one keeps ``f``'s language (Spot's simplifier checks
+    containment at every junction too).  ``G(a -> X(X !b | (c U (!c U (c U (!b | d))))))``:
+    ``X !b`` implies the ``U`` beside it, so goes (5 TGBA states, not 6).  ``f`` itself
+    when nothing goes."""
+    inclusion = _Inclusion(alphabet)
+    done: dict[Formula, Formula] = {}
+    temporal: dict[Formula, bool] = {}     # of the original subformulas, bottom-up
+    for g in f.subformulas():       # children first, without recursion (bounded chains are deep)
+        temporal[g] = g.op not in _BOOLEAN_OPS or any(temporal[k] for k in g.children)
+        kids = [done[k] for k in g.children]
+        h = g if all(a is b for a, b in zip(kids, g.children)) else fm.rebuild(g, kids)
+        # (only pairs of temporal operands are tried: junctions with one or none are most)
+        if (g is not f and h.op in (fm.AND, fm.OR) and h.size <= MAX_SIZE
+                and sum(temporal[k] for k in g.children) > 1):
+            h = _drop(h, alphabet, None, inclusion, within=True)
+        done[g] = h
+    return done[f]
+
+
+_BOOLEAN_OPS = frozenset({fm.AP, fm.NOT, fm.AND, fm.OR, fm.TRUE_OP, fm.FALSE_OP})
+
+
+def _drop(f: Formula, alphabet: Alphabet, under: Callable[[Formula], Formula] | None,
+          inclusion: "_Inclusion | None" = None, within: bool = False) -> Formula:
     """The operands of the junction ``f`` less those another makes redundant, compared
-    as ``under(operand)`` (as they are when ``under`` is None)."""
+    as ``under(operand)`` (as they are when ``under`` is None); ``inclusion``: the
+    checks to use (a fresh set when None); ``within``: try only the pairs of temporal
+    operands where the one to drop has no atom that the other lacks (the usual case;
+    the nested junctions are many, and the syntactic rules see to Boolean operands:
+    ``a | F a``)."""
     if f.op not in (fm.AND, fm.OR) or f.size > MAX_SIZE or len(f.children) > MAX_OPERANDS:
         return f
-    inclusion = _Inclusion(alphabet)
+    inclusion = inclusion or _Inclusion(alphabet)
     kept = list(f.children)
     atoms = {k: set(k.atoms()) for k in kept}
     for candidate in list(kept):
@@ -90,10 +138,14 @@ def _drop(f: Formula, alphabet: Alphabet, under: Callable[[Formula], Formula] | 
             # unsatisfiable on its own, which the syntactic rules have seen to already
             if other is candidate or atoms[other].isdisjoint(atoms[candidate]):
                 continue
+            if within and (not atoms[candidate] <= atoms[other] or candidate.is_boolean or other.is_boolean):
+                continue
             # A & B: drop A when B ⊆ A;  A | B: drop A when A ⊆ B
             small, large = (other, candidate) if f.op == fm.AND else (candidate, other)
             if under is not None:
                 small, large = under(small), under(large)
+            if within and not inclusion.first_letters_within(small, large):
+                continue
             if inclusion.included(small, large):
                 kept.remove(candidate)
                 break

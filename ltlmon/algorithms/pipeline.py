@@ -16,7 +16,7 @@ from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation
-from .containment import drop_redundant_operands
+from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
@@ -79,10 +79,11 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
 
 
 def simplified(f: Formula, alphabet: Alphabet) -> Formula:
-    """``f`` simplified (:func:`~ltlmon.logic.simplify.simplify`), less the top-level
-    operands that another one makes redundant (:mod:`.containment`)."""
+    """``f`` simplified (:func:`~ltlmon.logic.simplify.simplify`), less the operands that
+    another one makes redundant, in the junctions below the top level, then at the top
+    level (:mod:`.containment`)."""
     g = simplify(f)
-    h = drop_redundant_operands(g, alphabet)
+    h = drop_redundant_operands(drop_nested_redundant_operands(g, alphabet), alphabet)
     return g if h is g else simplify(h)
 
 
