@@ -355,3 +355,55 @@ def test_backward_reduce_leaves_deterministic_automata_as_they_are():
 ])
 def test_backward_simulation_brings_tgbas_to_spot_s_size(text, states):
     assert translate(text, "tgba").num_states() == states
+
+
+def _same_lassos(a: Automaton, b: Automaton, length: int = 2) -> None:
+    """``a`` and ``b`` agree on every lasso with a prefix and a loop of up to ``length`` letters."""
+    letters = range(1 << len(a.atoms))
+    short = [[]] + [[x] for x in letters] + ([[x, y] for x in letters for y in letters] if length > 1 else [])
+    for prefix in short[: 1 + len(letters)]:
+        for loop in short[1:]:
+            assert a.accepts_letters(prefix, loop) == b.accepts_letters(prefix, loop), (prefix, loop)
+
+
+def test_each_scc_gets_the_first_set_numbers_for_the_sets_it_needs():
+    """Two SCCs, each needing one set, but not the same one: one set for both."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    # 0: loops on a (set 0 only) and b (every set); 1: loops on b (set 1 only) and c (every set)
+    aut = Automaton(alphabet, [[Edge(0, a, 0b01), Edge(0, b, 0b11), Edge(1, c, 0)],
+                               [Edge(1, b, 0b10), Edge(1, c, 0b11)]], num_sets=2)
+    fewer = reduce.scc_acceptance_sets(aut)
+    assert fewer.num_sets == 1 and reduce.cleanup_acceptance(aut).num_sets == 2
+    _same_lassos(fewer, aut)
+
+
+def test_an_scc_whose_accepting_cycles_pass_an_edge_with_every_set_needs_that_set_alone():
+    """The literature's G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2)))))): every cycle that
+    visits the four sets of its U's goes through the start's edges with all of them."""
+    tgba = translate("G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2))))))", "tgba")
+    assert tgba.num_sets == 1                                                    # was 4
+    assert translate("G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2))))))", "buchi").num_states() == 5  # was 6
+
+
+def test_a_cycle_that_visits_every_set_without_an_edge_that_carries_them_all_keeps_them_apart():
+    """GF a & GF b: the loops on a and on b visit both sets, neither carries both."""
+    alphabet = Alphabet(("a", "b"))
+    a, b = (alphabet.literal(x) for x in "ab")
+    aut = Automaton(alphabet, [[Edge(0, a & ~b, 0b01), Edge(0, b & ~a, 0b10), Edge(0, a & b, 0b11),
+                                Edge(0, ~a & ~b, 0)]], num_sets=2)
+    assert reduce.scc_acceptance_sets(aut) is aut
+
+
+def test_one_set_for_an_scc_keeps_the_language():
+    """Cycles 0 -> 1 -> 0 and 0 -> 2 -> 0 each visit sets 0 and 1, each through the edge
+    1 -> 0 or 2 -> 0 that carries both; the self-loops on 1 and 2 visit one set each."""
+    alphabet = Alphabet(("a", "b"))
+    a, b = (alphabet.literal(x) for x in "ab")
+    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, ~a, 0)],
+                               [Edge(1, b, 0b01), Edge(0, ~b, 0b11)],
+                               [Edge(2, b, 0b10), Edge(0, ~b, 0b11)]], num_sets=2)
+    fewer = reduce.scc_acceptance_sets(aut)
+    assert fewer.num_sets == 1
+    _same_lassos(fewer, aut, length=2)
+    assert not fewer.accepts([{"a"}], [{"b"}]) and fewer.accepts([], [{"a"}, set()])

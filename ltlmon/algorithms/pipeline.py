@@ -21,7 +21,8 @@ from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
 from .product import product
-from .reduce import SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
+from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton,
+                     scc_acceptance_sets, simulation_reduce)
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -287,7 +288,16 @@ def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
 def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
     """Prune, clean acceptance and reduce by direct simulation (and, with ``backward``,
     backward simulation: :func:`~ltlmon.algorithms.reduce.backward_reduce`) until
-    nothing changes."""
+    nothing changes; then renumber the acceptance sets SCC by SCC
+    (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`).  (Renumbered inside the
+    loop, SCCs alike but for their numbering no longer simulate each other: sejk-f
+    n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states, not 10; and on the literature
+    set simulation after the renumbering merged nothing more.)"""
+    return scc_acceptance_sets(_reduce_tgba(aut, backward))
+
+
+def _reduce_tgba(aut: Automaton, backward: bool) -> Automaton:
+    """:func:`reduce_tgba`'s fixpoint of reductions."""
     aut = cleanup_acceptance(prune(merge_edges(aut)))
     while True:
         before = _size(aut)

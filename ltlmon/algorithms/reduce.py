@@ -13,7 +13,8 @@
   simulate each other are the bisimilar ones and no edge has a little
   brother, so it computes a bisimulation (Moore's refinement) instead of
   the simulation preorder.
-* :func:`cleanup_acceptance` removes acceptance sets implied by others.
+* :func:`cleanup_acceptance` removes acceptance sets implied by others;
+  :func:`scc_acceptance_sets` renumbers them SCC by SCC, fewer where one SCC needs fewer.
 """
 
 from __future__ import annotations
@@ -858,3 +859,90 @@ def cleanup_acceptance(aut: Automaton) -> Automaton:
     edges = [[Edge(e.dst, e.guard, squash(e.marks)) for e in out] for out in aut.edges]
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=len(kept),
                      state_based=False, state_names=aut.state_names, name=aut.name)
+
+
+def scc_acceptance_sets(aut: Automaton) -> Automaton:
+    """Fewer acceptance sets, SCC by SCC (an accepting run ends in one SCC, and only
+    the edges inside it count).
+
+    In an SCC, set ``k`` is not needed when it is on every internal edge, or when
+    the internal edges in some other needed set ``j`` are all in ``k`` too (Inf(j)
+    implies Inf(k) there).  Where every cycle of the SCC that visits all its needed
+    sets takes an edge that carries them all, those edges alone are one set that
+    does the same (:func:`_one_set_suffices`).  The sets of each accepting SCC are
+    then renumbered from 0, and the numbers beyond an SCC's own go on all its
+    internal edges: the automaton needs as many sets as the SCC that needs most (at
+    least one), whichever sets those are (``G(a -> F b) & ... U G c``: one SCC waits
+    for ``F b``, the other for the ``U``: one set for both).  Edges of other SCCs and
+    between SCCs keep no marks (on no accepting cycle, or on no cycle).
+    """
+    if aut.num_sets <= 1 or aut.state_based:
+        return aut
+    scc_of, accepting = scc_info(aut)
+    internal: dict[int, list[tuple[int, int, int]]] = {}
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if scc_of[e.dst] == scc_of[q]:
+                internal.setdefault(scc_of[q], []).append((q, e.dst, e.marks))
+    needed: dict[int, list[int]] = {}
+    for c, ok in enumerate(accepting):
+        if ok:
+            sets = _needed_sets([m for _, _, m in internal[c]], aut.num_sets)
+            needed[c] = sets if len(sets) < 2 or not _one_set_suffices(internal[c], sets) else [sets]
+    count = max(1, max((len(n) for n in needed.values()), default=0))
+    if count >= aut.num_sets:
+        return aut
+    full = (1 << count) - 1
+
+    def renumber(c: int, m: int) -> int:
+        sets = needed[c]
+        out = full & ~((1 << len(sets)) - 1)       # the numbers this SCC does not use
+        for i, k in enumerate(sets):
+            if _carries(m, k):
+                out |= 1 << i
+        return out
+
+    edges = [[Edge(e.dst, e.guard, renumber(scc_of[q], e.marks)
+                   if scc_of[e.dst] == scc_of[q] and scc_of[q] in needed else 0) for e in out]
+             for q, out in enumerate(aut.edges)]
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=count,
+                     state_based=False, state_names=aut.state_names, name=aut.name)
+
+
+def _carries(marks: int, k: int | list[int]) -> bool:
+    """Whether ``marks`` hold set ``k``, or every set of the list ``k``."""
+    if isinstance(k, list):
+        return all(marks >> j & 1 for j in k)
+    return bool(marks >> k & 1)
+
+
+def _needed_sets(marks: list[int], num_sets: int) -> list[int]:
+    """The acceptance sets that the internal edges ``marks`` of an accepting SCC need:
+    less each set on every edge, and each set that another needed one implies."""
+    needed = [k for k in range(num_sets) if not all(m >> k & 1 for m in marks)]
+    for k in list(needed):
+        others = [j for j in needed if j != k]
+        if any(all(m >> k & 1 for m in marks if m >> j & 1) for j in others):
+            needed.remove(k)
+    return needed
+
+
+def _one_set_suffices(edges: list[tuple[int, int, int]], sets: list[int]) -> bool:
+    """Whether every cycle of the SCC with internal ``edges`` (source, target, marks)
+    that visits each of ``sets`` also takes an edge that carries them all: then
+    Inf(those edges) is the SCC's acceptance (the converse is plain).  So when the
+    edges without all of them hold no cycle that visits each one."""
+    partial = [(p, q, m) for p, q, m in edges if not _carries(m, sets)]
+    states = sorted({p for p, _, _ in partial} | {q for _, q, _ in partial})
+    index = {q: i for i, q in enumerate(states)}
+    succ: list[list[int]] = [[] for _ in states]
+    for p, q, _ in partial:
+        succ[index[p]].append(index[q])
+    component = scc_numbers(succ)
+    seen: dict[int, int] = {}
+    for p, q, m in partial:
+        c = component[index[p]]
+        if c == component[index[q]]:
+            seen[c] = seen.get(c, 0) | m
+    wanted = sum(1 << k for k in sets)
+    return all(m & wanted != wanted for m in seen.values())
