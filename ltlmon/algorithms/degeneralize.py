@@ -9,7 +9,8 @@ copies, and a non-accepting SCC gets a single copy.
 * State-based: level ``len(levels)`` is the accepting copy of a state; its
   successors are those of level 0, so a run entering an SCC starts there.
 * Transition-based: the edge that completes a round is accepting; the sets
-  it carries may also count towards the next round (``carry``).
+  it carries may also count towards the next round (``carry``), and then the
+  initial state starts at the level such an edge into it gives.
 
 Any level is correct when a run enters a new SCC, so the first level created
 for a state is reused for later entries (Spot's "level cache").
@@ -63,12 +64,9 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
             return 0
         return len(lv) if state_based else 0
 
-    def advance(level: int, marks: int, lv: list[int], stop: int) -> int:
-        while level < stop and marks >> lv[level] & 1:
-            level += 1
-        return level
-
-    state(aut.initial, entry_level(aut.initial))
+    initial_level = _initial_level(aut, scc_of, levels.get(scc_of[aut.initial])) if carry and not state_based \
+        else entry_level(aut.initial)
+    state(aut.initial, initial_level)
     rows: list[list[Edge]] = []
     for _, (q, level) in states:
         lv = levels.get(scc_of[q])
@@ -81,12 +79,12 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
             elif lv is None:
                 nxt = 0
             elif state_based:
-                nxt = advance(0 if level == len(lv) else level, e.marks, lv, len(lv))
+                nxt = _advance(0 if level == len(lv) else level, e.marks, lv, len(lv))
             else:
-                nxt = advance(level, e.marks, lv, len(lv))
+                nxt = _advance(level, e.marks, lv, len(lv))
                 if nxt == len(lv):
                     mark = 1
-                    nxt = advance(0, e.marks, lv, len(lv) - 1) if carry and lv else 0
+                    nxt = _advance(0, e.marks, lv, len(lv) - 1) if carry and lv else 0
             row.append(Edge(state(e.dst, nxt), e.guard, mark))
         rows.append(row)
     order = states.keys
@@ -99,3 +97,30 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
         names = [f"{aut.state_names[q]} [{level}]" for q, level in order]
     return Automaton(aut.alphabet, rows, initial=0, num_sets=1, state_based=state_based,
                      state_names=names, name=aut.name)
+
+
+def _advance(level: int, marks: int, lv: list[int], stop: int) -> int:
+    """The level after ``level`` on an edge with ``marks``: past each set of ``lv``
+    in turn that the edge carries, up to ``stop``."""
+    while level < stop and marks >> lv[level] & 1:
+        level += 1
+    return level
+
+
+def _initial_level(aut: Automaton, scc_of: list[int], lv: list[int] | None) -> int:
+    """The initial state's level for a transition-based result with ``carry`` (any level
+    is correct for it: a run starts there once): the level that an accepting edge into
+    it from its SCC gives, with the sets that all those edges carry; so a run that comes
+    back to the start after an accepting round is in the start's copy, not in another
+    (``G((a1 -> F b1) & ... & (a4 -> F b4))``: 33 TBA states, not 34, as Spot's).
+    0 where no edge of its SCC enters it, or its SCC has no levels."""
+    q0 = aut.initial
+    marks = None
+    for q, out in enumerate(aut.edges):
+        for e in out:
+            if e.dst == q0 and scc_of[q] == scc_of[q0]:
+                marks = e.marks if marks is None else marks & e.marks
+    if marks is None or not lv:
+        return 0
+    return _advance(0, marks, lv, len(lv) - 1)
+
