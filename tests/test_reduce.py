@@ -407,3 +407,56 @@ def test_one_set_for_an_scc_keeps_the_language():
     assert fewer.num_sets == 1
     _same_lassos(fewer, aut, length=2)
     assert not fewer.accepts([{"a"}], [{"b"}]) and fewer.accepts([], [{"a"}, set()])
+
+
+@settings(max_examples=100, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12), st.lists(lassos(("p0", "p1", "p2")), min_size=6, max_size=6))
+def test_backward_reduce_of_a_state_based_automaton_keeps_it_state_based_and_its_language(f, ws):
+    """Each merged state keeps one set of marks on all its edges; the quotient adds no
+    word (empty product with the negation's tableau) and keeps the sampled lassos."""
+    from ltlmon.algorithms.degeneralize import degeneralize
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.reduce import prune
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    negation = tableau_tgba(negate(simplify(f)), merge_successors=False)
+    for aut in _raw_tableaux(f):
+        sba = prune(degeneralize(aut, state_based=True))
+        reduced = backward_reduce(sba)
+        assert reduced.state_based and reduced.num_states() <= sba.num_states()
+        assert all(len({e.marks for e in out}) <= 1 for out in reduced.edges)
+        if reduced.num_states() == 1 and not reduced.edges[0]:
+            continue
+        if reduced.alphabet != negation.alphabet:
+            reduced = Automaton(negation.alphabet, reduced.edges, initial=reduced.initial,
+                                num_sets=reduced.num_sets, state_based=True)
+        assert product(reduced, negation).is_empty(), str(f)
+        for prefix, loop in ws:
+            assert reduced.accepts(prefix, loop) == holds(f, prefix, loop), (str(f), prefix, loop)
+
+
+def test_backward_reduce_merges_states_of_a_state_based_automaton_with_one_past_and_marks():
+    """0 -a-> 1, 0 -a-> 2, 1 -b-> 3, 2 -c-> 3, 3 accepting with a loop: 1 and 2 are
+    entered alike and carry the same (no) marks: merged, still state-based; with 2
+    accepting instead they stay apart."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    true = a | ~a
+    for marks_of_2, states in ((0, 3), (1, 4)):
+        aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a, 0)], [Edge(3, b, 0)],
+                                   [Edge(3, c, marks_of_2)], [Edge(3, true, 1)]], state_based=True)
+        reduced = backward_reduce(aut)
+        assert reduced.state_based and reduced.num_states() == states
+        for prefix, accepted in (([{"a"}, {"b"}], True), ([{"a"}, {"c"}], True), ([{"a"}], False)):
+            assert reduced.accepts(prefix, [set()]) == aut.accepts(prefix, [set()]) == accepted
+
+
+def test_iterated_simulations_bring_the_buchi_automata_below_spot_s_here():
+    """Direct and backward simulation in turn on the degeneralised automata: TBA 10 -> 8
+    (Spot 10), state-based 11 -> 9 (Spot 9)."""
+    text = ("G(p0 -> (((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))) U "
+            "(p2 | G((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))))))")
+    assert [translate(text, t).num_states() for t in ("tba", "buchi")] == [8, 9]

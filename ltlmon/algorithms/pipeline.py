@@ -104,7 +104,8 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
     reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
     variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`).
     ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s).
-    ``backward``: reduce the TGBAs by backward simulation too (:func:`reduce_tgba`)."""
+    ``backward``: reduce the TGBAs and the degeneralised automata by backward simulation
+    too (:func:`reduce_tgba`, :func:`reduce_degeneralized`)."""
     alphabet = alphabet or Alphabet(f.atoms())
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet, backward)
@@ -131,7 +132,7 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
                     continue
                 done = next((r for raw, r in reduced if same_automaton(raw, d)), None)
                 if done is None:
-                    done = simulation_reduce(d)
+                    done = reduce_degeneralized(d, backward)
                     reduced.append((d, done))
                 candidates.append(done)
     smallest = min(tgbas, key=_size)
@@ -283,6 +284,22 @@ def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
         edges = [[Edge(e.dst, e.guard, 0) for e in out] for out in edges]
         return merge_edges(Automaton(aut.alphabet, edges, num_sets=0))
     return merge_edges(Automaton(aut.alphabet, edges, num_sets=1))
+
+
+def reduce_degeneralized(aut: Automaton, backward: bool = True) -> Automaton:
+    """A degeneralised automaton reduced by direct simulation and, with ``backward``,
+    backward simulation (:func:`~ltlmon.algorithms.reduce.backward_reduce`) until
+    nothing changes, as Spot iterates both on Büchi automata (a merge by one lets the
+    other merge more: the literature's ``G(p0 -> (((p1 & X(!p2 U p3)) -> ...) U (p2 |
+    G(...))))``, TBA 10 -> 8, state-based 11 -> 9)."""
+    while True:
+        before = _size(aut)
+        aut = simulation_reduce(aut)
+        if not backward:
+            return aut
+        aut = backward_reduce(aut)
+        if _size(aut) == before:
+            return aut
 
 
 def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:

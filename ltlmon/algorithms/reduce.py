@@ -733,14 +733,16 @@ def backward_simulation(aut: Automaton, budget: int | None = None) -> list[set[i
     in ``r`` with at least its marks at every step.  This is the direct simulation
     of the reversed automaton, with the initial state below no other at the start;
     marks are taken as they are (a merge may close cycles through edges between
-    SCCs).  ``budget`` as for :func:`direct_simulation`."""
+    SCCs); in a state-based automaton an edge into ``q`` counts with ``q``'s marks.
+    ``budget`` as for :func:`direct_simulation`."""
     n = aut.num_states()
     if budget is not None and _transient_depth(aut) > SIMULATION_ROUNDS:
         return [{q} for q in range(n)]      # (as direct_simulation: a round per chain state)
     into: list[list[Edge]] = [[] for _ in range(n)]
     for p, out in enumerate(aut.edges):
         for e in out:
-            into[e.dst].append(Edge(p, e.guard, e.marks))
+            # state-based: a step into q visits q's marks (Spot's cosimulation of an SBA)
+            into[e.dst].append(Edge(p, e.guard, aut.state_marks(e.dst) if aut.state_based else e.marks))
     reversed_aut = Automaton(aut.alphabet, into, initial=aut.initial, num_sets=aut.num_sets)
     marks = [[e.marks for e in row] for row in into]
     return _signature_simulation(reversed_aut, marks, marks, budget, alone=aut.initial)
@@ -754,14 +756,16 @@ def backward_reduce(aut: Automaton) -> Automaton:
     with at least the quotient run's marks at each step (extend the one that ends
     in the source of the merged edge taken), and these prefixes, a finitely
     branching tree, hold an infinite run (König).  Direct simulation merges states
-    with equal futures, this one states with equal pasts.  ``aut`` itself when
-    nothing merges; not for state-based automata (a merged state would mix its
-    members' marks) nor above :data:`SIMULATION_LIMIT` states.  A deterministic
+    with equal futures, this one states with equal pasts.  In a state-based
+    automaton a step into a state visits that state's marks
+    (:func:`backward_simulation`), so states that backward-simulate each other
+    have the same marks and a merged state keeps them.  ``aut`` itself when
+    nothing merges, and above :data:`SIMULATION_LIMIT` states.  A deterministic
     automaton is returned as it is: a word's prefix has one run there, so only
     a state itself backward-simulates it (the bounded operators' counter
     chains, deterministic, would pay a refinement for nothing)."""
     n = aut.num_states()
-    if aut.state_based or n <= 1 or n > SIMULATION_LIMIT or aut.is_deterministic():
+    if n <= 1 or n > SIMULATION_LIMIT or aut.is_deterministic():
         return aut
     # states that backward-simulate each other are entered on the same letters: where no
     # two are, there is no relation to compute (3 in 4 calls on the literature set)
@@ -784,7 +788,7 @@ def backward_reduce(aut: Automaton) -> Automaton:
     # a merged state recognises the union of its members' languages
     labels = [" | ".join(f"({x})" for x in ns) if len(ns) > 1 else ns[0] for ns in names] \
         if aut.state_names is not None else None
-    merged = Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets,
+    merged = Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
                        state_names=labels, name=aut.name)
     return prune(merge_edges(merged))
 
