@@ -454,9 +454,34 @@ def test_backward_reduce_merges_states_of_a_state_based_automaton_with_one_past_
             assert reduced.accepts(prefix, [set()]) == aut.accepts(prefix, [set()]) == accepted
 
 
+ITERATED = ("G(p0 -> (((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))) U "
+            "(p2 | G((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))))))")
+
+
 def test_iterated_simulations_bring_the_buchi_automata_below_spot_s_here():
     """Direct and backward simulation in turn on the degeneralised automata: TBA 10 -> 8
-    (Spot 10), state-based 11 -> 9 (Spot 9)."""
-    text = ("G(p0 -> (((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))) U "
-            "(p2 | G((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))))))")
-    assert [translate(text, t).num_states() for t in ("tba", "buchi")] == [8, 9]
+    (Spot 10), state-based 11 -> 9 (Spot 9); and the TGBA, whose degeneralisation adds
+    no state, is that 8-state TBA (10 with two sets)."""
+    assert [translate(ITERATED, t).num_states() for t in ("tgba", "tba", "buchi")] == [8, 8, 9]
+
+
+def test_the_one_set_tgba_keeps_the_language():
+    """Exact one way (no word of the negation), sampled the other (lassos whose letters
+    set at most two of the five atoms, against the semantics)."""
+    from itertools import combinations
+
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    aut = translate(ITERATED, "tgba")
+    assert aut.num_sets == 1
+    negation = tableau_tgba(negate(simplify(ITERATED)), aut.alphabet, merge_successors=False)
+    assert product(aut, negation).is_empty()
+    atoms = aut.atoms
+    letters = [set()] + [set(c) for k in (1, 2) for c in combinations(atoms, k)]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters[::4])]:
+            assert aut.accepts(prefix, loop) == holds(ITERATED, prefix, loop), (prefix, loop)

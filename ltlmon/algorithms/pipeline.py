@@ -110,7 +110,7 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet, backward)
     if type == "tgba":
-        candidates = list(tgbas)
+        candidates = list(tgbas) + _one_set_tgbas(tgbas, backward)
     else:
         # Degeneralisation variants: neither is always smaller either.
         # (either order of the acceptance sets for state-based output: 626 -> 619 states
@@ -148,6 +148,22 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
         candidates.insert(1 if wdba is not None else 0,
                           simulation_reduce(prune(degeneralize(dba))) if type == "buchi" else dba)
     return candidates, tgbas
+
+
+def _one_set_tgbas(tgbas: list[Automaton], backward: bool) -> list[Automaton]:
+    """TGBA candidates with one acceptance set: the reduced degeneralisation of each
+    TGBA with several sets where degeneralising adds no state.  With one set the
+    simulations compare more edges (a TBA is a TGBA): the literature's
+    ``G(p0 -> (((p1 & X(!p2 U p3)) -> ...) U (p2 | G(...))))`` has 10 states with two
+    sets, 8 with one (Spot 10).  (Where degeneralising adds states, their reduction
+    was never smaller on the literature set.)"""
+    out = []
+    for a in tgbas:
+        if a.num_sets > 1:
+            d = prune(degeneralize(a, state_based=False, carry=True))
+            if d.num_states() <= a.num_states():
+                out.append(reduce_degeneralized(d, backward))
+    return out
 
 
 # Only the degeneralised automata within this factor of the fewest states (before
