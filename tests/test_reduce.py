@@ -485,3 +485,18 @@ def test_the_one_set_tgba_keeps_the_language():
     for prefix in [[], *([x] for x in letters)]:
         for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters[::4])]:
             assert aut.accepts(prefix, loop) == holds(ITERATED, prefix, loop), (prefix, loop)
+
+
+def test_fewer_sets_after_the_renumbering_let_the_simulations_merge_more():
+    """GF(F(p0 & p1) W p1): renumbered to one set, the start and the state that waits
+    for F(p0 & p1) merge: 1 state (2 with the renumbering last, as many as the TBA had
+    before the renumbering: 1), and the same words on every short lasso."""
+    from ltlmon.logic.semantics import holds
+
+    text = "GF(F(p0 & p1) W p1)"
+    aut = translate(text, "tgba")
+    assert (aut.num_states(), aut.num_sets) == (1, 1)
+    letters = [set(), {"p0"}, {"p1"}, {"p0", "p1"}]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters)]:
+            assert aut.accepts(prefix, loop) == holds(text, prefix, loop), (prefix, loop)

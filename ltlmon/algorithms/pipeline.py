@@ -322,11 +322,14 @@ def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
     """Prune, clean acceptance and reduce by direct simulation (and, with ``backward``,
     backward simulation: :func:`~ltlmon.algorithms.reduce.backward_reduce`) until
     nothing changes; then renumber the acceptance sets SCC by SCC
-    (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`).  (Renumbered inside the
-    loop, SCCs alike but for their numbering no longer simulate each other: sejk-f
-    n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states, not 10; and on the literature
-    set simulation after the renumbering merged nothing more.)"""
-    return scc_acceptance_sets(_reduce_tgba(aut, backward))
+    (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`) and, where that leaves
+    fewer, reduce once more (``GF(F(p0 & p1) W p1)``: 2 states with two sets, 1 with
+    one).  (Renumbered inside the loop, SCCs alike but for their numbering no longer
+    simulate each other: sejk-f n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states,
+    not 10.)"""
+    aut = _reduce_tgba(aut, backward)
+    fewer = scc_acceptance_sets(aut)
+    return aut if fewer is aut else _reduce_tgba(fewer, backward)
 
 
 def _reduce_tgba(aut: Automaton, backward: bool) -> Automaton:
