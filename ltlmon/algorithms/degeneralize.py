@@ -24,13 +24,14 @@ from .reduce import scc_info
 
 
 def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
-                 reverse: bool = False) -> Automaton:
+                 reverse: bool = False, limit: int | None = None) -> Automaton:
     """An equivalent Büchi automaton (one acceptance set).
 
     ``carry`` (transition-based only): let the sets on the edge that completes
     a round count towards the next round too.  ``reverse``: wait for the
     acceptance sets in descending order instead of ascending.  Sound either
-    way; which gives the smaller automaton depends on the automaton.
+    way; which gives the smaller automaton depends on the automaton.  More than
+    ``limit`` states raise :class:`~ltlmon.errors.TooLarge`.
     """
     if aut.num_sets == 1 and aut.state_based == state_based:
         return aut
@@ -48,7 +49,7 @@ def degeneralize(aut: Automaton, state_based: bool = True, carry: bool = False,
             if reverse:
                 levels[s].reverse()
 
-    states: Exploration[tuple[int, int]] = Exploration()
+    states: Exploration[tuple[int, int]] = Exploration(limit=limit)
     first_level: dict[int, int] = {}  # the level q was first reached with
 
     def state(q: int, level: int) -> int:

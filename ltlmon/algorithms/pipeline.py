@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
-from ..errors import TranslationError
+from ..errors import TooLarge, TranslationError
 from ..logic import formula as fm
 from ..logic.formula import Formula, Not
 from ..logic.nnf import negate
@@ -160,9 +160,11 @@ def _one_set_tgbas(tgbas: list[Automaton], backward: bool) -> list[Automaton]:
     out = []
     for a in tgbas:
         if a.num_sets > 1:
-            d = prune(degeneralize(a, state_based=False, carry=True))
-            if d.num_states() <= a.num_states():
-                out.append(reduce_degeneralized(d, backward))
+            try:
+                d = degeneralize(a, state_based=False, carry=True, limit=a.num_states())
+            except TooLarge:
+                continue
+            out.append(reduce_degeneralized(prune(d), backward))
     return out
 
 
@@ -323,13 +325,14 @@ def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
     backward simulation: :func:`~ltlmon.algorithms.reduce.backward_reduce`) until
     nothing changes; then renumber the acceptance sets SCC by SCC
     (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`) and, where that leaves
-    fewer, reduce once more (``GF(F(p0 & p1) W p1)``: 2 states with two sets, 1 with
-    one).  (Renumbered inside the loop, SCCs alike but for their numbering no longer
+    fewer, reduce by direct simulation once more (``GF(F(p0 & p1) W p1)``: 2 states
+    with two sets, 1 with one; the whole fixpoint again gave no fewer states on the
+    literature set nor on 400 random formulas).  (Renumbered inside the loop, SCCs alike but for their numbering no longer
     simulate each other: sejk-f n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states,
     not 10.)"""
     aut = _reduce_tgba(aut, backward)
     fewer = scc_acceptance_sets(aut)
-    return aut if fewer is aut else _reduce_tgba(fewer, backward)
+    return aut if fewer is aut else cleanup_acceptance(simulation_reduce(fewer))
 
 
 def _reduce_tgba(aut: Automaton, backward: bool) -> Automaton:
