@@ -95,3 +95,15 @@ def test_the_nested_drop_brings_the_automata_to_spot_s_size():
     text = "G((p0 & p1 & !p2 & Xp2) -> X(X!p1 | (p2 U (!p2 U (p2 U (!p1 | p3))))))"
     assert [translate(text, t).num_states() for t in ("tgba", "tba", "buchi")] == [5, 5, 5]   # were 6, 5, 7
 
+
+
+@pytest.mark.parametrize("small, large, expected", [
+    ("p & X p", "!p & X !p", False), ("X !p", "q U (!q U (q U (!p | r)))", True), ("G !p", "X !p U q", True),
+    ("p U q", "q", False),
+])
+def test_the_first_letters_filter_needs_each_first_letter_of_the_smaller_side(small, large, expected):
+    from ltlmon.algorithms.containment import _Inclusion
+
+    f, g = simplify(parse(small)), simplify(parse(large))
+    alphabet = Alphabet(tuple(sorted(set(f.atoms()) | set(g.atoms()))))
+    assert _Inclusion(alphabet).first_letters_within(f, g) is expected
