@@ -104,16 +104,21 @@ def drop_nested_redundant_operands(f: Formula, alphabet: Alphabet) -> Formula:
     containment at every junction too).  ``G(a -> X(X !b | (c U (!c U (c U (!b | d))))))``:
     ``X !b`` implies the ``U`` beside it, so goes (5 TGBA states, not 6).  ``f`` itself
     when nothing goes."""
-    inclusion = _Inclusion(alphabet)
+    inclusion = None                # built for the first junction tried
     done: dict[Formula, Formula] = {}
     temporal: dict[Formula, bool] = {}     # of the original subformulas, bottom-up
     for g in f.subformulas():       # children first, without recursion (bounded chains are deep)
-        temporal[g] = g.op not in _BOOLEAN_OPS or any(temporal[k] for k in g.children)
-        kids = [done[k] for k in g.children]
-        h = g if all(a is b for a, b in zip(kids, g.children)) else fm.rebuild(g, kids)
+        kids = g.children
+        if not kids:
+            done[g], temporal[g] = g, False
+            continue
+        temporal[g] = g.op not in _BOOLEAN_OPS or any(temporal[k] for k in kids)
+        new = [done[k] for k in kids]
+        h = g if all(a is b for a, b in zip(new, kids)) else fm.rebuild(g, new)
         # (only pairs of temporal operands are tried: junctions with one or none are most)
         if (g is not f and h.op in (fm.AND, fm.OR) and h.size <= MAX_SIZE
-                and sum(temporal[k] for k in g.children) > 1):
+                and sum(temporal[k] for k in kids) > 1):
+            inclusion = inclusion or _Inclusion(alphabet)
             h = _drop(h, alphabet, None, inclusion, within=True)
         done[g] = h
     return done[f]
