@@ -74,7 +74,7 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
         candidates, _ = _candidates(f, type, alphabet=alphabet)
-    result = min(candidates, key=_size)
+    result = min(candidates, key=_preference)
     result.name = str(f)
     return result
 
@@ -184,6 +184,13 @@ def _is_reduced_tba(aut: Automaton, type: str) -> bool:
 
 def _size(aut: Automaton) -> tuple[int, int]:
     return aut.num_states(), aut.num_edges()
+
+
+def _preference(aut: Automaton) -> tuple[int, bool, int]:
+    """The order in which the candidates win: fewest states, then deterministic ones
+    (the WDBA, the GF(guarantee) DBA: ``GF(a & X(b U c))``'s 2-state DBA over a
+    2-state TGBA with one edge fewer), then fewest edges."""
+    return aut.num_states(), not aut.is_deterministic(), aut.num_edges()
 
 
 # The merged-successor tableau is abandoned beyond this many times the other's states.
