@@ -74,7 +74,7 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
         candidates, _ = _candidates(f, type, alphabet=alphabet)
-    result = min(candidates, key=_preference)
+    result = _preferred(candidates)
     result.name = str(f)
     return result
 
@@ -186,11 +186,16 @@ def _size(aut: Automaton) -> tuple[int, int]:
     return aut.num_states(), aut.num_edges()
 
 
-def _preference(aut: Automaton) -> tuple[int, bool, int]:
-    """The order in which the candidates win: fewest states, then deterministic ones
-    (the WDBA, the GF(guarantee) DBA: ``GF(a & X(b U c))``'s 2-state DBA over a
-    2-state TGBA with one edge fewer), then fewest edges."""
-    return aut.num_states(), not aut.is_deterministic(), aut.num_edges()
+def _preferred(candidates: list[Automaton]) -> Automaton:
+    """The candidate that wins: fewest states, then a deterministic one (the WDBA, the
+    GF(guarantee) DBA: ``GF(a & X(b U c))``'s 2-state DBA over a 2-state TGBA with one
+    edge fewer), then fewest edges; the first of equals.  (Determinism is looked at
+    only where states tie.)"""
+    fewest = min(a.num_states() for a in candidates)
+    tied = [a for a in candidates if a.num_states() == fewest]
+    if len(tied) == 1:
+        return tied[0]
+    return min(tied, key=lambda a: (not a.is_deterministic(), a.num_edges()))
 
 
 # The merged-successor tableau is abandoned beyond this many times the other's states.
