@@ -355,3 +355,148 @@ def test_backward_reduce_leaves_deterministic_automata_as_they_are():
 ])
 def test_backward_simulation_brings_tgbas_to_spot_s_size(text, states):
     assert translate(text, "tgba").num_states() == states
+
+
+def _same_lassos(a: Automaton, b: Automaton, length: int = 2) -> None:
+    """``a`` and ``b`` agree on every lasso with a prefix and a loop of up to ``length`` letters."""
+    letters = range(1 << len(a.atoms))
+    short = [[]] + [[x] for x in letters] + ([[x, y] for x in letters for y in letters] if length > 1 else [])
+    for prefix in short[: 1 + len(letters)]:
+        for loop in short[1:]:
+            assert a.accepts_letters(prefix, loop) == b.accepts_letters(prefix, loop), (prefix, loop)
+
+
+def test_each_scc_gets_the_first_set_numbers_for_the_sets_it_needs():
+    """Two SCCs, each needing one set, but not the same one: one set for both."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    # 0: loops on a (set 0 only) and b (every set); 1: loops on b (set 1 only) and c (every set)
+    aut = Automaton(alphabet, [[Edge(0, a, 0b01), Edge(0, b, 0b11), Edge(1, c, 0)],
+                               [Edge(1, b, 0b10), Edge(1, c, 0b11)]], num_sets=2)
+    fewer = reduce.scc_acceptance_sets(aut)
+    assert fewer.num_sets == 1 and reduce.cleanup_acceptance(aut).num_sets == 2
+    _same_lassos(fewer, aut)
+
+
+def test_an_scc_whose_accepting_cycles_pass_an_edge_with_every_set_needs_that_set_alone():
+    """The literature's G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2)))))): every cycle that
+    visits the four sets of its U's goes through the start's edges with all of them."""
+    tgba = translate("G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2))))))", "tgba")
+    assert tgba.num_sets == 1                                                    # was 4
+    assert translate("G(p0 -> (!p1 U (p1 U (!p1 U (p1 U (p1 & p2))))))", "buchi").num_states() == 5  # was 6
+
+
+def test_a_cycle_that_visits_every_set_without_an_edge_that_carries_them_all_keeps_them_apart():
+    """GF a & GF b: the loops on a and on b visit both sets, neither carries both."""
+    alphabet = Alphabet(("a", "b"))
+    a, b = (alphabet.literal(x) for x in "ab")
+    aut = Automaton(alphabet, [[Edge(0, a & ~b, 0b01), Edge(0, b & ~a, 0b10), Edge(0, a & b, 0b11),
+                                Edge(0, ~a & ~b, 0)]], num_sets=2)
+    assert reduce.scc_acceptance_sets(aut) is aut
+
+
+def test_one_set_for_an_scc_keeps_the_language():
+    """Cycles 0 -> 1 -> 0 and 0 -> 2 -> 0 each visit sets 0 and 1, each through the edge
+    1 -> 0 or 2 -> 0 that carries both; the self-loops on 1 and 2 visit one set each."""
+    alphabet = Alphabet(("a", "b"))
+    a, b = (alphabet.literal(x) for x in "ab")
+    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, ~a, 0)],
+                               [Edge(1, b, 0b01), Edge(0, ~b, 0b11)],
+                               [Edge(2, b, 0b10), Edge(0, ~b, 0b11)]], num_sets=2)
+    fewer = reduce.scc_acceptance_sets(aut)
+    assert fewer.num_sets == 1
+    _same_lassos(fewer, aut, length=2)
+    assert not fewer.accepts([{"a"}], [{"b"}]) and fewer.accepts([], [{"a"}, set()])
+
+
+@settings(max_examples=100, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12), st.lists(lassos(("p0", "p1", "p2")), min_size=6, max_size=6))
+def test_backward_reduce_of_a_state_based_automaton_keeps_it_state_based_and_its_language(f, ws):
+    """Each merged state keeps one set of marks on all its edges; the quotient adds no
+    word (empty product with the negation's tableau) and keeps the sampled lassos."""
+    from ltlmon.algorithms.degeneralize import degeneralize
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.reduce import prune
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    negation = tableau_tgba(negate(simplify(f)), merge_successors=False)
+    for aut in _raw_tableaux(f):
+        sba = prune(degeneralize(aut, state_based=True))
+        reduced = backward_reduce(sba)
+        assert reduced.state_based and reduced.num_states() <= sba.num_states()
+        assert all(len({e.marks for e in out}) <= 1 for out in reduced.edges)
+        if reduced.num_states() == 1 and not reduced.edges[0]:
+            continue
+        if reduced.alphabet != negation.alphabet:
+            reduced = Automaton(negation.alphabet, reduced.edges, initial=reduced.initial,
+                                num_sets=reduced.num_sets, state_based=True)
+        assert product(reduced, negation).is_empty(), str(f)
+        for prefix, loop in ws:
+            assert reduced.accepts(prefix, loop) == holds(f, prefix, loop), (str(f), prefix, loop)
+
+
+def test_backward_reduce_merges_states_of_a_state_based_automaton_with_one_past_and_marks():
+    """0 -a-> 1, 0 -a-> 2, 1 -b-> 3, 2 -c-> 3, 3 accepting with a loop: 1 and 2 are
+    entered alike and carry the same (no) marks: merged, still state-based; with 2
+    accepting instead they stay apart."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    true = a | ~a
+    for marks_of_2, states in ((0, 3), (1, 4)):
+        aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a, 0)], [Edge(3, b, 0)],
+                                   [Edge(3, c, marks_of_2)], [Edge(3, true, 1)]], state_based=True)
+        reduced = backward_reduce(aut)
+        assert reduced.state_based and reduced.num_states() == states
+        for prefix, accepted in (([{"a"}, {"b"}], True), ([{"a"}, {"c"}], True), ([{"a"}], False)):
+            assert reduced.accepts(prefix, [set()]) == aut.accepts(prefix, [set()]) == accepted
+
+
+ITERATED = ("G(p0 -> (((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))) U "
+            "(p2 | G((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))))))")
+
+
+def test_iterated_simulations_bring_the_buchi_automata_below_spot_s_here():
+    """Direct and backward simulation in turn on the degeneralised automata: TBA 10 -> 8
+    (Spot 10), state-based 11 -> 9 (Spot 9); and the TGBA, whose degeneralisation adds
+    no state, is that 8-state TBA (10 with two sets)."""
+    assert [translate(ITERATED, t).num_states() for t in ("tgba", "tba", "buchi")] == [8, 8, 9]
+
+
+def test_the_one_set_tgba_keeps_the_language():
+    """Exact one way (no word of the negation), sampled the other (lassos whose letters
+    set at most two of the five atoms, against the semantics)."""
+    from itertools import combinations
+
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    aut = translate(ITERATED, "tgba")
+    assert aut.num_sets == 1
+    negation = tableau_tgba(negate(simplify(ITERATED)), aut.alphabet, merge_successors=False)
+    assert product(aut, negation).is_empty()
+    atoms = aut.atoms
+    letters = [set()] + [set(c) for k in (1, 2) for c in combinations(atoms, k)]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters[::4])]:
+            assert aut.accepts(prefix, loop) == holds(ITERATED, prefix, loop), (prefix, loop)
+
+
+def test_fewer_sets_after_the_renumbering_let_the_simulations_merge_more():
+    """GF(F(p0 & p1) W p1): renumbered to one set, the start and the state that waits
+    for F(p0 & p1) merge: 1 state (2 with the renumbering last, as many as the TBA had
+    before the renumbering: 1), and the same words on every short lasso."""
+    from ltlmon.logic.semantics import holds
+
+    text = "GF(F(p0 & p1) W p1)"
+    aut = translate(text, "tgba")
+    assert (aut.num_states(), aut.num_sets) == (1, 1)
+    letters = [set(), {"p0"}, {"p1"}, {"p0", "p1"}]
+    for prefix in [[], *([x] for x in letters)]:
+        for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters)]:
+            assert aut.accepts(prefix, loop) == holds(text, prefix, loop), (prefix, loop)

@@ -9,19 +9,20 @@ from __future__ import annotations
 
 from ..automata.automaton import Automaton, Edge
 from ..automata.guards import Alphabet
-from ..errors import TranslationError
+from ..errors import TooLarge, TranslationError
 from ..logic import formula as fm
 from ..logic.formula import Formula, Not
 from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation
-from .containment import drop_redundant_operands
+from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
 from .product import product
-from .reduce import SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton, simulation_reduce
+from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton,
+                     scc_acceptance_sets, simulation_reduce)
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -73,16 +74,17 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
         candidates, _ = _candidates(f, type, alphabet=alphabet)
-    result = min(candidates, key=_size)
+    result = _preferred(candidates)
     result.name = str(f)
     return result
 
 
 def simplified(f: Formula, alphabet: Alphabet) -> Formula:
-    """``f`` simplified (:func:`~ltlmon.logic.simplify.simplify`), less the top-level
-    operands that another one makes redundant (:mod:`.containment`)."""
+    """``f`` simplified (:func:`~ltlmon.logic.simplify.simplify`), less the operands that
+    another one makes redundant, in the junctions below the top level, then at the top
+    level (:mod:`.containment`)."""
     g = simplify(f)
-    h = drop_redundant_operands(g, alphabet)
+    h = drop_redundant_operands(drop_nested_redundant_operands(g, alphabet), alphabet)
     return g if h is g else simplify(h)
 
 
@@ -102,12 +104,13 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
     reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
     variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`).
     ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s).
-    ``backward``: reduce the TGBAs by backward simulation too (:func:`reduce_tgba`)."""
+    ``backward``: reduce the TGBAs and the degeneralised automata by backward simulation
+    too (:func:`reduce_tgba`, :func:`reduce_degeneralized`)."""
     alphabet = alphabet or Alphabet(f.atoms())
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet, backward)
     if type == "tgba":
-        candidates = list(tgbas)
+        candidates = list(tgbas) + _one_set_tgbas(tgbas, backward)
     else:
         # Degeneralisation variants: neither is always smaller either.
         # (either order of the acceptance sets for state-based output: 626 -> 619 states
@@ -129,7 +132,7 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
                     continue
                 done = next((r for raw, r in reduced if same_automaton(raw, d)), None)
                 if done is None:
-                    done = simulation_reduce(d)
+                    done = reduce_degeneralized(d, backward)
                     reduced.append((d, done))
                 candidates.append(done)
     smallest = min(tgbas, key=_size)
@@ -145,6 +148,24 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
         candidates.insert(1 if wdba is not None else 0,
                           simulation_reduce(prune(degeneralize(dba))) if type == "buchi" else dba)
     return candidates, tgbas
+
+
+def _one_set_tgbas(tgbas: list[Automaton], backward: bool) -> list[Automaton]:
+    """TGBA candidates with one acceptance set: the reduced degeneralisation of each
+    TGBA with several sets where degeneralising adds no state.  With one set the
+    simulations compare more edges (a TBA is a TGBA): the literature's
+    ``G(p0 -> (((p1 & X(!p2 U p3)) -> ...) U (p2 | G(...))))`` has 10 states with two
+    sets, 8 with one (Spot 10).  (Where degeneralising adds states, their reduction
+    was never smaller on the literature set.)"""
+    out = []
+    for a in tgbas:
+        if a.num_sets > 1:
+            try:
+                d = degeneralize(a, state_based=False, carry=True, limit=a.num_states())
+            except TooLarge:
+                continue
+            out.append(reduce_degeneralized(prune(d), backward))
+    return out
 
 
 # Only the degeneralised automata within this factor of the fewest states (before
@@ -163,6 +184,18 @@ def _is_reduced_tba(aut: Automaton, type: str) -> bool:
 
 def _size(aut: Automaton) -> tuple[int, int]:
     return aut.num_states(), aut.num_edges()
+
+
+def _preferred(candidates: list[Automaton]) -> Automaton:
+    """The candidate that wins: fewest states, then a deterministic one (the WDBA, the
+    GF(guarantee) DBA: ``GF(a & X(b U c))``'s 2-state DBA over a 2-state TGBA with one
+    edge fewer), then fewest edges; the first of equals.  (Determinism is looked at
+    only where states tie.)"""
+    fewest = min(a.num_states() for a in candidates)
+    tied = [a for a in candidates if a.num_states() == fewest]
+    if len(tied) == 1:
+        return tied[0]
+    return min(tied, key=lambda a: (not a.is_deterministic(), a.num_edges()))
 
 
 # The merged-successor tableau is abandoned beyond this many times the other's states.
@@ -283,10 +316,39 @@ def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
     return merge_edges(Automaton(aut.alphabet, edges, num_sets=1))
 
 
+def reduce_degeneralized(aut: Automaton, backward: bool = True) -> Automaton:
+    """A degeneralised automaton reduced by direct simulation and, with ``backward``,
+    backward simulation (:func:`~ltlmon.algorithms.reduce.backward_reduce`) until
+    nothing changes, as Spot iterates both on Büchi automata (a merge by one lets the
+    other merge more: the literature's ``G(p0 -> (((p1 & X(!p2 U p3)) -> ...) U (p2 |
+    G(...))))``, TBA 10 -> 8, state-based 11 -> 9)."""
+    while True:
+        before = _size(aut)
+        aut = simulation_reduce(aut)
+        if not backward:
+            return aut
+        aut = backward_reduce(aut)
+        if _size(aut) == before:
+            return aut
+
+
 def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
     """Prune, clean acceptance and reduce by direct simulation (and, with ``backward``,
     backward simulation: :func:`~ltlmon.algorithms.reduce.backward_reduce`) until
-    nothing changes."""
+    nothing changes; then renumber the acceptance sets SCC by SCC
+    (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`) and, where that leaves
+    fewer, reduce by direct simulation once more (``GF(F(p0 & p1) W p1)``: 2 states
+    with two sets, 1 with one; the whole fixpoint again gave no fewer states on the
+    literature set nor on 400 random formulas).  (Renumbered inside the loop, SCCs alike but for their numbering no longer
+    simulate each other: sejk-f n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states,
+    not 10.)"""
+    aut = _reduce_tgba(aut, backward)
+    fewer = scc_acceptance_sets(aut)
+    return aut if fewer is aut else cleanup_acceptance(simulation_reduce(fewer))
+
+
+def _reduce_tgba(aut: Automaton, backward: bool) -> Automaton:
+    """:func:`reduce_tgba`'s fixpoint of reductions."""
     aut = cleanup_acceptance(prune(merge_edges(aut)))
     while True:
         before = _size(aut)
