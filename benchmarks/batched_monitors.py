@@ -114,7 +114,8 @@ def main() -> None:
 
     if 4096 in {envs for envs, _ in rates}:
         numpy_rate = rates[4096, "numpy"]
-        print(f"targets at 4096 envs: numpy {numpy_rate:.0f} M/s (>= 800: {'met' if numpy_rate >= 800 else 'NOT met'}); "
+        verdict = "met" if numpy_rate >= 800 else "NOT met"
+        print(f"targets at 4096 envs: numpy {numpy_rate:.0f} M/s (>= 800: {verdict}); "
               + "; ".join(f"{name} {numpy_rate / rate:.2f}x slower than numpy "
                           f"(<= 2x: {'met' if numpy_rate / rate <= 2 else 'NOT met'})"
                           for (envs, name), rate in rates.items()

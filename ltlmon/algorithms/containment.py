@@ -1,6 +1,6 @@
 """Containment-based simplification: operands of a top-level ``&`` or ``|`` (or of one
-under a top-level ``F`` or ``G``) that another operand makes redundant, found with automata (as Spot's simplifier does with its
-containment checks).
+under a top-level ``F`` or ``G``) that another operand makes redundant, found with
+automata (as Spot's simplifier does with its containment checks).
 
 ``A & B`` is ``B`` when ``L(B) ⊆ L(A)``, and ``A | B`` is ``B`` when ``L(A) ⊆ L(B)``.
 Inclusion is decided exactly, ``L(f) ⊆ L(g)`` iff ``L(f) ∩ L(!g)`` is empty, on the

@@ -339,9 +339,9 @@ def reduce_tgba(aut: Automaton, backward: bool = True) -> Automaton:
     (:func:`~ltlmon.algorithms.reduce.scc_acceptance_sets`) and, where that leaves
     fewer, reduce by direct simulation once more (``GF(F(p0 & p1) W p1)``: 2 states
     with two sets, 1 with one; the whole fixpoint again gave no fewer states on the
-    literature set nor on 400 random formulas).  (Renumbered inside the loop, SCCs alike but for their numbering no longer
-    simulate each other: sejk-f n = 2, ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states,
-    not 10.)"""
+    literature set nor on 400 random formulas).  (Renumbered inside the loop, SCCs alike
+    but for their numbering no longer simulate each other: sejk-f n = 2,
+    ``GFa2 U G(GFa1 U G(GFa0 U XXb))``, 13 states, not 10.)"""
     aut = _reduce_tgba(aut, backward)
     fewer = scc_acceptance_sets(aut)
     return aut if fewer is aut else cleanup_acceptance(simulation_reduce(fewer))

@@ -288,7 +288,11 @@ class MonitorBank:
     @property
     def states(self):
         """Local state numbers, shape ``(num_envs, num_monitors)``."""
-        return ((self._codes >> 2) - self._offset) // self._width
+        return self._local_states(self._codes)
+
+    def _local_states(self, codes):
+        """Each monitor's local state number of row ``codes``."""
+        return ((codes >> 2) - self._offset) // self._width
 
     @property
     def verdicts(self):
@@ -352,7 +356,7 @@ class MonitorBank:
         else:
             local = 4 * self._stack([project_letters(letters, p) for p in self._positions])
         codes = self._xp.gather(self._next, codes + local)
-        return ((codes >> 2) - self._offset) // self._width, self._xp.verdicts(codes)
+        return self._local_states(codes), self._xp.verdicts(codes)
 
     def _stack(self, columns):
         if self.backend == "torch":
