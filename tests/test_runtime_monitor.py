@@ -158,3 +158,22 @@ def test_public_state_operations_of_monitor_and_bank():
     assert not bank.empty_traces.any()
     assert bank.finite_codes().tolist() == bank.finish().tolist()
     assert bank.finite_codes(np.array([False, True])).tolist() == [[0, 0], bank.finish()[1].tolist()]
+
+
+@pytest.mark.parametrize("formula, pending, released", [
+    ("G(a -> F b)", {"a": True, "b": False}, {"a": False, "b": True}),
+    ("G((a & b) -> F(c | d))", dict(a=True, b=True, c=False, d=False), dict(a=False, b=False, c=True, d=False)),
+])
+def test_copies_of_a_monitor_step_apart(formula, pending, released):
+    """A copy (deepcopy, as the shield copies an env, or pickle) keeps the state and the tries
+    it has learned, and steps on its own: its step is bound to the copy, not the original."""
+    import copy
+    import pickle
+
+    m = Monitor(formula)
+    m.step(pending)
+    assert m.state != 0
+    for twin in (copy.deepcopy(m), pickle.loads(pickle.dumps(m))):
+        assert twin.state == m.state and twin.step.__self__ is twin
+        twin.step(released)
+        assert twin.state == 0 and m.state != 0

@@ -32,6 +32,10 @@ from ..errors import EmptyTraceError, LetterError, NoFiniteOutputError
 from ..logic.formula import Formula
 from .letters import Letter, LetterEncoder
 
+_UNROLLED_ATOMS = 3
+"""Dense monitors over at most this many atoms step dict letters through a trie of
+per-atom values (one unrolled method per count); over more, through a tuple of them."""
+
 VERDICT_CODES = (Verdict.UNDECIDED, Verdict.SATISFIED, Verdict.VIOLATED)
 """Integer codes of verdicts in batch results: 0 undecided, 1 satisfied, 2 violated."""
 
@@ -60,12 +64,7 @@ class Monitor:
         if len(self.atoms) <= TABLE_ATOMS and (n + 1) * self._width <= TABLE_CELLS:
             rows = machine.table()
             self._table = [t for row in [*rows, rows[0]] for t in row]
-            # The dict hot path: per state, the successor of each tuple of our atoms' values
-            # seen from it (filled by _learn once the letter has been checked): one C call
-            # (itemgetter) and one lookup a step, no bitmask arithmetic.
-            self._by_values: list[dict[tuple, int]] = [{} for _ in range(n + 1)]
-            self._values_of = self.encoder.values_of
-            self._loose = allow_unknown
+            self._init_dict_path(n + 1, allow_unknown)
         else:  # no dense table: the same two methods on decision diagrams (instance attributes)
             self._diagrams = [decision_diagram(row) for row in machine.delta]
             self._diagrams.append(self._diagrams[0])
@@ -114,31 +113,88 @@ class Monitor:
         """Return to a :meth:`snapshot` of this monitor or of one with the same machine."""
         self._state = snapshot
 
-    def step(self, letter: Letter) -> Verdict:
-        """Read one letter; return the verdict of the prefix read so far."""
-        if type(letter) is dict and (self._loose or len(letter) == self._num_atoms):
-            try:    # the labels' hot path, tested first: these values seen before in this state
-                state = self._by_values[self._state][self._values_of(letter)]
-            except (KeyError, TypeError):
-                state = self._learn(letter)
-        elif type(letter) is int and 0 <= letter < self._width:
-            state = self._table[self._state * self._width + letter]
-        else:
-            state = self._table[self._state * self._width + self.encoder.encode(letter)]
-        self._state = state
-        return self._verdicts[state]
+    def _init_dict_path(self, num_states: int, loose: bool) -> None:
+        """The dict hot path of :meth:`step`: per state, a trie over our atoms' values in
+        atom order (a tuple of them past :data:`_UNROLLED_ATOMS` atoms) whose leaves are
+        ``(successor, its verdict)``, filled by :meth:`_step_checked` once a letter has been
+        checked.  A step that finds its leaf costs two dict subscripts per atom and builds
+        neither a bitmask nor a tuple (at two atoms ~15% less a step than one lookup keyed by
+        an ``itemgetter`` tuple; over four or more the tuple is cheaper, so it is kept there)."""
+        self._tries: list[dict] = [{} for _ in range(num_states)]
+        self._learned = [0] * num_states
+        self._loose = loose
+        self._values_of = self.encoder.values_of
+        k = len(self.atoms)
+        self._nested = 1 <= k <= _UNROLLED_ATOMS
+        if self._nested:
+            self._a0, self._a1, self._a2 = (*self.atoms, None, None)[:3]
+            self.step = (self._step_1, self._step_2, self._step_3)[k - 1]
 
-    def _learn(self, letter: dict) -> int:
-        """The successor on the dict ``letter`` by the checked path (:meth:`LetterEncoder.encode`
-        raises on bad input), remembered for its tuple of values where that is hashable."""
-        state = self._table[self._state * self._width + self.encoder.encode(letter)]
-        row = self._by_values[self._state]
-        if len(row) < 4096:     # labels are mostly bools: a few tuples per state
+    def step(self, letter: Letter) -> Verdict:
+        """Read one letter; return the verdict of the prefix read so far.
+
+        (The dense monitors of one to three atoms run an unrolled copy of this,
+        :meth:`_step_1` .. :meth:`_step_3`, set per instance.)"""
+        if type(letter) is dict and (len(letter) == self._num_atoms or self._loose):
             try:
-                row[self._values_of(letter)] = state
+                self._state, verdict = self._tries[self._state][self._values_of(letter)]
+                return verdict
+            except (KeyError, TypeError):
+                pass
+        return self._step_checked(letter)
+
+    def _step_1(self, letter: Letter) -> Verdict:
+        if type(letter) is dict and (len(letter) == 1 or self._loose):
+            try:
+                self._state, verdict = self._tries[self._state][letter[self._a0]]
+                return verdict
+            except (KeyError, TypeError):
+                pass
+        return self._step_checked(letter)
+
+    def _step_2(self, letter: Letter) -> Verdict:
+        if type(letter) is dict and (len(letter) == 2 or self._loose):
+            try:
+                self._state, verdict = self._tries[self._state][letter[self._a0]][letter[self._a1]]
+                return verdict
+            except (KeyError, TypeError):
+                pass
+        return self._step_checked(letter)
+
+    def _step_3(self, letter: Letter) -> Verdict:
+        if type(letter) is dict and (len(letter) == 3 or self._loose):
+            try:
+                self._state, verdict = \
+                    self._tries[self._state][letter[self._a0]][letter[self._a1]][letter[self._a2]]
+                return verdict
+            except (KeyError, TypeError):
+                pass
+        return self._step_checked(letter)
+
+    def _step_checked(self, letter: Letter) -> Verdict:
+        """:meth:`step` by the checked path (:meth:`LetterEncoder.encode` raises on bad
+        input); a dict letter's leaf is then remembered in the trie where its values are
+        hashable and every atom is present."""
+        before = self._state
+        if type(letter) is int and 0 <= letter < self._width:
+            state = self._table[before * self._width + letter]
+        else:
+            state = self._table[before * self._width + self.encoder.encode(letter)]
+        self._state = state
+        verdict = self._verdicts[state]
+        if type(letter) is dict and self._learned[before] < 4096:   # labels: a few value tuples a state
+            try:
+                values = self._values_of(letter)
+                *inner, last = values if self._nested else (values,)
+                node = self._tries[before]
+                for key in inner:
+                    node = node.setdefault(key, {})
+                if last not in node:
+                    node[last] = (state, verdict)
+                    self._learned[before] += 1
             except (KeyError, TypeError):  # a missing atom read as false, unhashable values
                 pass
-        return state
+        return verdict
 
     def advance(self, code: int) -> int:
         """Read one letter known to be an int bitmask in ``range(2**len(atoms))``, unchecked,
