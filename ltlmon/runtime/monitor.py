@@ -141,6 +141,9 @@ class Monitor:
                 return verdict
             except (KeyError, TypeError):
                 pass
+        elif type(letter) is int and 0 <= letter < self._width:
+            self._state = state = self._table[self._state * self._width + letter]
+            return self._verdicts[state]
         return self._step_checked(letter)
 
     def _step_1(self, letter: Letter) -> Verdict:
@@ -150,6 +153,9 @@ class Monitor:
                 return verdict
             except (KeyError, TypeError):
                 pass
+        elif type(letter) is int and 0 <= letter < self._width:
+            self._state = state = self._table[self._state * self._width + letter]
+            return self._verdicts[state]
         return self._step_checked(letter)
 
     def _step_2(self, letter: Letter) -> Verdict:
@@ -159,6 +165,9 @@ class Monitor:
                 return verdict
             except (KeyError, TypeError):
                 pass
+        elif type(letter) is int and 0 <= letter < self._width:
+            self._state = state = self._table[self._state * self._width + letter]
+            return self._verdicts[state]
         return self._step_checked(letter)
 
     def _step_3(self, letter: Letter) -> Verdict:
@@ -169,6 +178,9 @@ class Monitor:
                 return verdict
             except (KeyError, TypeError):
                 pass
+        elif type(letter) is int and 0 <= letter < self._width:
+            self._state = state = self._table[self._state * self._width + letter]
+            return self._verdicts[state]
         return self._step_checked(letter)
 
     def _step_checked(self, letter: Letter) -> Verdict:
@@ -176,10 +188,7 @@ class Monitor:
         input); a dict letter's leaf is then remembered in the trie where its values are
         hashable and every atom is present."""
         before = self._state
-        if type(letter) is int and 0 <= letter < self._width:
-            state = self._table[before * self._width + letter]
-        else:
-            state = self._table[before * self._width + self.encoder.encode(letter)]
+        state = self._table[before * self._width + self.encoder.encode(letter)]
         self._state = state
         verdict = self._verdicts[state]
         if type(letter) is dict and self._learned[before] < 4096:   # labels: a few value tuples a state
