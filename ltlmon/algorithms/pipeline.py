@@ -7,7 +7,7 @@ other type here.
 
 from __future__ import annotations
 
-from ..automata.automaton import Automaton, Edge
+from ..automata.automaton import Automaton, Edge, remembering_facts
 from ..automata.guards import Alphabet
 from ..errors import TooLarge, TranslationError
 from ..logic import formula as fm
@@ -37,9 +37,10 @@ def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "l
         raise ValueError(f"unknown automaton type {type!r}; expected one of {', '.join(TYPES)}")
     f = as_formula(formula)
     try:
-        if f.has_past:
-            return _with_past(f, type, jumps)
-        return _translate(f, type, jumps)
+        with remembering_facts():    # the reductions ask the same automata's SCCs again and again
+            if f.has_past:
+                return _with_past(f, type, jumps)
+            return _translate(f, type, jumps)
     except RecursionError:
         raise TranslationError(f"formula nested too deeply to translate (size {f.size})") from None
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections import Counter
 from functools import lru_cache
 
-from ..automata.automaton import Automaton, Edge, scc_numbers
+from ..automata.automaton import Automaton, Edge, facts, scc_numbers
 from ..automata.guards import FALSE, Guard, cube_node
 
 
@@ -47,7 +47,19 @@ def _empty_like(aut: Automaton) -> Automaton:
 
 def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[int], list[bool]]:
     """For each state its SCC number, and for each SCC whether it is accepting
-    (``succ``: the automaton's :meth:`~Automaton.successors`, when already known)."""
+    (``succ``: the automaton's :meth:`~Automaton.successors`, when already known).
+    Remembered for the automaton where :func:`~ltlmon.automata.automaton.facts` are:
+    the lists must not be changed."""
+    known = facts(aut)
+    if known is not None:
+        info = known.get("scc")
+        if info is None:
+            info = known["scc"] = _scc_info(aut, succ)
+        return info
+    return _scc_info(aut, succ)
+
+
+def _scc_info(aut: Automaton, succ: list[list[int]] | None) -> tuple[list[int], list[bool]]:
     scc_of = scc_numbers(succ) if succ is not None else aut.scc_numbers()
     count = max(scc_of) + 1
     accepting = [False] * count
@@ -66,7 +78,20 @@ def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle, and clear
     the marks that no accepting run depends on (``aut`` itself when nothing changes:
-    three in four calls of a translation).  Automata with ε-jumps are not taken."""
+    three in four calls of a translation).  Automata with ε-jumps are not taken.
+    Where :func:`~ltlmon.automata.automaton.facts` are remembered, an automaton that
+    prune returned is returned at once (half the calls of a translation: prune is
+    idempotent, and returns its own results as they are)."""
+    known = facts(aut)
+    if known is not None and known.get("pruned"):
+        return aut
+    result = _prune(aut)
+    if known is not None:
+        facts(result)["pruned"] = True
+    return result
+
+
+def _prune(aut: Automaton) -> Automaton:
     _no_jumps(aut, "prune")
     succ = aut.successors()
     reachable = _closure(succ, {aut.initial})

@@ -11,7 +11,9 @@ accepting state carrying its marks; ``state_based`` records the promise.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -112,6 +114,42 @@ def scc_numbers(succ: list[list[int]]) -> list[int]:
     return component
 
 
+# Facts derived from an automaton's edges (its SCCs, whether it is pruned) that one
+# translation's reductions ask again and again of the same automaton (of a literature
+# pass's 2822 SCC decompositions, 1861 were of an automaton already decomposed).  They
+# are remembered on the automaton only within a remembering_facts() block, where no
+# automaton is changed once built: a scope token, not a copy of the edges, marks them
+# valid, so an automaton that a caller edits later never meets stale facts.
+_FACTS_SCOPE: ContextVar[object | None] = ContextVar("automaton_facts", default=None)
+
+
+@contextmanager
+def remembering_facts() -> Iterator[None]:
+    """Within the block, :func:`facts` remembers per automaton what the reductions derive
+    from its edges; the automata built there must not be changed afterwards (a block
+    inside another one shares the outer one's scope)."""
+    if _FACTS_SCOPE.get() is not None:
+        yield
+        return
+    token = _FACTS_SCOPE.set(object())
+    try:
+        yield
+    finally:
+        _FACTS_SCOPE.reset(token)
+
+
+def facts(aut: Automaton) -> dict | None:
+    """The facts remembered for ``aut`` in the current :func:`remembering_facts` block, a
+    dict to read and fill; None outside such a block (nothing is remembered)."""
+    scope = _FACTS_SCOPE.get()
+    if scope is None:
+        return None
+    memo = aut._facts
+    if memo is None or memo[0] is not scope:
+        memo = aut._facts = (scope, {})
+    return memo[1]
+
+
 class Automaton(Writable):
     """A generalised Büchi automaton over the letters of ``alphabet``."""
 
@@ -140,6 +178,7 @@ class Automaton(Writable):
         # "epsilon") and which states form the deterministic part.
         self.jumps: str | None = None
         self.deterministic_part: frozenset[int] | None = None
+        self._facts: tuple[object, dict] | None = None    # see facts()
         if not self.edges:
             raise ValueError("an automaton needs at least one state")
         if not 0 <= initial < len(self.edges):
