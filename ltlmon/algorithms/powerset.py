@@ -22,29 +22,32 @@ def split_letters(guards: list[Guard], full: Guard) -> list[tuple[Guard, tuple[i
     # The letters no guard read so far (``uncovered``) are kept apart, last: a
     # guard disjoint from all earlier ones (every row of a deterministic
     # automaton) only splits them, so such rows cost linear, not quadratic, time.
-    parts: list[tuple[Guard, tuple[int, ...]]] = []
-    uncovered, covered = full, FALSE
-    for i, g in enumerate(guards):
-        if g & covered:
+    # (On BDD nodes, wrapped once at the end: the WDBA checks split thousands of rows.)
+    empty = FALSE.node
+    parts: list[tuple[object, tuple[int, ...]]] = []
+    uncovered, covered = full.node, empty
+    for i, guard in enumerate(guards):
+        g = guard.node
+        if g & covered != empty:
             refined = []
+            outside_g = ~g
             for part, members in parts:
                 inside = part & g
-                if inside:
-                    refined.append((inside, members + (i,)))
-                    outside = part & ~g
-                    if outside:
-                        refined.append((outside, members))
-                else:
+                if inside == empty:
                     refined.append((part, members))
+                    continue
+                refined.append((inside, members + (i,)))
+                if inside != part:      # (else nothing of the part is outside)
+                    refined.append((part & outside_g, members))
             parts = refined
         inside = uncovered & g
-        if inside:
+        if inside != empty:
             parts.append((inside, (i,)))
             uncovered = uncovered & ~g
         covered = covered | g
-    if uncovered:
+    if uncovered != empty:
         parts.append((uncovered, ()))
-    return parts
+    return [(Guard(part), members) for part, members in parts]
 
 
 def subset_construction(aut: Automaton, limit: int | None = None,
