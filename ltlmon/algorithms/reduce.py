@@ -20,7 +20,8 @@
 from __future__ import annotations
 
 from collections import Counter
-from functools import lru_cache
+from functools import lru_cache, reduce
+from operator import or_
 
 from ..automata.automaton import Automaton, Edge, facts, scc_numbers
 from ..automata.guards import FALSE, Guard, cube_node
@@ -344,8 +345,18 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
         offers: list = []
         olds: list[int] = []
         for q in range(n):
-            ask = _disjunction([part & point[klass[dst]] for dst, part, _ in parts[q]], empty)
-            offer = _disjunction([part & below[klass[dst]] for dst, _, part in parts[q]], empty)
+            row = parts[q]
+            if count == 1:
+                # one class: its point is on every term of every state, so the signatures
+                # without it are equal, and imply each other, exactly where they are with it
+                ask = _disjunction([part for _, part, _ in row], empty)
+                offer = _disjunction([part for _, _, part in row], empty)
+            elif len(row) == 1:          # (a fifth of the rows: no lists to build and join)
+                dst, lo, hi = row[0]
+                ask, offer = lo & point[klass[dst]], hi & below[klass[dst]]
+            else:
+                ask = _disjunction([part & point[klass[dst]] for dst, part, _ in row], empty)
+                offer = _disjunction([part & below[klass[dst]] for dst, _, part in row], empty)
             key = (klass[q], ask, offer)
             c = keys.get(key)
             if c is None:
@@ -367,10 +378,10 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
                 return [{q} for q in range(n)]
         new_above: list[set[int]] = []
         new_pairs = 0
+        lacking = [~offer for offer in offers]     # each class's, once: a pair check is one AND
         for b, old in enumerate(olds):
             ask = asks[b]
-            candidates = [a for up in above[old] for a in members_of_old[up]]
-            ups = {a for a in candidates if a == b or ask & ~offers[a] == empty}
+            ups = {a for up in above[old] for a in members_of_old[up] if a == b or ask & lacking[a] == empty}
             new_above.append(ups)
             new_pairs += len(ups)
         klass = new_klass
@@ -472,13 +483,20 @@ def _down(first: int, num_sets: int, marks: int):
 
 
 def _disjunction(nodes: list, empty):
-    """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree): a long
-    chain of ``|`` rebuilds an ever larger BDD at each step."""
+    """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree) where they are
+    many: a long chain of ``|`` rebuilds an ever larger BDD at each step.  (A BDD is
+    canonical: the order of the joins changes the cost, not the node.)"""
     if len(nodes) <= 2:         # most rows of a translation: no loop to set up, no OR of a node with itself
         return empty if not nodes else nodes[0] if len(nodes) == 1 else nodes[0] | nodes[1]
+    if len(nodes) <= CHAINED_DISJUNCTION:      # a chain joined in C, no Python step per join
+        return reduce(or_, nodes)
     while len(nodes) > 1:
         nodes = [nodes[i] | nodes[i + 1] if i + 1 < len(nodes) else nodes[i] for i in range(0, len(nodes), 2)]
     return nodes[0]
+
+
+# _disjunction joins up to this many nodes in a chain, more in a balanced tree
+CHAINED_DISJUNCTION = 16
 
 
 # _pair_refinement lists the pairs to recheck after a removal (q, r) when q
