@@ -37,7 +37,7 @@ from ..logic import formula as fm
 from ..logic.formula import Formula, TextMemo
 from ..logic.simplify import _Simplifier
 from ..logic.printer import to_spot
-from ..logic.syntactic import is_eventual, is_suspendable, is_syntactic_safety
+from ..logic.syntactic import holds_suspendable, is_eventual, is_suspendable, is_syntactic_safety
 
 Obligations = frozenset[Formula]
 Term = tuple[Guard, Obligations, Obligations]
@@ -515,7 +515,7 @@ def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
     postponed set share a letter (where they do not, merging changes nothing)."""
     alphabet = alphabet or Alphabet(f.atoms())
     tab = Tableau(alphabet)
-    tab.suspendables = any(k.op not in (fm.TRUE_OP, fm.FALSE_OP) and is_suspendable(k) for k in f.subformulas())
+    tab.suspendables = holds_suspendable(f)
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"]), False
     states = Exploration([f], limit=limit)

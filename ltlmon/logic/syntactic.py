@@ -17,6 +17,7 @@ from .formula import Formula
 from .traversal import fill_bottom_up
 
 _EVENTUAL, _UNIVERSAL, _SAFETY, _GUARANTEE, _OBLIGATION = 1, 2, 4, 8, 16
+_HOLDS_SUSPENDABLE = 32    # a subformula other than true and false is suspendable
 
 # Classes of every formula seen, computed once per node from its children's:
 # bounded operators expand into chains thousands of X deep, which a recursive
@@ -48,6 +49,9 @@ def _node_classes(f: Formula, kids: list[int]) -> int:
         out |= _GUARANTEE
     if out & (_SAFETY | _GUARANTEE) or (op in (fm.AND, fm.OR, fm.X_OP) and every & _OBLIGATION):
         out |= _OBLIGATION
+    if (any(k & _HOLDS_SUSPENDABLE for k in kids)
+            or (op not in (fm.TRUE_OP, fm.FALSE_OP) and out & (_EVENTUAL | _UNIVERSAL) == _EVENTUAL | _UNIVERSAL)):
+        out |= _HOLDS_SUSPENDABLE
     return out
 
 
@@ -73,6 +77,13 @@ def is_universal(f: Formula) -> bool:
 def is_suspendable(f: Formula) -> bool:
     """Both eventual and universal: ``f ≡ X f``, its truth ignores any finite prefix."""
     return _class_bits(f) & (_EVENTUAL | _UNIVERSAL) == _EVENTUAL | _UNIVERSAL
+
+
+def holds_suspendable(f: Formula) -> bool:
+    """Whether some subformula of ``f`` (``f`` included), other than ``true`` and
+    ``false``, is :func:`suspendable <is_suspendable>` (remembered per node, as the
+    classes are: the tableau asks it of every formula it builds)."""
+    return bool(_class_bits(f) & _HOLDS_SUSPENDABLE)
 
 
 def is_syntactic_safety(f: Formula) -> bool:
