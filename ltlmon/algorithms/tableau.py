@@ -320,15 +320,17 @@ class Tableau:
     def _product(self, left: list[Term], right: list[Term]) -> list[Term]:
         """The terms of the conjunction of two normalised term lists, normalised."""
         out: list[Term] = []
+        empty = FALSE.node
         for g1, n1, p1 in left:
+            u = g1.node     # (BDD nodes for the pairs, a guard for each term kept)
             for g2, n2, p2 in right:
-                g = g1 & g2
-                if not g:
+                g = u & g2.node
+                if g == empty:
                     continue
                 nxt = n1 | n2
                 if _contradictory(nxt):
                     continue
-                out.append((g, nxt, p1 | p2))
+                out.append((Guard(g), nxt, p1 | p2))
         if _universe(left).isdisjoint(_universe(right)):
             # Then (n1 ∪ n2, p1 ∪ p2) determines both factors, so no two keys are equal,
             # and one key is below another only if each factor is below the other's:
@@ -342,35 +344,40 @@ class Tableau:
     def _normalise(terms: list[Term]) -> list[Term]:
         """Merge terms with equal obligations, then remove from each term the letters
         of the terms whose obligations are a subset of its own (they dominate it)."""
-        grouped: dict[tuple[Obligations, Obligations], Guard] = {}
+        # (on BDD nodes, a guard for each term returned: a translation normalises thousands of lists)
+        empty = FALSE.node
+        grouped: dict[tuple[Obligations, Obligations], object] = {}
         for g, n, p in terms:
             key = (n, p)
-            grouped[key] = grouped.get(key, FALSE) | g
+            u = grouped.get(key)
+            grouped[key] = g.node if u is None else u | g.node
         if len(grouped) < 2:
-            return [(g, n, p) for (n, p), g in grouped.items()]
+            return [(Guard(u), n, p) for (n, p), u in grouped.items()]
         keys = list(grouped)
         # a dominating key is strictly smaller (equal keys were merged): look among those only
         by_size = sorted(keys, key=_key_size)
         sizes = [_key_size(k) for k in by_size]
         # smaller[i]: the letters of the first i keys by size; a key whose letters miss
         # those of every smaller key has nothing dominated (no subset tests, no unions)
-        smaller = [FALSE]
+        smaller = [empty]
         for k in by_size:
             smaller.append(smaller[-1] | grouped[k])
         out: list[Term] = []
         for key in keys:
             n1, p1 = key
+            u = grouped[key]
             below = bisect_left(sizes, _key_size(key))
-            if not grouped[key] & smaller[below]:
-                out.append((grouped[key], n1, p1))
+            if not below or u & smaller[below] == empty:
+                out.append((Guard(u), n1, p1))
                 continue
-            dominated = FALSE        # one union, then one difference: fewer BDD operations
+            dominated = empty        # one union, then one difference: fewer BDD operations
             for other in by_size[:below]:
                 if other[0] <= n1 and other[1] <= p1:
                     dominated = dominated | grouped[other]
-            g = grouped[key] & ~dominated if dominated else grouped[key]
-            if g:
-                out.append((g, n1, p1))
+            if dominated != empty:
+                u = u & ~dominated
+            if u != empty:
+                out.append((Guard(u), n1, p1))
         return out
 
 
@@ -456,21 +463,23 @@ def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Ob
     for g, n, p in terms:
         by_postponed.setdefault(p, []).append((g, n))
     out = []
+    empty = FALSE.node
     for p, group in by_postponed.items():
-        parts: list[tuple[Guard, tuple[int, ...]]] = [(TRUE, ())]
+        parts: list[tuple[object, tuple[int, ...]]] = [(TRUE.node, ())]    # (BDD nodes)
         for i, (g, _) in enumerate(group):
+            u = g.node
+            outside_u = ~u
             split = []
             for part, members in parts:
-                inside = part & g
-                outside = part & ~g
-                if inside:
+                inside = part & u
+                if inside != empty:
                     split.append((inside, members + (i,)))
-                if outside:
-                    split.append((outside, members))
+                if inside != part:      # (else nothing of the part is outside)
+                    split.append((part & outside_u, members))
             parts = split
         for part, members in parts:
             if members:
-                out.append((part, _successor([group[i][1] for i in members], tab), p))
+                out.append((Guard(part), _successor([group[i][1] for i in members], tab), p))
     return out
 
 
