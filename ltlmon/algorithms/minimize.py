@@ -36,19 +36,19 @@ def minimize_moore(delta: Sequence[Sequence[tuple[Guard, int]]], output: Sequenc
         for _, t in row:
             into[t].append(q)
 
-    def signature(q: int) -> frozenset[tuple[int, Guard]]:
-        by_class: dict[int, Guard] = {}
+    def signature(q: int) -> frozenset[tuple[int, object]]:
+        by_class: dict[int, object] = {}    # (BDD nodes: they hash and compare without a Python call)
         for guard, t in delta[q]:
             c = classes[t]
             g = by_class.get(c)
-            by_class[c] = guard if g is None else g | guard
+            by_class[c] = guard.node if g is None else g | guard.node
         return frozenset(by_class.items())
 
     # Invariant: in every class, the states not marked dirty share one signature.
     dirty: dict[int, set[int]] = {c: set(ms) for c, ms in enumerate(members)}
     while dirty:
         c, marked = dirty.popitem()
-        groups: dict[frozenset[tuple[int, Guard]], list[int]] = {}
+        groups: dict[frozenset[tuple[int, object]], list[int]] = {}
         for q in marked:
             groups.setdefault(signature(q), []).append(q)
         clean = next((q for q in members[c] if q not in marked), None)

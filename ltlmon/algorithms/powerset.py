@@ -19,15 +19,18 @@ def split_letters(guards: list[Guard], full: Guard) -> list[tuple[Guard, tuple[i
     Returns ``(class, indices of the guards that contain it)`` for every
     non-empty class.
     """
+    return [(Guard(part), members) for part, members in _split_nodes([g.node for g in guards], full.node)]
+
+
+def _split_nodes(guards: list, full) -> list[tuple[object, tuple[int, ...]]]:
+    """:func:`split_letters` on BDD nodes (the subset construction splits thousands of rows)."""
     # The letters no guard read so far (``uncovered``) are kept apart, last: a
     # guard disjoint from all earlier ones (every row of a deterministic
     # automaton) only splits them, so such rows cost linear, not quadratic, time.
-    # (On BDD nodes, wrapped once at the end: the WDBA checks split thousands of rows.)
     empty = FALSE.node
     parts: list[tuple[object, tuple[int, ...]]] = []
-    uncovered, covered = full.node, empty
-    for i, guard in enumerate(guards):
-        g = guard.node
+    uncovered, covered = full, empty
+    for i, g in enumerate(guards):
         if g & covered != empty:
             refined = []
             outside_g = ~g
@@ -47,7 +50,7 @@ def split_letters(guards: list[Guard], full: Guard) -> list[tuple[Guard, tuple[i
         covered = covered | g
     if uncovered != empty:
         parts.append((uncovered, ()))
-    return [(Guard(part), members) for part, members in parts]
+    return parts
 
 
 def subset_construction(aut: Automaton, limit: int | None = None,
@@ -56,23 +59,24 @@ def subset_construction(aut: Automaton, limit: int | None = None,
     a complete deterministic machine whose output in each state is its subset of
     ``aut``'s states (the empty set, when reachable, is a state too).  More than
     ``limit`` subsets raise :class:`~ltlmon.errors.TooLarge`."""
-    full = aut.alphabet.full
+    full = aut.alphabet.full.node
     first = start if start is not None else frozenset((aut.initial,))
     states = Exploration([first], limit=limit, too_many=lambda n: TooLarge(f"more than {n} subsets"))
     delta: list[list[tuple[Guard, int]]] = []
     for _, subset in states:
         # only the targets matter: split the letters by the guards into each target
-        # (one guard per target instead of per edge; a deterministic row is one split)
-        into: dict[int, Guard] = {}
+        # (one guard per target instead of per edge; a deterministic row is one split);
+        # on BDD nodes, a guard for each edge of the result
+        into: dict[int, object] = {}
         for q in sorted(subset):
             for e in aut.edges[q]:
                 g = into.get(e.dst)
-                into[e.dst] = e.guard if g is None else g | e.guard
+                into[e.dst] = e.guard.node if g is None else g | e.guard.node
         targets = list(into)
-        successors: dict[frozenset[int], Guard] = {}
-        for part, members in split_letters(list(into.values()), full):
+        successors: dict[frozenset[int], object] = {}
+        for part, members in _split_nodes(list(into.values()), full):
             target = frozenset(targets[m] for m in members)
             g = successors.get(target)
             successors[target] = part if g is None else g | part
-        delta.append([(guard, states.number(target)) for target, guard in successors.items()])
+        delta.append([(Guard(guard), states.number(target)) for target, guard in successors.items()])
     return MooreMachine(aut.alphabet, delta, states.keys)
