@@ -30,7 +30,7 @@ from ..errors import TooLarge
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.nnf import negate
-from .product import product
+from .product import intersection_is_empty
 from .tableau import Tableau, tableau_tgba
 
 MAX_SIZE = 80
@@ -70,7 +70,7 @@ class _Inclusion:
         left, right = self.tableau(f), self.tableau(negate(g))
         if left is None or right is None:
             return None
-        return product(left, right).is_empty()
+        return intersection_is_empty(left, right)
 
 
 def _reads(terms) -> Guard:

@@ -27,7 +27,7 @@ from ..logic.parser import as_formula
 from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation, is_syntactic_safety
 from .monitor import monitor_automaton
 from .pipeline import checked_wdba, omega_automaton
-from .product import product
+from .product import intersection_is_empty
 
 CLASSES = ("safety", "guarantee", "obligation", "recurrence", "persistence", "reactivity")
 
@@ -61,7 +61,7 @@ def is_safety(f: Formula | str) -> bool:
     """Whether ``f`` is a safety property (exact)."""
 
     f = as_formula(f)
-    return product(safety_closure(f), omega_automaton(Not(f), "tgba")).is_empty()
+    return intersection_is_empty(safety_closure(f), omega_automaton(Not(f), "tgba"))
 
 
 def is_obligation(f: Formula | str) -> bool:

@@ -20,7 +20,7 @@ from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
-from .product import product
+from .product import intersection_is_empty
 from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton,
                      scc_acceptance_sets, simulation_reduce)
 from .tableau import tableau_tgba, tableau_variants
@@ -239,8 +239,8 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
         tgba = omega_automaton(f, "tgba")
         wdba = weak_dba(tgba, limit=WDBA_LIMIT)
         if (wdba is None or not wdba.is_weak()
-                or not product(tgba, wdba.to_automaton(complement=True)).is_empty()
-                or not product(wdba.to_automaton(), omega_automaton(Not(f), "tgba")).is_empty()):
+                or not intersection_is_empty(tgba, wdba.to_automaton(complement=True))
+                or not intersection_is_empty(wdba.to_automaton(), omega_automaton(Not(f), "tgba"))):
             return None
         return wdba
     alphabet = Alphabet(f.atoms())
@@ -259,10 +259,10 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakD
     # L(tgba) ⊆ L(wdba) needs no other automaton, so it is checked first; the
     # emptiness check against !g needs any automaton of !g, not a small one:
     # the tableau without simulation (which would cost more than the check).
-    if not product(tgba, wdba.to_automaton(complement=True)).is_empty():
+    if not intersection_is_empty(tgba, wdba.to_automaton(complement=True)):
         return None
     negation = prune(tableau_tgba(negate(g), tgba.alphabet, merge_successors=False))
-    if not product(wdba.to_automaton(), negation).is_empty():
+    if not intersection_is_empty(wdba.to_automaton(), negation):
         return None
     return wdba
 
