@@ -82,35 +82,33 @@ def scc_numbers(succ: list[list[int]]) -> list[int]:
         counter += 1
         stack.append(root)
         on_stack[root] = True
-        work = [(root, 0)]
+        work = [(root, iter(succ[root]))]     # (vertex, its successors not yet looked at)
         while work:
-            v, i = work[-1]
-            children = succ[v]
-            if i < len(children):
-                work[-1] = (v, i + 1)
-                w = children[i]
+            v, children = work[-1]
+            for w in children:
                 if index[w] < 0:
                     index[w] = low[w] = counter
                     counter += 1
                     stack.append(w)
                     on_stack[w] = True
-                    work.append((w, 0))
-                elif on_stack[w] and index[w] < low[v]:
+                    work.append((w, iter(succ[w])))
+                    break
+                if on_stack[w] and index[w] < low[v]:
                     low[v] = index[w]
-                continue
-            work.pop()
-            if work:
-                parent = work[-1][0]
-                if low[v] < low[parent]:
-                    low[parent] = low[v]
-            if low[v] == index[v]:
-                while True:
-                    w = stack.pop()
-                    on_stack[w] = False
-                    component[w] = found
-                    if w == v:
-                        break
-                found += 1
+            else:                   # every successor looked at: v is done
+                work.pop()
+                if work:
+                    parent = work[-1][0]
+                    if low[v] < low[parent]:
+                        low[parent] = low[v]
+                if low[v] == index[v]:
+                    while True:
+                        w = stack.pop()
+                        on_stack[w] = False
+                        component[w] = found
+                        if w == v:
+                            break
+                    found += 1
     return component
 
 
