@@ -35,6 +35,9 @@ class Converter:
 
     def convert(self, f: Formula, negated: bool) -> Formula:
         """``f`` (``negated``: ``!f``) in negation normal form."""
+        known = self.memo.get((f, negated))
+        if known is not None:       # (the simplifier asks again for most of its negations)
+            return known
         # Explicit stack instead of recursion: long X chains nest deeply.
         stack = [(f, negated, False)]
         while stack:
