@@ -111,7 +111,8 @@ def _prune(aut: Automaton) -> Automaton:
     keep.insert(0, aut.initial)
 
     full = aut.all_marks
-    weak = _weak_accepting_sccs(aut, scc_of, accepting)
+    # (a state-based automaton keeps its marks: no SCC's weakness to look for)
+    weak = set() if aut.state_based else _weak_accepting_sccs(aut, scc_of, accepting)
 
     def edges_of(q: int) -> list[Edge]:
         out = []
@@ -736,28 +737,34 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         sim = direct_simulation(aut, relaxed=False, budget=budget)
     edges = []
     changed = False
+    empty = FALSE.node
     for out in aut.edges:
+        if len(out) < 2:            # no other edge to be better
+            edges.append(out)
+            continue
         row = []
-        others = _others_guards(out)
+        nodes = [e.guard.node for e in out]     # (BDD nodes: a row's unions and tests)
+        others = _others_nodes(nodes, empty)
         for i, e in enumerate(out):
-            if not e.guard & others[i]:     # no other edge reads its letters: nothing to prune
+            u = nodes[i]
+            if u & others[i] == empty:     # no other edge reads its letters: nothing to prune
                 row.append(e)
                 continue
-            better = FALSE  # the letters of strictly better edges (set tests before BDD ones)
+            better = empty  # the letters of strictly better edges (set tests before BDD ones)
             above = sim[e.dst]
             for j, f in enumerate(out):
                 if i == j or e.marks & ~f.marks:
                     continue
                 if f.dst == e.dst:  # more marks, or an identical edge (keep the first)
                     if f.marks != e.marks or j < i:
-                        better = better | f.guard
+                        better = better | nodes[j]
                 elif f.dst in above and e.dst not in sim[f.dst]:
-                    better = better | f.guard
-            guard = e.guard & ~better if better else e.guard
-            if guard == e.guard:
+                    better = better | nodes[j]
+            guard = u & ~better if better != empty else u
+            if guard == u:
                 row.append(e)
-            elif guard:
-                row.append(Edge(e.dst, guard, e.marks))
+            elif guard != empty:
+                row.append(Edge(e.dst, Guard(guard), e.marks))
         changed = changed or len(row) != len(out) or any(new is not old for new, old in zip(row, out))
         edges.append(row)
     if not changed:
@@ -845,16 +852,16 @@ def _entry_letters(aut: Automaton) -> list:
     return entries
 
 
-def _others_guards(out: list[Edge]) -> list[Guard]:
-    """For each edge of a row, the union of the other edges' guards (prefix and suffix unions)."""
-    before, union = [], FALSE
-    for e in out:
+def _others_nodes(nodes: list, empty) -> list:
+    """For each BDD node of a row's guards, the union of the others (prefix and suffix unions)."""
+    before, union = [], empty
+    for u in nodes:
         before.append(union)
-        union = union | e.guard
-    others, after = [FALSE] * len(out), FALSE
-    for i in range(len(out) - 1, -1, -1):
+        union = union | u
+    others, after = [empty] * len(nodes), empty
+    for i in range(len(nodes) - 1, -1, -1):
         others[i] = before[i] | after
-        after = after | out[i].guard
+        after = after | nodes[i]
     return others
 
 
