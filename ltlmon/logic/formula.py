@@ -85,7 +85,7 @@ class Formula:
     """An LTL formula node.  Build formulas with the constructor functions
     (:func:`Atom`, :func:`And`, :func:`U`, ...) or with :func:`ltlmon.parse`."""
 
-    __slots__ = ("op", "children", "name", "_hash", "_size", "_text", "__weakref__")
+    __slots__ = ("op", "children", "name", "_size", "_text", "__weakref__")
 
     op: str
     children: tuple["Formula", ...]
@@ -100,7 +100,6 @@ class Formula:
         object.__setattr__(node, "op", op)
         object.__setattr__(node, "children", children)
         object.__setattr__(node, "name", name)
-        object.__setattr__(node, "_hash", hash(key))
         if op in NARY_OPS:
             size = sum(c._size for c in children) + len(children) - 1
         else:
@@ -116,14 +115,9 @@ class Formula:
     def __delattr__(self, key: str) -> None:
         raise AttributeError("Formula objects are immutable")
 
-    def __hash__(self) -> int:
-        return self._hash
-
-    def __eq__(self, other: object) -> bool:
-        return self is other
-
-    def __ne__(self, other: object) -> bool:
-        return self is not other
+    # Equality and hashing are object's own, by identity: hash-consing makes equal
+    # formulas one object, and a translation hashes formulas hundreds of thousands of
+    # times (memo keys, obligation sets), which a Python-level __hash__ paid a call for.
 
     def __reduce__(self):
         return (Formula, (self.op, self.children, self.name))
