@@ -14,8 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import networkx as nx
 
@@ -53,9 +53,10 @@ class Writable:
         path.write_text(text, encoding="utf-8")
 
 
-@dataclass(frozen=True, slots=True)
-class Edge:
-    """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``."""
+class Edge(NamedTuple):
+    """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``.
+    (A named tuple, immutable: a translation builds tens of thousands, and a frozen
+    dataclass's ``__init__`` cost three times a tuple's.)"""
 
     dst: int
     guard: Guard
