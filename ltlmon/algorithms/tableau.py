@@ -125,7 +125,8 @@ class Tableau:
         """A deterministic order on formulas (hashes vary between runs): their
         text, rendered once (short texts are kept by the formulas themselves,
         long ones by this tableau: :class:`~ltlmon.logic.formula.TextMemo`)."""
-        return to_spot(f, self.texts)
+        text = f._text          # (a text in the formula's slot: no traversal to set up)
+        return to_spot(f, self.texts) if text is None else text
 
     def terms(self, f: Formula) -> list[Term]:
         cached = self.memo.get(f)

@@ -56,6 +56,9 @@ def _node_classes(f: Formula, kids: list[int]) -> int:
 
 
 def _class_bits(f: Formula) -> int:
+    bits = _classes.get(f)
+    if bits is not None:        # (most calls: no traversal to set up)
+        return bits
     return fill_bottom_up(f, _classes, lambda node: node.children,
                           lambda node: _node_classes(node, [_classes[c] for c in node.children]))
 
