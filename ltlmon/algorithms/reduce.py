@@ -197,7 +197,19 @@ def _has_cycle(edges: list[tuple[int, int]]) -> bool:
 def merge_edges(aut: Automaton) -> Automaton:
     """Join edges with the same source, destination and marks, and drop edges that
     read no letter (``aut`` itself when there is nothing to join or drop).  Automata
-    with ε-jumps are not taken."""
+    with ε-jumps are not taken.  Where :func:`~ltlmon.automata.automaton.facts` are
+    remembered, an automaton that merge_edges returned is returned at once (half the
+    calls of a translation)."""
+    known = facts(aut)
+    if known is not None and known.get("merged"):
+        return aut
+    result = _merge_edges(aut)
+    if known is not None:
+        facts(result)["merged"] = True
+    return result
+
+
+def _merge_edges(aut: Automaton) -> Automaton:
     _no_jumps(aut, "merge_edges")
     edges = []
     changed = False
