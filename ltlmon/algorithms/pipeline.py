@@ -119,8 +119,8 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
         variants = ([dict(state_based=True, reverse=r) for r in (False, True)] if type == "buchi"
                     else [dict(state_based=False, carry=c) for c in (False, True)])
         # (with at most one acceptance set the variants are the same automaton: one is built)
-        raws = [None if _is_reduced_tba(a, type) else _distinct([prune(degeneralize(a, **v))
-                                                                  for v in variants[:1 if a.num_sets <= 1 else 2]])
+        raws = [None if _is_reduced_tba(a, type)
+                else _distinct([prune(degeneralize(a, **v)) for v in variants[:1 if a.num_sets <= 1 else 2]])
                 for a in tgbas]
         fewest = min((d.num_states() for ds in raws if ds for d in ds), default=0)
         ratio = float("inf") if every_variant else DEGENERALIZED_RATIO

@@ -49,8 +49,8 @@ def _node_classes(f: Formula, kids: list[int]) -> int:
         out |= _GUARANTEE
     if out & (_SAFETY | _GUARANTEE) or (op in (fm.AND, fm.OR, fm.X_OP) and every & _OBLIGATION):
         out |= _OBLIGATION
-    if (any(k & _HOLDS_SUSPENDABLE for k in kids)
-            or (op not in (fm.TRUE_OP, fm.FALSE_OP) and out & (_EVENTUAL | _UNIVERSAL) == _EVENTUAL | _UNIVERSAL)):
+    suspendable = out & (_EVENTUAL | _UNIVERSAL) == _EVENTUAL | _UNIVERSAL
+    if any(k & _HOLDS_SUSPENDABLE for k in kids) or (suspendable and op not in (fm.TRUE_OP, fm.FALSE_OP)):
         out |= _HOLDS_SUSPENDABLE
     return out
 
