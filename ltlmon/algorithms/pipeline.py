@@ -7,7 +7,7 @@ other type here.
 
 from __future__ import annotations
 
-from ..automata.automaton import Automaton, Edge
+from ..automata.automaton import Automaton, Edge, remembering_facts
 from ..automata.guards import Alphabet
 from ..errors import TooLarge, TranslationError
 from ..logic import formula as fm
@@ -20,7 +20,7 @@ from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
-from .product import product
+from .product import intersection_is_empty
 from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton,
                      scc_acceptance_sets, simulation_reduce)
 from .tableau import tableau_tgba, tableau_variants
@@ -37,9 +37,10 @@ def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "l
         raise ValueError(f"unknown automaton type {type!r}; expected one of {', '.join(TYPES)}")
     f = as_formula(formula)
     try:
-        if f.has_past:
-            return _with_past(f, type, jumps)
-        return _translate(f, type, jumps)
+        with remembering_facts():    # the reductions ask the same automata's SCCs again and again
+            if f.has_past:
+                return _with_past(f, type, jumps)
+            return _translate(f, type, jumps)
     except RecursionError:
         raise TranslationError(f"formula nested too deeply to translate (size {f.size})") from None
 
@@ -117,8 +118,10 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
         # on the literature set; for TBAs it saved 1 state of 587, not worth two more reductions)
         variants = ([dict(state_based=True, reverse=r) for r in (False, True)] if type == "buchi"
                     else [dict(state_based=False, carry=c) for c in (False, True)])
-        raws = [None if _is_reduced_tba(a, type) else _distinct([prune(degeneralize(a, **v))
-                                                                  for v in variants]) for a in tgbas]
+        # (with at most one acceptance set the variants are the same automaton: one is built)
+        raws = [None if _is_reduced_tba(a, type)
+                else _distinct([prune(degeneralize(a, **v)) for v in variants[:1 if a.num_sets <= 1 else 2]])
+                for a in tgbas]
         fewest = min((d.num_states() for ds in raws if ds for d in ds), default=0)
         ratio = float("inf") if every_variant else DEGENERALIZED_RATIO
         candidates = []
@@ -238,8 +241,8 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
         tgba = omega_automaton(f, "tgba")
         wdba = weak_dba(tgba, limit=WDBA_LIMIT)
         if (wdba is None or not wdba.is_weak()
-                or not product(tgba, wdba.to_automaton(complement=True)).is_empty()
-                or not product(wdba.to_automaton(), omega_automaton(Not(f), "tgba")).is_empty()):
+                or not intersection_is_empty(tgba, wdba.to_automaton(complement=True))
+                or not intersection_is_empty(wdba.to_automaton(), omega_automaton(Not(f), "tgba"))):
             return None
         return wdba
     alphabet = Alphabet(f.atoms())
@@ -258,10 +261,10 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakD
     # L(tgba) ⊆ L(wdba) needs no other automaton, so it is checked first; the
     # emptiness check against !g needs any automaton of !g, not a small one:
     # the tableau without simulation (which would cost more than the check).
-    if not product(tgba, wdba.to_automaton(complement=True)).is_empty():
+    if not intersection_is_empty(tgba, wdba.to_automaton(complement=True)):
         return None
     negation = prune(tableau_tgba(negate(g), tgba.alphabet, merge_successors=False))
-    if not product(wdba.to_automaton(), negation).is_empty():
+    if not intersection_is_empty(wdba.to_automaton(), negation):
         return None
     return wdba
 

@@ -20,9 +20,10 @@
 from __future__ import annotations
 
 from collections import Counter
-from functools import lru_cache
+from functools import lru_cache, reduce
+from operator import or_
 
-from ..automata.automaton import Automaton, Edge, scc_numbers
+from ..automata.automaton import Automaton, Edge, facts, scc_numbers
 from ..automata.guards import FALSE, Guard, cube_node
 
 
@@ -47,7 +48,19 @@ def _empty_like(aut: Automaton) -> Automaton:
 
 def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[int], list[bool]]:
     """For each state its SCC number, and for each SCC whether it is accepting
-    (``succ``: the automaton's :meth:`~Automaton.successors`, when already known)."""
+    (``succ``: the automaton's :meth:`~Automaton.successors`, when already known).
+    Remembered for the automaton where :func:`~ltlmon.automata.automaton.facts` are:
+    the lists must not be changed."""
+    known = facts(aut)
+    if known is not None:
+        info = known.get("scc")
+        if info is None:
+            info = known["scc"] = _scc_info(aut, succ)
+        return info
+    return _scc_info(aut, succ)
+
+
+def _scc_info(aut: Automaton, succ: list[list[int]] | None) -> tuple[list[int], list[bool]]:
     scc_of = scc_numbers(succ) if succ is not None else aut.scc_numbers()
     count = max(scc_of) + 1
     accepting = [False] * count
@@ -66,7 +79,20 @@ def scc_info(aut: Automaton, succ: list[list[int]] | None = None) -> tuple[list[
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle, and clear
     the marks that no accepting run depends on (``aut`` itself when nothing changes:
-    three in four calls of a translation).  Automata with ε-jumps are not taken."""
+    three in four calls of a translation).  Automata with ε-jumps are not taken.
+    Where :func:`~ltlmon.automata.automaton.facts` are remembered, an automaton that
+    prune returned is returned at once (half the calls of a translation: prune is
+    idempotent, and returns its own results as they are)."""
+    known = facts(aut)
+    if known is not None and known.get("pruned"):
+        return aut
+    result = _prune(aut)
+    if known is not None:
+        facts(result)["pruned"] = True
+    return result
+
+
+def _prune(aut: Automaton) -> Automaton:
     _no_jumps(aut, "prune")
     succ = aut.successors()
     reachable = _closure(succ, {aut.initial})
@@ -85,7 +111,8 @@ def prune(aut: Automaton) -> Automaton:
     keep.insert(0, aut.initial)
 
     full = aut.all_marks
-    weak = _weak_accepting_sccs(aut, scc_of, accepting)
+    # (a state-based automaton keeps its marks: no SCC's weakness to look for)
+    weak = set() if aut.state_based else _weak_accepting_sccs(aut, scc_of, accepting)
 
     def edges_of(q: int) -> list[Edge]:
         out = []
@@ -170,7 +197,19 @@ def _has_cycle(edges: list[tuple[int, int]]) -> bool:
 def merge_edges(aut: Automaton) -> Automaton:
     """Join edges with the same source, destination and marks, and drop edges that
     read no letter (``aut`` itself when there is nothing to join or drop).  Automata
-    with ε-jumps are not taken."""
+    with ε-jumps are not taken.  Where :func:`~ltlmon.automata.automaton.facts` are
+    remembered, an automaton that merge_edges returned is returned at once (half the
+    calls of a translation)."""
+    known = facts(aut)
+    if known is not None and known.get("merged"):
+        return aut
+    result = _merge_edges(aut)
+    if known is not None:
+        facts(result)["merged"] = True
+    return result
+
+
+def _merge_edges(aut: Automaton) -> Automaton:
     _no_jumps(aut, "merge_edges")
     edges = []
     changed = False
@@ -319,8 +358,18 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
         offers: list = []
         olds: list[int] = []
         for q in range(n):
-            ask = _disjunction([part & point[klass[dst]] for dst, part, _ in parts[q]], empty)
-            offer = _disjunction([part & below[klass[dst]] for dst, _, part in parts[q]], empty)
+            row = parts[q]
+            if count == 1:
+                # one class: its point is on every term of every state, so the signatures
+                # without it are equal, and imply each other, exactly where they are with it
+                ask = _disjunction([part for _, part, _ in row], empty)
+                offer = _disjunction([part for _, _, part in row], empty)
+            elif len(row) == 1:          # (a fifth of the rows: no lists to build and join)
+                dst, lo, hi = row[0]
+                ask, offer = lo & point[klass[dst]], hi & below[klass[dst]]
+            else:
+                ask = _disjunction([part & point[klass[dst]] for dst, part, _ in row], empty)
+                offer = _disjunction([part & below[klass[dst]] for dst, _, part in row], empty)
             key = (klass[q], ask, offer)
             c = keys.get(key)
             if c is None:
@@ -342,10 +391,10 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
                 return [{q} for q in range(n)]
         new_above: list[set[int]] = []
         new_pairs = 0
+        lacking = [~offer for offer in offers]     # each class's, once: a pair check is one AND
         for b, old in enumerate(olds):
             ask = asks[b]
-            candidates = [a for up in above[old] for a in members_of_old[up]]
-            ups = {a for a in candidates if a == b or ask & ~offers[a] == empty}
+            ups = {a for up in above[old] for a in members_of_old[up] if a == b or ask & lacking[a] == empty}
             new_above.append(ups)
             new_pairs += len(ups)
         klass = new_klass
@@ -447,13 +496,20 @@ def _down(first: int, num_sets: int, marks: int):
 
 
 def _disjunction(nodes: list, empty):
-    """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree): a long
-    chain of ``|`` rebuilds an ever larger BDD at each step."""
+    """The disjunction of BDD ``nodes``, joined pairwise (a balanced tree) where they are
+    many: a long chain of ``|`` rebuilds an ever larger BDD at each step.  (A BDD is
+    canonical: the order of the joins changes the cost, not the node.)"""
     if len(nodes) <= 2:         # most rows of a translation: no loop to set up, no OR of a node with itself
         return empty if not nodes else nodes[0] if len(nodes) == 1 else nodes[0] | nodes[1]
+    if len(nodes) <= CHAINED_DISJUNCTION:      # a chain joined in C, no Python step per join
+        return reduce(or_, nodes)
     while len(nodes) > 1:
         nodes = [nodes[i] | nodes[i + 1] if i + 1 < len(nodes) else nodes[i] for i in range(0, len(nodes), 2)]
     return nodes[0]
+
+
+# _disjunction joins up to this many nodes in a chain, more in a balanced tree
+CHAINED_DISJUNCTION = 16
 
 
 # _pair_refinement lists the pairs to recheck after a removal (q, r) when q
@@ -625,13 +681,22 @@ def _redirect_transients(aut: Automaton, budget: int | None = None) -> Automaton
     quotient).  A run visits q at most once, so replacing "enter q" by "enter
     r" keeps the language, provided no new cycle appears: r must not reach
     any predecessor of q.  Redirections are made one at a time, each checked
-    on the current graph.
+    on the current graph.  ``aut`` is pruned (:func:`prune`: no state has an
+    empty language).
     """
     scc_of, _ = scc_info(aut)
     succ = [set(targets) for targets in aut.successors()]    # the current graph, edited below
     scc_size = Counter(scc_of)
     cyclic = {q for q in aut.states() if q in succ[q] or scc_size[scc_of[q]] > 1}
     if not cyclic or len(cyclic) == aut.num_states():       # no transient state, or nowhere to send one
+        return aut
+    # L(q) = L(r), where no state has an empty language, needs the same first letters:
+    # where no transient state reads those of a cyclic one, the relaxed relation would
+    # redirect nothing (34 of its 100 computations in a Büchi pass over the literature set)
+    empty = FALSE.node
+    reads = [_disjunction([e.guard.node for e in out], empty) for out in aut.edges]
+    cyclic_reads = {reads[r] for r in cyclic}
+    if not any(reads[q] in cyclic_reads for q in aut.states() if q not in cyclic):
         return aut
     sim = direct_simulation(aut, relaxed=True, budget=budget)
     pred: list[set[int]] = [set() for _ in succ]
@@ -693,28 +758,34 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         sim = direct_simulation(aut, relaxed=False, budget=budget)
     edges = []
     changed = False
+    empty = FALSE.node
     for out in aut.edges:
+        if len(out) < 2:            # no other edge to be better
+            edges.append(out)
+            continue
         row = []
-        others = _others_guards(out)
+        nodes = [e.guard.node for e in out]     # (BDD nodes: a row's unions and tests)
+        others = _others_nodes(nodes, empty)
         for i, e in enumerate(out):
-            if not e.guard & others[i]:     # no other edge reads its letters: nothing to prune
+            u = nodes[i]
+            if u & others[i] == empty:     # no other edge reads its letters: nothing to prune
                 row.append(e)
                 continue
-            better = FALSE  # the letters of strictly better edges (set tests before BDD ones)
+            better = empty  # the letters of strictly better edges (set tests before BDD ones)
             above = sim[e.dst]
             for j, f in enumerate(out):
                 if i == j or e.marks & ~f.marks:
                     continue
                 if f.dst == e.dst:  # more marks, or an identical edge (keep the first)
                     if f.marks != e.marks or j < i:
-                        better = better | f.guard
+                        better = better | nodes[j]
                 elif f.dst in above and e.dst not in sim[f.dst]:
-                    better = better | f.guard
-            guard = e.guard & ~better if better else e.guard
-            if guard == e.guard:
+                    better = better | nodes[j]
+            guard = u & ~better if better != empty else u
+            if guard == u:
                 row.append(e)
-            elif guard:
-                row.append(Edge(e.dst, guard, e.marks))
+            elif guard != empty:
+                row.append(Edge(e.dst, Guard(guard), e.marks))
         changed = changed or len(row) != len(out) or any(new is not old for new, old in zip(row, out))
         edges.append(row)
     if not changed:
@@ -802,16 +873,16 @@ def _entry_letters(aut: Automaton) -> list:
     return entries
 
 
-def _others_guards(out: list[Edge]) -> list[Guard]:
-    """For each edge of a row, the union of the other edges' guards (prefix and suffix unions)."""
-    before, union = [], FALSE
-    for e in out:
+def _others_nodes(nodes: list, empty) -> list:
+    """For each BDD node of a row's guards, the union of the others (prefix and suffix unions)."""
+    before, union = [], empty
+    for u in nodes:
         before.append(union)
-        union = union | e.guard
-    others, after = [FALSE] * len(out), FALSE
-    for i in range(len(out) - 1, -1, -1):
+        union = union | u
+    others, after = [empty] * len(nodes), empty
+    for i in range(len(nodes) - 1, -1, -1):
         others[i] = before[i] | after
-        after = after | out[i].guard
+        after = after | nodes[i]
     return others
 
 

@@ -11,9 +11,11 @@ accepting state carrying its marks; ``state_based`` records the promise.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
+from typing import NamedTuple
 
 import networkx as nx
 
@@ -51,9 +53,10 @@ class Writable:
         path.write_text(text, encoding="utf-8")
 
 
-@dataclass(frozen=True, slots=True)
-class Edge:
-    """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``."""
+class Edge(NamedTuple):
+    """One transition: to ``dst`` on the letters of ``guard``, in the sets of ``marks``.
+    (A named tuple, immutable: a translation builds tens of thousands, and a frozen
+    dataclass's ``__init__`` cost three times a tuple's.)"""
 
     dst: int
     guard: Guard
@@ -80,36 +83,70 @@ def scc_numbers(succ: list[list[int]]) -> list[int]:
         counter += 1
         stack.append(root)
         on_stack[root] = True
-        work = [(root, 0)]
+        work = [(root, iter(succ[root]))]     # (vertex, its successors not yet looked at)
         while work:
-            v, i = work[-1]
-            children = succ[v]
-            if i < len(children):
-                work[-1] = (v, i + 1)
-                w = children[i]
+            v, children = work[-1]
+            for w in children:
                 if index[w] < 0:
                     index[w] = low[w] = counter
                     counter += 1
                     stack.append(w)
                     on_stack[w] = True
-                    work.append((w, 0))
-                elif on_stack[w] and index[w] < low[v]:
+                    work.append((w, iter(succ[w])))
+                    break
+                if on_stack[w] and index[w] < low[v]:
                     low[v] = index[w]
-                continue
-            work.pop()
-            if work:
-                parent = work[-1][0]
-                if low[v] < low[parent]:
-                    low[parent] = low[v]
-            if low[v] == index[v]:
-                while True:
-                    w = stack.pop()
-                    on_stack[w] = False
-                    component[w] = found
-                    if w == v:
-                        break
-                found += 1
+            else:                   # every successor looked at: v is done
+                work.pop()
+                if work:
+                    parent = work[-1][0]
+                    if low[v] < low[parent]:
+                        low[parent] = low[v]
+                if low[v] == index[v]:
+                    while True:
+                        w = stack.pop()
+                        on_stack[w] = False
+                        component[w] = found
+                        if w == v:
+                            break
+                    found += 1
     return component
+
+
+# Facts derived from an automaton's edges (its SCCs, whether it is pruned) that one
+# translation's reductions ask again and again of the same automaton (of a literature
+# pass's 2822 SCC decompositions, 1861 were of an automaton already decomposed).  They
+# are remembered on the automaton only within a remembering_facts() block, where no
+# automaton is changed once built: a scope token, not a copy of the edges, marks them
+# valid, so an automaton that a caller edits later never meets stale facts.
+_FACTS_SCOPE: ContextVar[object | None] = ContextVar("automaton_facts", default=None)
+
+
+@contextmanager
+def remembering_facts() -> Iterator[None]:
+    """Within the block, :func:`facts` remembers per automaton what the reductions derive
+    from its edges; the automata built there must not be changed afterwards (a block
+    inside another one shares the outer one's scope)."""
+    if _FACTS_SCOPE.get() is not None:
+        yield
+        return
+    token = _FACTS_SCOPE.set(object())
+    try:
+        yield
+    finally:
+        _FACTS_SCOPE.reset(token)
+
+
+def facts(aut: Automaton) -> dict | None:
+    """The facts remembered for ``aut`` in the current :func:`remembering_facts` block, a
+    dict to read and fill; None outside such a block (nothing is remembered)."""
+    scope = _FACTS_SCOPE.get()
+    if scope is None:
+        return None
+    memo = aut._facts
+    if memo is None or memo[0] is not scope:
+        memo = aut._facts = (scope, {})
+    return memo[1]
 
 
 class Automaton(Writable):
@@ -140,6 +177,7 @@ class Automaton(Writable):
         # "epsilon") and which states form the deterministic part.
         self.jumps: str | None = None
         self.deterministic_part: frozenset[int] | None = None
+        self._facts: tuple[object, dict] | None = None    # see facts()
         if not self.edges:
             raise ValueError("an automaton needs at least one state")
         if not 0 <= initial < len(self.edges):
