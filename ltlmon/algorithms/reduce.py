@@ -76,6 +76,18 @@ def _scc_info(aut: Automaton, succ: list[list[int]] | None) -> tuple[list[int], 
     return scc_of, accepting
 
 
+def _idempotent(aut: Automaton, key: str, make) -> Automaton:
+    """``make(aut)`` for an idempotent ``make``, or ``aut`` itself where the translation's
+    :func:`~ltlmon.automata.automaton.facts` record under ``key`` that ``make`` returned it."""
+    known = facts(aut)
+    if known is not None and known.get(key):
+        return aut
+    result = make(aut)
+    if known is not None:
+        facts(result)[key] = True
+    return result
+
+
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle, and clear
     the marks that no accepting run depends on (``aut`` itself when nothing changes:
@@ -83,13 +95,7 @@ def prune(aut: Automaton) -> Automaton:
     Where :func:`~ltlmon.automata.automaton.facts` are remembered, an automaton that
     prune returned is returned at once (half the calls of a translation: prune is
     idempotent, and returns its own results as they are)."""
-    known = facts(aut)
-    if known is not None and known.get("pruned"):
-        return aut
-    result = _prune(aut)
-    if known is not None:
-        facts(result)["pruned"] = True
-    return result
+    return _idempotent(aut, "pruned", _prune)
 
 
 def _prune(aut: Automaton) -> Automaton:
@@ -200,13 +206,7 @@ def merge_edges(aut: Automaton) -> Automaton:
     with ε-jumps are not taken.  Where :func:`~ltlmon.automata.automaton.facts` are
     remembered, an automaton that merge_edges returned is returned at once (half the
     calls of a translation)."""
-    known = facts(aut)
-    if known is not None and known.get("merged"):
-        return aut
-    result = _merge_edges(aut)
-    if known is not None:
-        facts(result)["merged"] = True
-    return result
+    return _idempotent(aut, "merged", _merge_edges)
 
 
 def _merge_edges(aut: Automaton) -> Automaton:
