@@ -146,7 +146,7 @@ def shipped_specs() -> dict[str, Path]:
     """The spec files shipped with the package, by name (file name without ``.toml``).
 
     A source tree has them in ``specs/`` one folder above this file, and that copy wins
-    (as for the formula grammar, :func:`ltlmon.logic.parser.grammar_text`): a checkout runs
+    (as for the formula grammar, :func:`ltlmon.logic.lark_parser.grammar_text`): a checkout runs
     ``python -m ltlmon_rl`` without an install, and a checkout (or git worktree) whose code
     runs through another tree's editable install uses its own specs.  A wheel ships them as
     the package data of ``ltlmon_rl.specs`` (see pyproject.toml)."""

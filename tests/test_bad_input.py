@@ -255,7 +255,7 @@ def test_the_size_cap_is_computed_from_the_bounds_before_expanding():
 
 
 def test_the_size_of_a_window_is_what_the_expansion_builds():
-    from ltlmon.logic.parser import _expanded_size
+    from ltlmon.logic.parse_rules import expanded_size as _expanded_size
 
     for text in ["a", "a | b", "a & b & c", "X a", "F[0..2] a", "G[1..3] (a | b)"]:
         inner = ltlmon.parse(text).size
