@@ -43,7 +43,16 @@ from .operators import (  # noqa: F401  (re-exported: fm.AND, fm.U_OP, ...)
 )
 from .printer import to_spot
 
-_interned: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
+# The interning table: (op, name, children) -> a weak reference to the one node.  A plain dict
+# of KeyedRefs, not a WeakValueDictionary: its lookups are Python-level method calls, and a
+# translation builds or looks up tens of thousands of nodes.  A node that dies removes its
+# own entry (unless the key was taken by a newer node meanwhile).
+_interned: dict[tuple, weakref.KeyedRef] = {}
+
+
+def _forget(ref: weakref.KeyedRef) -> None:
+    if _interned.get(ref.key) is ref:
+        del _interned[ref.key]
 
 
 #: the longest text a formula keeps in its own slot: deep chains (X[10000] a) have
@@ -93,9 +102,11 @@ class Formula:
 
     def __new__(cls, op: str, children: tuple["Formula", ...] = (), name: str | None = None) -> "Formula":
         key = (op, name, children)
-        node = _interned.get(key)
-        if node is not None:
-            return node
+        ref = _interned.get(key)
+        if ref is not None:
+            node = ref()
+            if node is not None:
+                return node
         node = object.__new__(cls)
         object.__setattr__(node, "op", op)
         object.__setattr__(node, "children", children)
@@ -106,7 +117,7 @@ class Formula:
             size = 1 + sum(c._size for c in children)
         object.__setattr__(node, "_size", size)
         object.__setattr__(node, "_text", None)    # str(), rendered on first use
-        _interned[key] = node
+        _interned[key] = weakref.KeyedRef(node, _forget, key)
         return node
 
     def __setattr__(self, key: str, value: object) -> None:
