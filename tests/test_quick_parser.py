@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from ltlmon import LTLSyntaxError
+from ltlmon import LTLSyntaxError, parse
 from ltlmon.logic import formula as fm
 from ltlmon.logic.lark_parser import lark_parse
 from ltlmon.logic.quick_parser import quick_parse
@@ -138,3 +138,19 @@ def test_deep_nesting_is_left_to_lark_where_recursion_ends():
     text = "(" * 5000 + "a" + ")" * 5000
     assert quick_parse(text) is None      # the recursion limit, not a crash
     assert lark_parse(text) is fm.Atom("a")
+
+
+def test_long_prefix_chains_need_no_recursion():
+    text = "X !" * 2000 + "a"
+    f = quick_parse(text)
+    assert f is not None and f is lark_parse(text)
+
+
+def test_a_step_bound_over_the_size_cap_is_reported_at_its_operator():
+    # the operand alone is within the cap (990,988 nodes); X[10000] over it is not
+    text = "X[10000] G[0..1000] F[0..329] a"
+    refused = quick_parse(text) is None     # (a failure would print a million-node formula)
+    assert refused
+    with pytest.raises(LTLSyntaxError, match=r"^X\[10000\] has 1000988 nodes") as err:
+        parse(text)
+    assert err.value.column == 1

@@ -141,11 +141,28 @@ class _Reader:
         return build(left, self.binary_temporal())
 
     def unary(self) -> Formula:
-        self._skip()
-        m = _OPERAND.match(self.text, self.pos)
-        if m is None:
-            raise _Refused
-        kind, self.pos = m.lastgroup, m.end()
+        """A primary under its prefix operators: the operators are read in a loop and applied
+        innermost first, so that ``X X ... X a`` thousands deep needs no recursion."""
+        wrappers: list = []
+        while True:
+            self._skip()
+            m = _OPERAND.match(self.text, self.pos)
+            if m is None:
+                raise _Refused
+            kind, self.pos = m.lastgroup, m.end()
+            if kind in _UNARY:
+                wrappers.append(self._prefix(kind))
+                continue
+            f = self._primary(kind, m)
+            break
+        try:
+            for wrap in reversed(wrappers):
+                f = wrap(f)
+        except SemanticError:       # a bound's expansion over the size cap: Lark reports it
+            raise _Refused from None
+        return f
+
+    def _primary(self, kind: str, m: re.Match) -> Formula:
         if kind == "atom":
             name = m.group()
             if name in RESERVED_ATOMS:
@@ -157,32 +174,32 @@ class _Reader:
             return fm.FALSE
         if kind == "string":
             return fm.Atom(unquote(m.group()))
-        if kind == "lpar":
-            inner = self.formula()
-            if self._operator() != "rpar":
-                raise _Refused
-            self._take()
-            return inner
-        return self._prefixed(kind)
+        inner = self.formula()      # kind == "lpar"
+        if self._operator() != "rpar":
+            raise _Refused
+        self._take()
+        return inner
 
-    def _prefixed(self, kind: str) -> Formula:
-        """A unary operator's operand, with its bound or window if one follows."""
+    def _prefix(self, kind: str):
+        """What the unary operator ``kind`` just read does to its operand, with the bound or
+        window that follows it, if any."""
         if kind == "not":
-            return fm.Not(self.unary())
+            return fm.Not
         self._skip()
         text, pos = self.text, self.pos
         if kind == "X" and text.startswith("[", pos):
             m = _STRONG_MARK.match(text, pos)
             if m is not None:
                 self.pos = m.end()
-                return fm.X(self.unary())
+                return fm.X
         # '[]' is G (wider than the '[' of a bound); the lexer tries it first
         if text.startswith("[", pos) and not text.startswith("[]", pos) and kind in _TAKES_BOUND:
             self.pos = pos + 1
             low = self._number()
             if kind == "X" or kind == "Y":
                 self._close()
-                return self._steps(low, kind)
+                step = fm.X if kind == "X" else fm.Y
+                return lambda f: nest_steps(f, low, step, op=kind)
             self._skip()
             m = _RANGE_SEP.match(text, self.pos)
             if m is None:
@@ -194,17 +211,8 @@ class _Reader:
             if high is not None and high < low:
                 raise _Refused
             unbounded, junction, step = _WINDOWS[kind]
-            try:
-                return bounded(unbounded, junction, (low, high), self.unary(), step, op=kind)
-            except SemanticError:
-                raise _Refused from None
-        return _UNARY[kind](self.unary())
-
-    def _steps(self, n: int, kind: str) -> Formula:
-        try:
-            return nest_steps(self.unary(), n, fm.X if kind == "X" else fm.Y, op=kind)
-        except SemanticError:
-            raise _Refused from None
+            return lambda f: bounded(unbounded, junction, (low, high), f, step, op=kind)
+        return _UNARY[kind]
 
     def _number(self) -> int:
         self._skip()
