@@ -11,6 +11,7 @@ from stable_baselines3.common.vec_env import unwrap_vec_normalize
 from .atomic import atomic_path
 from .model_io import IncompleteSave, check_saved, saved_steps, stats_beside, write_stats_member
 from .normalization import save_stats, stats_of
+from .replay_io import has_replay, save_replay
 
 def save_run(model, path: Path) -> Path:
     """Save ``model`` to ``path`` and, when its env normalises, the statistics: as one unit
@@ -18,7 +19,8 @@ def save_run(model, path: Path) -> Path:
     :data:`ltlmon_rl.runs.normalization.MEMBER`) are written under a temporary name that is
     renamed into place last, so that a kill at any moment leaves the previous save or the
     complete new one; the statistics' file beside the zip (``normalize.json``, what older
-    readers look for) is replaced just before."""
+    readers look for) is replaced just before.  An off-policy model's replay buffer follows
+    (:mod:`ltlmon_rl.runs.replay_io`)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     normalizer = unwrap_vec_normalize(model.get_env())
     with atomic_path(path, suffix=".zip") as partial:      # SB3 would add .zip to another suffix
@@ -26,6 +28,8 @@ def save_run(model, path: Path) -> Path:
         if normalizer is not None:
             write_stats_member(partial, stats_of(normalizer))
             save_stats(normalizer, stats_beside(path))
+    if has_replay(model):     # after the model: a kill between the two leaves a replay of other steps
+        save_replay(model, path)
     return path
 
 

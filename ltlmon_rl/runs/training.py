@@ -25,6 +25,7 @@ from stable_baselines3.common.vec_env import unwrap_vec_normalize
 from .atomic import remove_partials, write_json_atomic
 from .build import build_model, make_vec_env
 from .checkpoints import CheckpointCallback, checkpoint_path, resume_source, save_run
+from .replay_io import has_replay, restore_replay
 from .config import MODEL_SETTINGS, RunConfig, differing_settings, read_config_data
 from .model_io import load_model, saved_stats, stats_beside
 from .normalization import load_stats
@@ -107,8 +108,9 @@ def _train(config: RunConfig, out: Path, resume: bool, checkpoint_every: int, th
                 raise FileNotFoundError(f"{stats_beside(source)}: the normalisation statistics of {source.name} are "
                                         "missing; cannot resume a normalised run without them")
             load_stats(normalizer, *stats)
+        replayed = restore_replay(model, source) if has_replay(model) else None
         if not quiet:
-            print(f"resuming from {source.name} at {done} steps")
+            print(f"resuming from {source.name} at {done} steps" + (f", with {replayed}" if replayed else ""))
     else:
         model = build_model(config, env)
     formats = ["csv", "tensorboard"] if tensorboard else ["csv"]

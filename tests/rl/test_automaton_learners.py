@@ -186,6 +186,37 @@ def test_sac_methods_train_save_and_evaluate_on_zones(tmp_path, method):
     assert evaluate(tmp_path, episodes=1)["method"] == method
 
 
+def test_a_resumed_sac_run_trains_on_its_saved_replay_buffer(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    from dataclasses import replace
+
+    from ltlmon_rl.runs.model_io import load_model
+    from ltlmon_rl.runs.replay_io import FIELDS, replay_path, restore_replay
+
+    config = RunConfig(env="zones-memory-10hz", method="sac-ltl", spec="specs/zones-safety.toml", steps=1024,
+                       algo=SAC_FAST)
+    model = train(config, tmp_path, quiet=True, checkpoint_every=256)
+    saved = replay_path(tmp_path / "model.zip")
+    assert saved.exists()
+    assert not list((tmp_path / "checkpoints").glob("*.replay.npz"))   # superseded by the final one
+    assert list((tmp_path / "checkpoints").glob("*.zip"))
+    # a model rebuilt from the file gets the same transitions back, row for row
+    rebuilt = load_model(tmp_path / "model.zip", model.get_env(), config)
+    assert rebuilt.replay_buffer.pos == 0 and not rebuilt.replay_buffer.full
+    assert restore_replay(rebuilt, tmp_path / "model.zip") == "its replay buffer (1024 transitions)"
+    for name in FIELDS:
+        assert np.array_equal(getattr(rebuilt.replay_buffer, name), getattr(model.replay_buffer, name)), name
+    assert rebuilt.replay_buffer.pos == model.replay_buffer.pos
+    # a replay of another step count (a save cut off between the model and its replay) is refused
+    rebuilt.num_timesteps += 4
+    assert "is of step 1024, the model of step 1028" in restore_replay(rebuilt, tmp_path / "model.zip")
+    # extending the budget resumes with the buffer, and says so in the run's log
+    capsys.readouterr()
+    train(replace(config, steps=1280), tmp_path, resume=True)
+    # (resume prefers the checkpoint of equal steps, whose replay the final save superseded)
+    assert "at 1024 steps, with its replay buffer (1024 transitions)" in capsys.readouterr().out
+
+
 def test_the_counterfactual_replay_relabels_from_the_monitors():
     from ltlmon_rl.algos.sac_lagrangian import CostReplayBuffer
     from gymnasium import spaces
