@@ -1,9 +1,10 @@
 """A hand-written parser for well-formed formulas: the fast path of :func:`~ltlmon.logic.parser.parse`.
 
-Lark's LALR parser (``grammars/ltl.lark``) took about a millisecond a formula, a tenth
-of a whole translation of the literature set.  This module reads the same language with
-one regular expression per lexical context and recursive descent, in a few dozen
-microseconds, and builds the same formula as the grammar's transformer, node for node.
+Lark's LALR parser (``grammars/ltl.lark``) cost 7% of the instructions of a translation
+of the literature set, and 60 ms to build its tables on a process's first formula.  This
+module reads the same language with one regular expression per lexical context and
+recursive descent, in about a third of Lark's time (5,000-conjunct chains: 0.01 s, Lark's
+0.06 s), and builds the same formula as the grammar's transformer, node for node.
 
 It judges nothing: on any input it does not read cleanly (a syntax error, a reserved
 word as an atom, a bound over the limit, an expansion over the size cap) it returns
@@ -66,7 +67,9 @@ class _Refused(Exception):
 
 
 class _Reader:
-    """Recursive descent over one text, one method per precedence level of the grammar."""
+    """Recursive descent over one text, one method per precedence level of the grammar
+    (prefix operators in a loop: chains thousands deep need no recursion; parentheses that
+    deep end in a RecursionError, which leaves the text to Lark)."""
 
     __slots__ = ("text", "pos", "pending")
 
