@@ -109,14 +109,7 @@ class _Reader:
         return left
 
     def or_expr(self) -> Formula:
-        first = self.xor_expr()
-        if self._operator() != "or":
-            return first
-        items = [first]
-        while self._operator() == "or":
-            self._take()
-            items.append(self.xor_expr())
-        return fm.Or(*items)
+        return self._junction("or", self.xor_expr, fm.Or)
 
     def xor_expr(self) -> Formula:
         left = self.and_expr()
@@ -126,14 +119,19 @@ class _Reader:
         return left
 
     def and_expr(self) -> Formula:
-        first = self.binary_temporal()
-        if self._operator() != "and":
+        return self._junction("and", self.binary_temporal, fm.And)
+
+    def _junction(self, operator: str, operand, build) -> Formula:
+        """A chain of ``operand`` joined by ``operator``, as one n-ary formula (as the grammar's
+        ``and_`` and ``or_`` rules build it)."""
+        first = operand()
+        if self._operator() != operator:
             return first
         items = [first]
-        while self._operator() == "and":
+        while self._operator() == operator:
             self._take()
-            items.append(self.binary_temporal())
-        return fm.And(*items)
+            items.append(operand())
+        return build(*items)
 
     def binary_temporal(self) -> Formula:
         left = self.unary()
