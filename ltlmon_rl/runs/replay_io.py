@@ -7,7 +7,7 @@ here its arrays (the filled rows only) go into a NumPy ``.npz`` beside the model
 written after the model it belongs to and records the model's step count: a kill between
 the two writes leaves a replay of another step count, which :func:`restore_replay` refuses
 (the run then resumes with an empty buffer and says so).  Only the newest save keeps its
-replay (a full Zones buffer is about 100 MB): a checkpoint's removes the older checkpoints',
+replay (a full Zones buffer, 300k transitions of 94 floats, is about 240 MB): a checkpoint's removes the older checkpoints',
 the final model's removes them all.
 """
 
