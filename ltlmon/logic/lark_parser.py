@@ -18,7 +18,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from ..errors import LTLSyntaxError
 from . import formula as fm
 from .formula import Formula
-from .parse_rules import MAX_BOUND, RESERVED_ATOMS, SemanticError, bounded, nest_steps, unquote
+from .parse_rules import MAX_BOUND, RESERVED_ATOMS, SemanticError, nest_steps, unquote, window
 
 _TOKEN_NAMES = {
     "IDENT": "an atomic proposition", "STRING": "a quoted atomic proposition",
@@ -87,10 +87,10 @@ class _ToFormula(Transformer):
         return (low, high)
 
     def eventually_range(self, op, bounds, f):
-        return bounded(fm.F, fm.Or, bounds, f, op=op)
+        return window("F", bounds, f, op=op)
 
     def always_range(self, op, bounds, f):
-        return bounded(fm.G, fm.And, bounds, f, op=op)
+        return window("G", bounds, f, op=op)
 
     def and_(self, *items):
         return fm.And(*items[::2])  # operands at even positions, '&' tokens between
@@ -141,12 +141,10 @@ class _ToFormula(Transformer):
         return fm.H(f)
 
     def once_range(self, op, bounds, f):
-        # some position of the window, which must exist: strong yesterday
-        return bounded(fm.O, fm.Or, bounds, f, fm.Y, op=op)
+        return window("O", bounds, f, op=op)
 
     def historically_range(self, op, bounds, f):
-        # every position of the window that exists: weak yesterday
-        return bounded(fm.H, fm.And, bounds, f, fm.Z, op=op)
+        return window("H", bounds, f, op=op)
 
 
 def grammar_text() -> str:

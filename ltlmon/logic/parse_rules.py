@@ -47,7 +47,7 @@ def unquote(token_text: str) -> str:
 
 
 def expanded_size(low: int, high: int | None, operand: int) -> int:
-    """:attr:`Formula.size` of what :func:`bounded` builds over an operand of ``operand``
+    """:attr:`Formula.size` of what :func:`window` builds over an operand of ``operand``
     nodes: ``low`` steps, then ``high - low`` links ``f | X(...)`` (each the operand, a step
     and a junction); ``[low..]``: ``low`` steps over the unbounded operator."""
     if high is None:
@@ -72,11 +72,19 @@ def nest_steps(f: Formula, n: int, step=fm.X, op: Any | None = None) -> Formula:
     return f
 
 
-def bounded(unbounded, combine, bounds: tuple[int, int | None], f: Formula, step=fm.X,
-            op: Any | None = None) -> Formula:
-    """``F[n..m] f`` is ``X^n (f | X(f | ... X f))`` with m-n nested X; ``G`` with ``&``.
-    Past windows step back instead: ``O[n..m] f`` with ``Y``, ``H[n..m] f`` with ``Z``.
-    Refused at the operator ``op``, before anything is built, above :data:`MAX_SIZE` nodes."""
+#: the windows ``F[n..m]``, ``G[n..m]``, ``O[n..m]``, ``H[n..m]``: (unbounded operator, junction,
+#: step).  A past window steps back: ``O`` with strong yesterday (some position of the window,
+#: which must exist), ``H`` with weak yesterday (every position of the window that exists).
+WINDOWS = {"F": (fm.F, fm.Or, fm.X), "G": (fm.G, fm.And, fm.X), "O": (fm.O, fm.Or, fm.Y),
+           "H": (fm.H, fm.And, fm.Z)}
+
+
+def window(kind: str, bounds: tuple[int, int | None], f: Formula, op: Any | None = None) -> Formula:
+    """The window ``kind[n..m] f`` (``kind`` one of :data:`WINDOWS`): ``F[n..m] f`` is
+    ``X^n (f | X(f | ... X f))`` with m-n nested X, ``G`` the same with ``&``, ``[n..]`` the
+    unbounded operator under n steps.  Refused at the operator ``op``, before anything is
+    built, above :data:`MAX_SIZE` nodes."""
+    unbounded, combine, step = WINDOWS[kind]
     low, high = bounds
     check_size(expanded_size(low, high, f.size), f"{op}[{low}..{'' if high is None else high}]", op)
     if high is None:

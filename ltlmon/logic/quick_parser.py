@@ -28,10 +28,11 @@ from .formula import Formula
 from .parse_rules import (
     MAX_BOUND,
     RESERVED_ATOMS,
+    WINDOWS,
     SemanticError,
-    bounded,
     nest_steps,
     unquote,
+    window,
 )
 
 _WORD_END = r"(?![A-Za-z0-9_.])"
@@ -56,10 +57,7 @@ _RANGE_SEP = re.compile(r"\.\.|:|,")
 
 _BINARY_TEMPORAL = {"U": fm.U, "R": fm.R, "W": fm.W, "M": fm.M, "S": fm.S, "T": fm.T}
 _UNARY = {"not": fm.Not, "X": fm.X, "F": fm.F, "G": fm.G, "Y": fm.Y, "Z": fm.Z, "O": fm.O, "H": fm.H}
-# The bounded forms: (unbounded operator, junction, step) of F[n..m], G[n..m], O[n..m], H[n..m].
-_WINDOWS = {"F": (fm.F, fm.Or, fm.X), "G": (fm.G, fm.And, fm.X), "O": (fm.O, fm.Or, fm.Y),
-            "H": (fm.H, fm.And, fm.Z)}
-_TAKES_BOUND = {"X", "Y", *_WINDOWS}    # X[n], Y[n] and the windows
+_TAKES_BOUND = {"X", "Y", *WINDOWS}    # X[n], Y[n] and the windows
 
 
 class _Refused(Exception):
@@ -211,8 +209,7 @@ class _Reader:
             self._close()
             if high is not None and high < low:
                 raise _Refused
-            unbounded, junction, step = _WINDOWS[kind]
-            return lambda f: bounded(unbounded, junction, (low, high), f, step, op=kind)
+            return lambda f: window(kind, (low, high), f, op=kind)
         return _UNARY[kind]
 
     def _number(self) -> int:
