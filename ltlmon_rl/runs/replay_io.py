@@ -7,8 +7,8 @@ here its arrays (the filled rows only) go into a NumPy ``.npz`` beside the model
 written after the model it belongs to and records the model's step count: a kill between
 the two writes leaves a replay of another step count, which :func:`restore_replay` refuses
 (the run then resumes with an empty buffer and says so).  Only the newest save keeps its
-replay (a full Zones buffer, 300k transitions of 94 floats, is about 240 MB): a checkpoint's removes the older checkpoints',
-the final model's removes them all.
+replay (a full Zones buffer, 300k transitions of 94 floats, is about 240 MB): a checkpoint's
+removes the older checkpoints', the final model's removes them all.
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def has_replay(model: Any) -> bool:
 
 def save_replay(model: Any, model_path: str | Path) -> Path:
     """Write ``model``'s replay buffer beside ``model_path`` (module docstring); then remove the
-    replays of the older checkpoints in the same folder."""
+    replays it supersedes (the other checkpoints'; for the final model, every checkpoint's)."""
     buffer, path = model.replay_buffer, replay_path(model_path)
     rows = buffer.buffer_size if buffer.full else buffer.pos
     arrays = {name: getattr(buffer, name)[:rows] for name in FIELDS}
