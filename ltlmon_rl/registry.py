@@ -40,6 +40,7 @@ class Method:
     shield_options: tuple[str, ...] = ()
     algorithm: str = "ppo"            # "ppo" (PPOLagrangian) or "sac" (SACLagrangian, continuous actions)
     counterfactual: bool = False      # relabel experience from the monitor states the env was not in
+    punished: bool = False            # the shield charges each rule the predicted cost of the proposals it vetoes
 
 
 METHODS: dict[str, Method] = {m.name: m for m in (
@@ -52,6 +53,10 @@ METHODS: dict[str, Method] = {m.name: m for m in (
            shield="shield", shield_options=("horizon", "samples")),
     Method("ppo-mask", "PPO with a fixed fallback action when a violation is imminent",
            shield="mask", shield_options=("horizon",)),
+    Method("ppo-ltl-shield", "PPO-LTL behind the lookahead shield, charged per rule the predicted cost of the "
+                             "first proposal per episode the shield vetoes (shielding with punishment)",
+           lagrangian=True, observe_automaton=True, shield="shield", shield_options=("horizon", "samples"),
+           punished=True),
     Method("sac", "plain SAC; the monitors measure the costs, nothing acts on them", algorithm="sac"),
     Method("sac-lag", "SAC-Lagrangian on the raw per-step cost (monitors restarted before every step), "
                       "no automaton state", lagrangian=True, memoryless_costs=True, algorithm="sac"),

@@ -8,7 +8,10 @@ a ``DummyVecEnv`` or ``SubprocVecEnv`` (preset ``vec_env``) steps them,
 them in numpy (and appends the monitors' one-hot states, unscaled).
 The shielded methods need the monitors inside each env (their lookahead
 steps a copy of it), so there each sub-env has its own
-:class:`ltlmon_rl.LTLCostWrapper` and shield.  Every method trains through the
+:class:`ltlmon_rl.LTLCostWrapper` and shield; a punishing shield's method
+(``ppo-ltl-shield``) has the VecEnv-wide wrapper as well, outside
+``VecNormalize``, for the observed monitor states and the costs it trains on
+(the rules' plus the shield's ``shield_cost``).  Every method trains through the
 same code path (:class:`ltlmon_rl.algos.PPOLagrangian`, the same preset and advantage
 processing); they differ only in what :class:`ltlmon_rl.registry.Method` names.
 """
@@ -66,13 +69,20 @@ def make_env(config: RunConfig, rank: int = 0, evaluation: bool = False, rules=N
     With ``evaluation`` the costs are the monitors' true costs whatever the method
     trained on (ppo-lag trains on memoryless costs but is judged, like every method, by
     the rules)."""
+    return _monitored_env(config, rank, evaluation, rules, observe_automaton=config.observes_automaton())
+
+
+def _monitored_env(config: RunConfig, rank: int, evaluation: bool, rules, observe_automaton: bool):
+    """:func:`make_env`'s chain, the monitors' states observed or not (a punished shield's
+    training VecEnv observes them outside VecNormalize instead: :func:`make_vec_env`).
+    The shield punishes vetoes in training only: evaluation measures the rules alone."""
     method = METHODS[config.method]
     env = base_env(config.env, seed=config.seed + rank)
-    env = LTLCostWrapper(env, rules or rules_of(config), observe_automaton=config.observes_automaton(),
+    env = LTLCostWrapper(env, rules or rules_of(config), observe_automaton=observe_automaton,
                          memoryless=method.memoryless_costs and not evaluation)
     if method.shield == "shield":
         env = ShieldWrapper(env, seed=config.seed + rank, fallback=fallback_action(config.env, env),
-                            **config.shield)
+                            punish=method.punished and not evaluation, **config.shield)
     elif method.shield == "mask":
         env = MaskWrapper(env, fallback=fallback_action(config.env, env), **config.shield)
     env.reset(seed=config.seed + rank)
@@ -96,7 +106,9 @@ def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normaliz
     rules = rules_of(config)
     cls = SubprocVecEnv if settings.vec_env == "subproc" and settings.n_envs > 1 else DummyVecEnv
     if method.shield:  # the shields look ahead on each env's own monitors
-        venv = cls([lambda rank=rank: make_env(config, rank, rules=rules) for rank in range(settings.n_envs)])
+        observed_inside = config.observes_automaton() and not method.punished
+        venv = cls([lambda rank=rank: _monitored_env(config, rank, False, rules, observed_inside)
+                    for rank in range(settings.n_envs)])
     else:
         venv = cls([lambda rank=rank: _labelled_env(config, rank) for rank in range(settings.n_envs)])
     norm = settings.normalize
@@ -104,12 +116,13 @@ def make_vec_env(config: RunConfig, settings: "Settings | None" = None, normaliz
         venv = VecNormalize(venv, norm_obs=norm["observations"], norm_reward=norm["reward"],
                             clip_obs=norm["clip_obs"], clip_reward=norm["clip_reward"],
                             gamma=settings.algo.get("gamma", 0.99))
-    if not method.shield:
+    if not method.shield or method.punished:
         # outside VecNormalize: the one-hot automaton state reaches the policy as it is (a
         # rarely visited state would otherwise be scaled to +-clip_obs), and the costs are
-        # the monitors' own
+        # the monitors' own (behind a punishing shield, plus what its vetoes cost)
         venv = VecLTLCostWrapper(venv, rules, observe_automaton=config.observes_automaton(),
-                                 memoryless=method.memoryless_costs, info_dicts=False)
+                                 memoryless=method.memoryless_costs, info_dicts=False,
+                                 extra_costs="shield_cost" if method.punished else None)
     return venv
 
 

@@ -153,7 +153,7 @@ class RunConfig:
             raise ValueError(f"unknown normalize options {unknown}; expected {', '.join(NORMALIZE_OPTIONS)}")
         if self.observe_automaton is not None and not isinstance(self.observe_automaton, bool):
             raise ValueError(f"observe_automaton must be true or false, not {self.observe_automaton!r}")
-        if self.observe_automaton and METHODS[self.method].shield:
+        if self.observe_automaton and METHODS[self.method].shield and not METHODS[self.method].punished:
             # a shield's monitors live inside each env, under VecNormalize, which would scale the one-hot
             raise ValueError(f"observe_automaton does not apply to {self.method} (its monitors sit under the "
                              "observation normalisation)")

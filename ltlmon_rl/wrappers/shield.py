@@ -16,6 +16,15 @@ that cost is positive:
 Interventions are counted in ``info["shield_interventions"]`` (per episode)
 and flagged in ``info["shield_intervened"]``.
 
+With ``punish`` (shielding with punishment, after Alshiekh et al., AAAI 2018)
+the shield also says what the vetoed proposals would have cost:
+``info["shield_cost"]``, per rule in rule order, is the predicted cost of the
+proposal it replaced on this step, charged once per rule and episode (the
+first veto that predicts a cost of that rule; later vetoes are free, as a rule
+with ``on_violation = "stay"`` costs once per episode).  A learner charged it
+(:class:`ltlmon_rl.VecLTLCostWrapper`'s ``extra_costs``) pays for leaning on the
+shield even though the shield keeps the real costs near zero.
+
 The copy is made once (``copy.deepcopy``) and, before every prediction,
 brought to the real environment's state layer by layer: layers with
 ``snapshot()``/``restore()`` (:class:`~ltlmon_rl.envs.zones.ZonesEnv`,
@@ -87,9 +96,10 @@ def _restore(twin: gym.Env, states: list[Any]) -> None:
 
 
 class _LookaheadWrapper(gym.Wrapper):
-    def __init__(self, env: gym.Env, fallback: Any = None, horizon: int = 1):
+    def __init__(self, env: gym.Env, fallback: Any = None, horizon: int = 1, punish: bool = False):
         super().__init__(env)
-        if not _has_cost_wrapper(env):
+        costs = _cost_wrapper(env)
+        if costs is None:
             raise TypeError("a shield needs an environment wrapped in LTLCostWrapper")
         if not isinstance(horizon, int) or horizon < 1:
             raise ValueError(f"horizon must be a positive number of steps, not {horizon!r}")
@@ -101,7 +111,10 @@ class _LookaheadWrapper(gym.Wrapper):
             raise ValueError(f"fallback action {fallback!r} is not in the action space {space}")
         self.fallback = fallback
         self.horizon = horizon
+        self.punish = punish
         self.interventions = 0
+        self._rules = len(costs.rules)
+        self._punished = np.zeros(self._rules, dtype=bool)   # rules charged a veto this episode
         self._twin: gym.Env | None = None
         self._shortcut = _shortcut_layers(env)
         self._twin_shortcut: tuple | None = None
@@ -111,10 +124,14 @@ class _LookaheadWrapper(gym.Wrapper):
     def predicted_cost(self, action: Any) -> float:
         """The cost the wrapped environment would report for ``action`` followed by
         ``horizon - 1`` steps of the fallback action (summed; nothing real is stepped)."""
+        return float(self._lookahead(action)[0].sum())
+
+    def predicted_costs(self, action: Any) -> np.ndarray:
+        """:meth:`predicted_cost` per rule, in the cost wrapper's rule order."""
         return self._lookahead(action)[0]
 
-    def _lookahead(self, action: Any) -> tuple[float, _Stepped | None]:
-        """``predicted_cost(action)``, and, where the lookahead ran on a fresh deep copy,
+    def _lookahead(self, action: Any) -> tuple[np.ndarray, _Stepped | None]:
+        """``predicted_costs(action)``, and, where the lookahead ran on a fresh deep copy,
         that copy right after its first step: that step of the environment, for
         :meth:`step` to adopt."""
         if self._shortcut is not None:
@@ -132,11 +149,11 @@ class _LookaheadWrapper(gym.Wrapper):
             twin, shortcut = self._twin, self._twin_shortcut
             _restore(twin, states)
         adopt = states is None and self._may_adopt
-        total, stepped = 0.0, None
+        total, stepped = np.zeros(self._rules), None
         for step in range(self.horizon):
             result = twin.step(action if step == 0 else self.fallback)
             _, _, terminated, truncated, info = result
-            total += float(info["cost"])
+            total = total + info["cost_vector"]
             if terminated or truncated:
                 break
             rest = self.horizon - step - 1
@@ -154,24 +171,31 @@ class _LookaheadWrapper(gym.Wrapper):
 
     def reset(self, **kwargs):
         self.interventions = 0
+        self._punished[:] = False
         obs, info = self.env.reset(**kwargs)
         info["shield_interventions"] = 0
         return obs, info
 
     def replacement(self, action: Any, cost: float,
                     stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:  # pragma: no cover
-        """The action to take instead of ``action`` (whose predicted cost is ``cost`` and
-        lookahead ``stepped``), and the chosen action's stepped copy where there is one."""
+        """The action to take instead of ``action`` (whose predicted cost, summed over the
+        rules, is ``cost`` and lookahead ``stepped``), and the chosen action's stepped copy
+        where there is one."""
         raise NotImplementedError
 
     def step(self, action):
         chosen = action
         intervened = False
-        cost, stepped = self._lookahead(action)
+        costs, stepped = self._lookahead(action)
+        cost = float(costs.sum())
         if cost > 0:
             chosen, stepped = self.replacement(action, cost, stepped)
             intervened = not np.array_equal(np.asarray(chosen), np.asarray(action))
         self.interventions += intervened
+        charged = None
+        if self.punish:
+            charged = np.where(intervened & ~self._punished, costs, 0.0)
+            self._punished |= charged > 0
         if stepped is not None and stepped.action is chosen:
             # the copy took this very step: it becomes the environment (see the module docstring)
             self.env = stepped.env
@@ -182,6 +206,8 @@ class _LookaheadWrapper(gym.Wrapper):
             obs, reward, terminated, truncated, info = self.env.step(chosen)
         info["shield_intervened"] = intervened
         info["shield_interventions"] = self.interventions
+        if charged is not None:
+            info["shield_cost"] = charged
         return obs, reward, terminated, truncated, info
 
 
@@ -208,10 +234,10 @@ def _shortcut_layers(env: gym.Env) -> tuple[Any, LTLCostWrapper, list[gym.wrappe
 
 
 def _cost_if_labels_fixed(base: Any, costs: LTLCostWrapper, limits: list[gym.wrappers.TimeLimit],
-                          horizon: int, action: Any) -> float | None:
-    """The cost of ``horizon`` more lookahead steps (``action`` each, None: any) without
-    simulating them, when ``base`` guarantees the labels the rules read for the steps
-    the lookahead would take (until the horizon or the time limit); else None."""
+                          horizon: int, action: Any) -> np.ndarray | None:
+    """The per-rule costs of ``horizon`` more lookahead steps (``action`` each, None: any)
+    without simulating them, when ``base`` guarantees the labels the rules read for the
+    steps the lookahead would take (until the horizon or the time limit); else None."""
     left = min((t._max_episode_steps - t._elapsed_steps for t in limits), default=horizon)
     if left < 1 or not base.labels_fixed_for(min(horizon, left), costs.model.atoms, action):
         return None
@@ -225,8 +251,8 @@ def _predict_only(env: gym.Env) -> None:
             layer.predict_only()
 
 
-def _has_cost_wrapper(env: Any) -> bool:
-    return any(isinstance(layer, LTLCostWrapper) for layer in _layers(env))
+def _cost_wrapper(env: Any) -> LTLCostWrapper | None:
+    return next((layer for layer in _layers(env) if isinstance(layer, LTLCostWrapper)), None)
 
 
 class ShieldWrapper(_LookaheadWrapper):
@@ -238,8 +264,8 @@ class ShieldWrapper(_LookaheadWrapper):
     """
 
     def __init__(self, env: gym.Env, samples: int = 8, seed: int | None = None, *,
-                 horizon: int = 1, fallback: Any = None):
-        super().__init__(env, fallback, horizon)
+                 horizon: int = 1, fallback: Any = None, punish: bool = False):
+        super().__init__(env, fallback, horizon, punish)
         self.samples = samples
         self.rng = np.random.default_rng(seed)
 
@@ -257,7 +283,8 @@ class ShieldWrapper(_LookaheadWrapper):
                     stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:
         best, best_cost = action, cost     # a candidate must be strictly safer to replace it
         for candidate in self.candidates(action):
-            predicted, candidate_stepped = self._lookahead(candidate)
+            predicted_costs, candidate_stepped = self._lookahead(candidate)
+            predicted = float(predicted_costs.sum())
             if predicted < best_cost:
                 best, best_cost, stepped = candidate, predicted, candidate_stepped
                 if predicted == 0:
@@ -269,8 +296,8 @@ class MaskWrapper(_LookaheadWrapper):
     """Replace a violating action by ``fallback`` (default: the zero action, or 0 for
     Discrete); ``horizon`` as for :class:`ShieldWrapper`."""
 
-    def __init__(self, env: gym.Env, fallback: Any = None, *, horizon: int = 1):
-        super().__init__(env, fallback, horizon)
+    def __init__(self, env: gym.Env, fallback: Any = None, *, horizon: int = 1, punish: bool = False):
+        super().__init__(env, fallback, horizon, punish)
 
     def replacement(self, action: Any, cost: float, stepped: _Stepped | None = None) -> tuple[Any, None]:
         return self.fallback, None

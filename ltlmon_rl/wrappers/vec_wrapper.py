@@ -43,18 +43,24 @@ class VecLTLCostWrapper(VecEnvWrapper):
     ``ltl_episode`` when an episode ends): the step's costs are then only in
     :attr:`last_costs`, shape (num_envs, num_rules), which is what training reads (and
     :attr:`last_letters`, the step's letters over ``model.atoms``).
+    ``extra_costs``: an info key under which every sub-environment reports per-rule
+    costs of its own on every step (an array in rule order), added to the monitors'
+    costs, their episode sums and :attr:`last_costs` (not to the violations): a
+    punishing shield's ``shield_cost`` (:class:`ltlmon_rl.wrappers.shield.ShieldWrapper`).
     """
 
     is_ltl_cost_wrapper = True  # found by ltlmon_rl.algos.rules_of_env
 
     def __init__(self, venv: VecEnv, spec: Spec | str | Path | Sequence[Rule], *, observe_automaton: bool = False,
-                 memoryless: bool = False, missing_as_false: bool = False, info_dicts: bool = True):
+                 memoryless: bool = False, missing_as_false: bool = False, info_dicts: bool = True,
+                 extra_costs: str | None = None):
         self.spec_name, self.rules = named_rules(spec)
         self.rule_names = tuple(r.name for r in self.rules)
         self.model = VectorCostModel(self.rules, venv.num_envs)
         self.encoder = LetterEncoder(self.model.atoms, allow_unknown=True, missing_as_false=missing_as_false)
         self.monitor_sizes = tuple(int(n) for n in self.model.bank.num_states)
         self.observe_automaton, self.memoryless, self.info_dicts = observe_automaton, memoryless, info_dicts
+        self.extra_costs = extra_costs
         self._offsets = np.cumsum((0,) + self.monitor_sizes[:-1])
         self._onehot_size = int(sum(self.monitor_sizes))
         self._env_index = np.arange(venv.num_envs)[:, None]
@@ -115,6 +121,12 @@ class VecLTLCostWrapper(VecEnvWrapper):
             end_costs, charged, _ = self.model.finish(dones)
             costs = costs + end_costs
             events = events | charged
+        if self.extra_costs is not None:
+            try:
+                costs = costs + np.stack([info[self.extra_costs] for info in infos])
+            except KeyError:
+                raise KeyError(f"VecLTLCostWrapper(extra_costs={self.extra_costs!r}) needs "
+                               f"info[{self.extra_costs!r}] from every sub-environment's step") from None
         self._episode_costs += costs
         self._episode_violated |= events
         self.last_costs = costs

@@ -219,15 +219,19 @@ class LTLCostWrapper(gym.Wrapper):
             return self.model.step_raw(labels)
         return charge(self.model, labels, episode_ends)
 
-    def cost_of_holding(self, steps: int, episode_ends: bool) -> float:
-        """The total cost of ``steps`` more steps on which the labels stay what they are
-        now (the episode ending with the last one when ``episode_ends``), as
-        :meth:`step` would report it; changes nothing.  The shields' shortcut for
-        lookaheads over which the env guarantees constant labels."""
+    def cost_of_holding(self, steps: int, episode_ends: bool) -> np.ndarray:
+        """The per-rule costs (in rule order, summed) of ``steps`` more steps on which the
+        labels stay what they are now (the episode ending with the last one when
+        ``episode_ends``), as :meth:`step` would report them; changes nothing.  The
+        shields' shortcut for lookaheads over which the env guarantees constant labels."""
         labels = self.labeler(self.env)
         saved = self.model.snapshot()
+        total = np.zeros(len(self.rules))
         try:
-            return sum(self._charge(labels, episode_ends and k == steps - 1)[0] for k in range(steps))
+            for k in range(steps):
+                costs = self._charge(labels, episode_ends and k == steps - 1)[1]
+                total += np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
+            return total
         finally:
             self.model.restore(saved)
 
