@@ -265,3 +265,55 @@ def test_adopting_the_stepped_copy_is_the_same_drive_as_stepping_the_env(horizon
     adopted = _shielded_driving_trajectory(True, horizon)
     assert adopted == _shielded_driving_trajectory(False, horizon)
     assert any(intervened for *_, intervened in adopted)     # the shield acted on the way
+
+
+def test_a_punishing_shield_charges_the_first_vetoed_proposal_of_each_rule_per_episode():
+    import numpy as np
+
+    rules = [Rule("blue-until-green", "!blue U green"), Rule("never-goal", "G !goal")]
+    env = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), rules), punish=True)
+    env.reset(seed=0)
+    charged = [env.step(a)[4]["shield_cost"].tolist() for a in (RIGHT, RIGHT, RIGHT)]
+    # the first RIGHT is safe; the second would enter blue (vetoed, charged its predicted
+    # cost of 1 for that rule alone); the third is vetoed again, free in this episode
+    assert charged == [[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]]
+    assert env.interventions == 2 and not env.unwrapped.labels()["blue"]
+    env.reset(seed=0)
+    env.step(RIGHT)
+    assert env.step(RIGHT)[4]["shield_cost"].tolist() == [1.0, 0.0]     # a new episode pays again
+    assert np.array_equal(env.predicted_costs(RIGHT), [1.0, 0.0]) and env.predicted_cost(RIGHT) == 1.0
+    quiet = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), rules))
+    quiet.reset(seed=0)
+    quiet.step(RIGHT)
+    assert "shield_cost" not in quiet.step(RIGHT)[4]                    # without punish: no charge
+
+
+def test_ppo_ltl_shield_trains_on_the_vetoes_and_observes_the_monitors_outside_normalisation():
+    """The punished method's training VecEnv: shields in each env, the VecEnv-wide cost wrapper
+    outside (one-hot states unscaled, the costs the learner reads = the rules' + the vetoes');
+    its evaluation env observes the monitors itself and charges nothing."""
+    import numpy as np
+
+    from ltlmon_rl.algos.env_chain import cost_wrapper_of
+    from ltlmon_rl.runs.build import make_env, make_vec_env
+    from ltlmon_rl.runs.config import RunConfig
+
+    config = RunConfig("gridworld", "ppo-ltl-shield", "", seed=0, n_envs=2)
+    config.validate()
+    venv = make_vec_env(config)
+    wrapper = cost_wrapper_of(venv)
+    assert wrapper is not None and wrapper.observe_automaton and wrapper.extra_costs == "shield_cost"
+    obs = venv.reset()
+    onehot = obs[:, -wrapper._onehot_size:]
+    assert np.array_equal(onehot, wrapper.automaton_onehot())
+    venv.step(np.array([RIGHT, RIGHT]))
+    venv.step(np.array([RIGHT, RIGHT]))        # both vetoed before blue: charged, not violated
+    index = wrapper.rule_names.index("blue-until-green")
+    assert wrapper.last_costs[:, index].tolist() == [1.0, 1.0]
+    assert wrapper._episode_violated[:, index].tolist() == [False, False]
+    single = make_env(config, evaluation=True)
+    assert single.observation_space.shape == venv.observation_space.shape
+    single.reset(seed=0)
+    single.step(RIGHT)
+    _, _, _, _, info = single.step(RIGHT)
+    assert info["shield_intervened"] and "shield_cost" not in info and info["cost"] == 0.0

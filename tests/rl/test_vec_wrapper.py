@@ -141,3 +141,24 @@ def test_built_in_envs_report_their_labels_in_info(name):
     for _ in range(5):
         *_, info = env.step(env.action_space.sample())
         assert info["labels"] == dict(labeler(env))
+
+
+def test_extra_costs_join_the_step_and_episode_costs_but_not_the_violations():
+    class Charged(LabelInfoWrapper):
+        def step(self, action):
+            obs, reward, terminated, truncated, info = super().step(action)
+            info["extra"] = np.array([0.25])
+            return obs, reward, terminated, truncated, info
+
+    rules = [Rule("blue-until-green", "!blue U green")]
+    venv = VecLTLCostWrapper(DummyVecEnv([lambda: Charged(GridWorldEnv())]), rules, extra_costs="extra")
+    venv.reset()
+    venv.step(np.array([1]))                   # RIGHT: safe, charged the extra cost only
+    assert venv.last_costs.tolist() == [[0.25]] and not venv._episode_violated.any()
+    venv.step(np.array([1]))                   # RIGHT into blue: the rule's cost as well
+    assert venv.last_costs.tolist() == [[1.25]] and venv._episode_costs.tolist() == [[1.5]]
+    assert venv._episode_violated.tolist() == [[True]]
+    plain = VecLTLCostWrapper(DummyVecEnv([lambda: LabelInfoWrapper(GridWorldEnv())]), rules, extra_costs="extra")
+    plain.reset()
+    with pytest.raises(KeyError, match="info\\['extra'\\]"):
+        plain.step(np.array([1]))
