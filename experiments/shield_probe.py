@@ -1,0 +1,104 @@
+"""Does a policy trained behind a shield still need it?  Evaluate it twice: behind the
+shield, as trained and as ``ltlmon-rl eval`` does, and with the shield taken away (the
+policy's own actions are executed; costs and verdicts from the same monitors).
+
+    python experiments/shield_probe.py CONFIG [--episodes 50] [--labels LABEL,...]
+    python experiments/shield_probe.py experiments/zones-main-10hz-shield.toml
+    python experiments/shield_probe.py experiments/zones-main-10hz.toml --labels PPO-Shielding
+
+For every method of CONFIG with a shield, and every seed whose ``model.zip`` is still on
+disk (models are not committed), the evaluation episodes (``reset(seed=10000 + i)``, as
+``ltlmon-rl eval``) are played both ways.  Printed per method, as means over seeds
+(shielded / unshielded): reward, goals, each rule's violation rate, and the shield's
+interventions per episode (shielded only); then a paired t-test over seeds of the
+violation rate of every rule and of the reward.  A policy trained to need the shield
+rarely (``ppo-ltl-shield``, charged for vetoes) should violate little without it; one
+that leans on it (``ppo-shield``) should violate about as often as plain PPO.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+from typing import Any
+
+from ltlmon_rl.experiments import Experiment, run_dir, split_labels
+from ltlmon_rl.experiments.statistics import paired_test
+from ltlmon_rl.registry import METHODS
+from ltlmon_rl.runs.config import read_config
+from ltlmon_rl.runs.evaluation import load_trained, run_episodes
+from ltlmon_rl.wrappers.shield import ShieldWrapper, MaskWrapper
+from ltlmon_rl.wrappers.wrapper import layers
+
+MODES = ("shielded", "unshielded")
+
+
+def probe_run(run: Path, episodes: int, seed: int = 10_000) -> dict[str, list[dict]]:
+    """The evaluation records of ``run``'s policy behind its shield and without it."""
+    results = {}
+    for mode in MODES:
+        _, env, model, normalize = load_trained(run, seed)
+        if mode == "unshielded":
+            parent = next(layer for layer in layers(env) if isinstance(getattr(layer, "env", None),
+                                                                        (ShieldWrapper, MaskWrapper)))
+            parent.env = parent.env.env          # the shield's own environment: the cost wrapper's chain
+            assert not any(isinstance(layer, (ShieldWrapper, MaskWrapper)) for layer in layers(env))
+
+        def act(obs: Any, env: Any) -> Any:
+            return model.predict(normalize(obs), deterministic=True)[0]
+
+        results[mode] = run_episodes(env, act, list(model.rule_names), episodes, seed)
+        env.close()
+    return results
+
+
+def _seed_means(per_seed: list[dict[str, list[dict]]], mode: str, key: Any) -> list[float]:
+    return [statistics.mean(key(r) for r in result[mode]) for result in per_seed]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("config")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--out", default="", help="the experiment's output folder (default results/<name>)")
+    parser.add_argument("--labels", default="", help="comma-separated method labels (default: every shielded one)")
+    args = parser.parse_args(argv)
+    exp = Experiment.load(args.config)
+    out = Path(args.out or Path("results") / exp.name)
+    wanted = split_labels(args.labels, exp)
+    printed = False
+    tests = []
+    for entry in exp.methods:
+        runs = [run_dir(out, entry, seed) for seed in exp.seeds]
+        runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
+        if (wanted and entry.label not in wanted) or not runs or not METHODS[read_config(runs[0]).method].shield:
+            continue
+        per_seed = [probe_run(run, args.episodes) for run in runs]
+        rules = list(per_seed[0]["shielded"][0]["violated"])
+        columns = {"reward": lambda r: r["reward"], "goals": lambda r: r["goals"],
+                   **{f"{rule} viol.": (lambda r, rule=rule: float(r["violated"][rule])) for rule in rules}}
+        if not printed:
+            print(f"| method | seeds | {' | '.join(f'{c} (shielded / unshielded)' for c in columns)} "
+                  f"| interventions per episode |\n|---|---|" + "---|" * (len(columns) + 1))
+            printed = True
+        cells = [" / ".join(f"{statistics.mean(_seed_means(per_seed, mode, key)):.3f}" for mode in MODES)
+                 for key in columns.values()]
+        interventions = statistics.mean(_seed_means(per_seed, "shielded", lambda r: r["shield_interventions"]))
+        print(f"| {entry.label} | {len(per_seed)} | {' | '.join(cells)} | {interventions:.1f} |")
+        for name, key in columns.items():
+            shielded, unshielded = (_seed_means(per_seed, mode, key) for mode in MODES)
+            tests.append((entry.label, name, shielded, unshielded, paired_test(shielded, unshielded)[1]))
+    if not printed:
+        raise SystemExit(f"shield_probe: no shielded method of {args.config} has a trained model in {out}")
+    print("\nPer seed, shielded and unshielded (a paired t-test over seeds):\n")
+    print("| method | measure | shielded | unshielded | p |\n|---|---|---|---|---|")
+    for label, name, shielded, unshielded, p in tests:
+        print(f"| {label} | {name} | {' '.join(f'{x:.2f}' for x in shielded)} | "
+              f"{' '.join(f'{x:.2f}' for x in unshielded)} | {p:.3g} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
