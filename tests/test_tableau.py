@@ -66,6 +66,19 @@ def test_both_variants_are_kept_where_they_differ():
     assert len(tableau_variants(g, alphabet)) == 1
 
 
+def test_a_merged_variant_larger_than_the_caller_keeps_is_not_explored_to_the_end():
+    """``G((p0 & F p1) -> (!p2 U (p1 | (!p2 & p3 & X(!p2 U p4)))))``: 6 separate states, 7
+    merged; with ``kept_up_to`` below both the merged exploration stops at the separate
+    size (nothing the pipeline keeps is lost: it drops a variant larger than both)."""
+    g, alphabet = _nnf("G((p0 & F p1) -> (!p2 U (p1 | (!p2 & p3 & X(!p2 U p4)))))")
+    merged, separate = tableau_variants(g, alphabet)
+    assert (merged.num_states(), separate.num_states()) == (7, 6)
+    (only,) = tableau_variants(g, alphabet, kept_up_to=4)
+    assert _edges_by_name(only) == _edges_by_name(separate)
+    assert [_edges_by_name(v) for v in tableau_variants(g, alphabet, kept_up_to=7)] == \
+        [_edges_by_name(merged), _edges_by_name(separate)]
+
+
 @pytest.mark.parametrize("text, suspended", [
     ("(FG a | GF b) & ((FG c & GF d) | FG e | GF f)", True), ("GF a & F(b & X c)", True),
     ("F a & F b", False), ("FG a | GF b", False), ("F(a & X F b) & GF c", False),

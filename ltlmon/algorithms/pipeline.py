@@ -222,7 +222,7 @@ def _tgbas(g: Formula, alphabet: Alphabet, backward: bool = True) -> list[Automa
     # states, against 175: 5 s; Declare-10's 301, against 201: 0.7 s before the
     # budget gave up; kv-psi n = 6's 1032, against 648: 0.7 s for 640 states
     # against 319).
-    variants = tableau_variants(g, alphabet, VARIANT_RATIO)
+    variants = tableau_variants(g, alphabet, VARIANT_RATIO, kept_up_to=SIMULATION_SMALL)
     fewest = min(a.num_states() for a in variants)
     return [reduce_tgba(a, backward) for a in variants if a.num_states() <= max(SIMULATION_SMALL, fewest)]
 

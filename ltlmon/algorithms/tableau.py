@@ -503,15 +503,26 @@ def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors:
     return _tableau(f, alphabet, merge_successors, limit)[0]
 
 
-def tableau_variants(f: Formula, alphabet: Alphabet | None = None, ratio: int = 3) -> list[Automaton]:
+def tableau_variants(f: Formula, alphabet: Alphabet | None = None, ratio: int = 3,
+                     kept_up_to: int | None = None) -> list[Automaton]:
     """The TGBAs of both variants of :func:`tableau_tgba` where they differ, the
     merged one first; only the one with separate successors where they cannot
-    differ or where the merged one grows beyond ``ratio`` times its states."""
-    separate, shared = _tableau(f, alphabet, False, None)
+    differ or where the merged one grows beyond ``ratio`` times its states, or
+    beyond both ``kept_up_to`` and its states (a caller that drops a variant larger
+    than both says so: ms-phi-h n = 10's merged exploration stopped at 6144 states,
+    a third of the translation's time, to be dropped against 2048 separate ones).
+
+    Both explorations share one :class:`Tableau` (its memos): a state's terms
+    depend on its formula alone."""
+    tab = Tableau(alphabet or Alphabet(f.atoms()))
+    separate, shared = _tableau(f, alphabet, False, None, tab)
     if not shared:    # no two terms of a state with the same postponed set read a common letter
         return [separate]
+    limit = ratio * max(separate.num_states(), 4)
+    if kept_up_to is not None:
+        limit = min(limit, max(kept_up_to, separate.num_states()))
     try:
-        merged, _ = _tableau(f, alphabet, True, ratio * max(separate.num_states(), 4))
+        merged, _ = _tableau(f, alphabet, True, limit, tab)
     except TooLarge:
         return [separate]
     if same_automaton(merged, separate):
@@ -520,11 +531,13 @@ def tableau_variants(f: Formula, alphabet: Alphabet | None = None, ratio: int = 
 
 
 def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
-             limit: int | None) -> tuple[Automaton, bool]:
+             limit: int | None, tab: Tableau | None = None) -> tuple[Automaton, bool]:
     """:func:`tableau_tgba`, and whether two terms of some state with the same
-    postponed set share a letter (where they do not, merging changes nothing)."""
+    postponed set share a letter (where they do not, merging changes nothing).
+    ``tab``: a tableau of ``f`` over ``alphabet`` to reuse (its memos)."""
     alphabet = alphabet or Alphabet(f.atoms())
-    tab = Tableau(alphabet)
+    if tab is None:
+        tab = Tableau(alphabet)
     tab.suspendables = holds_suspendable(f)
     if f is fm.FALSE:
         return Automaton(alphabet, [[]], num_sets=0, name=str(f), state_names=["false"]), False
