@@ -50,12 +50,12 @@ METHODS: dict[str, Method] = {m.name: m for m in (
     Method("ppo-ltl", "PPO-Lagrangian on the monitors' costs, automaton states in the observation",
            lagrangian=True, observe_automaton=True),
     Method("ppo-shield", "PPO behind a lookahead shield that replaces unsafe actions by the safest candidate",
-           shield="shield", shield_options=("horizon", "samples")),
+           shield="shield", shield_options=("horizon", "samples", "choice")),
     Method("ppo-mask", "PPO with a fixed fallback action when a violation is imminent",
            shield="mask", shield_options=("horizon",)),
     Method("ppo-ltl-shield", "PPO-LTL behind the lookahead shield, charged per rule the predicted cost of the "
                              "first proposal per episode the shield vetoes (shielding with punishment)",
-           lagrangian=True, observe_automaton=True, shield="shield", shield_options=("horizon", "samples"),
+           lagrangian=True, observe_automaton=True, shield="shield", shield_options=("horizon", "samples", "choice"),
            punished=True),
     Method("sac", "plain SAC; the monitors measure the costs, nothing acts on them", algorithm="sac"),
     Method("sac-lag", "SAC-Lagrangian on the raw per-step cost (monitors restarted before every step), "

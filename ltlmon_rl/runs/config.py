@@ -112,7 +112,7 @@ class RunConfig:
     shield: dict[str, Any] = _option(factory=dict, types=(dict,), toml="shield", level="method", flag="--shield",
                                      cli="key=value", identifies=True,
                                      help="ppo-shield / ppo-mask option: horizon=STEPS (lookahead), samples=N "
-                                          "(shield candidates)")
+                                          "(shield candidates), choice=first|nearest (which safe candidate)")
     observe_automaton: bool | None = _option(
         None, types=(bool, None), toml="observe_automaton", level="method", flag="--observe-automaton", cli="bool",
         identifies=True, model=True,

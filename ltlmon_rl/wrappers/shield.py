@@ -9,7 +9,13 @@ that cost is positive:
 
 * :class:`ShieldWrapper` replaces it by the candidate action with the lowest
   predicted cost (all actions of a discrete space; for a Box, the zero
-  action and ``samples`` random actions), keeping the proposal on ties;
+  action and ``samples`` random actions), keeping the proposal on ties:
+  with ``choice="first"`` the first candidate predicted to cost nothing (for a
+  Box the zero action, a stop, wherever stopping is safe), with
+  ``choice="nearest"`` the one nearest the proposal among the cheapest (every
+  candidate is looked ahead; for a Box the Euclidean distance, for a discrete
+  space the candidates' order), so that a policy steering into a zone is turned
+  aside rather than stopped;
 * :class:`MaskWrapper` replaces it by a fixed fallback action (braking,
   stopping).
 
@@ -255,8 +261,20 @@ def _cost_wrapper(env: Any) -> LTLCostWrapper | None:
     return next((layer for layer in _layers(env) if isinstance(layer, LTLCostWrapper)), None)
 
 
+#: how :class:`ShieldWrapper` picks among the safest candidates (see the module docstring)
+CHOICES = ("first", "nearest")
+
+
+def _distance(candidate: Any, action: Any) -> float:
+    """Euclidean distance of two Box actions; 0 for discrete ones (their order decides)."""
+    if np.ndim(action) == 0:
+        return 0.0
+    return float(np.linalg.norm(np.asarray(candidate, dtype=np.float64) - np.asarray(action, dtype=np.float64)))
+
+
 class ShieldWrapper(_LookaheadWrapper):
-    """Replace a violating action by the safest candidate.
+    """Replace a violating action by the safest candidate (``choice``: the first one
+    predicted to cost nothing, or the one nearest the proposal among the cheapest).
 
     ``horizon`` steps are looked ahead: the candidate, then ``fallback``
     (default: the zero action, or 0 for Discrete) for the remaining steps, so
@@ -264,8 +282,11 @@ class ShieldWrapper(_LookaheadWrapper):
     """
 
     def __init__(self, env: gym.Env, samples: int = 8, seed: int | None = None, *,
-                 horizon: int = 1, fallback: Any = None, punish: bool = False):
+                 horizon: int = 1, fallback: Any = None, punish: bool = False, choice: str = "first"):
         super().__init__(env, fallback, horizon, punish)
+        if choice not in CHOICES:
+            raise ValueError(f"shield choice must be one of {', '.join(CHOICES)}, not {choice!r}")
+        self.choice = choice
         self.samples = samples
         self.rng = np.random.default_rng(seed)
 
@@ -282,12 +303,16 @@ class ShieldWrapper(_LookaheadWrapper):
     def replacement(self, action: Any, cost: float,
                     stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:
         best, best_cost = action, cost     # a candidate must be strictly safer to replace it
+        best_distance = np.inf
+        nearest = self.choice == "nearest"
         for candidate in self.candidates(action):
             predicted_costs, candidate_stepped = self._lookahead(candidate)
             predicted = float(predicted_costs.sum())
-            if predicted < best_cost:
-                best, best_cost, stepped = candidate, predicted, candidate_stepped
-                if predicted == 0:
+            distance = _distance(candidate, action) if nearest else 0.0
+            if predicted < best_cost or (nearest and best is not action and predicted == best_cost
+                                         and distance < best_distance):
+                best, best_cost, best_distance, stepped = candidate, predicted, distance, candidate_stepped
+                if predicted == 0 and not nearest:
                     break
         return best, stepped
 

@@ -317,3 +317,26 @@ def test_ppo_ltl_shield_trains_on_the_vetoes_and_observes_the_monitors_outside_n
     single.step(RIGHT)
     _, _, _, _, info = single.step(RIGHT)
     assert info["shield_intervened"] and "shield_cost" not in info and info["cost"] == 0.0
+
+
+@pytest.mark.parametrize("choice, expected", [("first", [0.0, 0.0]), ("nearest", [0.9, 0.3])])
+def test_the_shield_picks_the_first_free_candidate_or_the_nearest_of_the_cheapest(choice, expected):
+    import numpy as np
+
+    shield = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), choice=choice)
+    proposal = np.array([1.0, 0.0])
+    costs = {(0.0, 0.0): 0.0, (-1.0, 0.0): 0.0, (0.9, 0.3): 0.0, (1.0, -0.1): 1.0, (0.5, 0.5): 0.0}
+    shield.candidates = lambda action: [np.array(c) for c in costs]
+    looked = []
+
+    def lookahead(action):
+        looked.append(tuple(action))
+        return np.array([costs[tuple(action)]]), None
+
+    shield._lookahead = lookahead
+    chosen, _ = shield.replacement(proposal, 1.0)
+    assert chosen.tolist() == expected
+    # "first" stops at the first free candidate; "nearest" looks at every one
+    assert len(looked) == (1 if choice == "first" else len(costs))
+    with pytest.raises(ValueError, match="shield choice must be one of first, nearest, not 'best'"):
+        ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), choice="best")
