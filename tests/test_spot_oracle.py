@@ -93,3 +93,27 @@ def _genltl_cases():
 def test_genltl_families_are_equivalent_to_spot(text, kind):
     """Every LTL pattern of Spot's genltl (the scaling benchmark's families), small n."""
     check_equivalent(text, kind)
+
+
+# GF φ for random syntactic guarantees φ: the deterministic constructions of pipeline's
+# _gf_guarantee_dba, each checked on its own (not only where the pipeline keeps it)
+GF_GUARANTEES = [f"GF({f})" for f in spot.randltl(3, 4000, seed=38, tree_size=(3, 12), simplify=0,
+                                                     output="ltl")
+                 if f.is_syntactic_guarantee() and not f.is_boolean()][:120]
+
+
+@pytest.mark.parametrize("text", GF_GUARANTEES + ["GF(a <-> X X a)", "GF(a & F b)", "GF((a U b) & X(c U a))"])
+def test_the_gf_guarantee_automata_are_equivalent_to_spot(text):
+    from ltlmon.algorithms.attempts import ordered_attempts_dba
+    from ltlmon.algorithms.pipeline import simplified
+    from ltlmon.automata.guards import Alphabet
+
+    f = parse(text)
+    alphabet = Alphabet(f.atoms())
+    g = simplified(f, alphabet)
+    inner = g.children[0].children[0] if g.op == "G" and g.children[0].op == "F" else None
+    kept = ordered_attempts_dba(simplified(inner, alphabet), alphabet, 512) if inner is not None else None
+    if kept is not None:
+        assert kept.is_deterministic()
+        assert spot.are_equivalent(spot.automaton(kept.to_hoa()), spot.formula(text)), text
+    check_equivalent(text, "tgba")

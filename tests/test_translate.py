@@ -96,10 +96,13 @@ def test_deep_nesting_is_a_translation_error_not_a_traceback():
 
 
 @pytest.mark.parametrize("text, states", [("GF(a <-> X a)", 2), ("GF(a & X(b U c))", 2),
-                                          ("GF((p1 & X !p1) | (!p1 & X p1) | (p0 & X !p0) | (!p0 & X p0))", 4)])
+                                          ("GF((p1 & X !p1) | (!p1 & X p1) | (p0 & X !p0) | (!p0 & X p0))", 4),
+                                          ("GF(a <-> X X a)", 4)])
 def test_gf_of_a_guarantee_gets_the_deterministic_automaton_of_its_wdba(text, states):
     """GF φ, φ a syntactic guarantee: the minimal WDBA of F φ with the edges into its
-    accepting sink marked and sent where the start goes (Spot's gf-guarantee sizes)."""
+    accepting sink marked and sent where the start goes, or, where smaller, the automaton
+    that keeps the younger attempts on a mark (``GF(a <-> XX a)``: the last two letters,
+    4 states, not 5): Spot's gf-guarantee sizes."""
     aut = translate(text, "tgba")
     assert aut.is_deterministic() and aut.num_states() == states
     assert translate(text, "tba").num_states() == states

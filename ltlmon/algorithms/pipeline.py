@@ -16,6 +16,7 @@ from ..logic.nnf import negate
 from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation
+from .attempts import ordered_attempts_dba
 from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
@@ -279,8 +280,10 @@ def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
     the start itself where that too is the sink.  A mark means an occurrence of
     ``φ`` at or after the previous mark's position, so infinitely many marks mean
     infinitely many occurrences, and conversely.  ``GF(a <-> X a)``: 2 states, as
-    Spot, not the tableau's 3.  None for other formulas, or a subset construction
-    beyond :data:`WDBA_LIMIT` states."""
+    Spot, not the tableau's 3.  Where it is smaller, the automaton that keeps the
+    younger attempts on a mark instead (:mod:`ltlmon.algorithms.attempts`:
+    ``GF(a <-> XX a)``, 4 states, not 5).  None for other formulas, or a subset
+    construction beyond :data:`WDBA_LIMIT` states."""
     if g.op != fm.G_OP or g.children[0].op != fm.F_OP or not is_syntactic_guarantee(g.children[0].children[0]):
         return None
     eventually = simplified(g.children[0], alphabet)
@@ -304,7 +307,9 @@ def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
                     row.append(Edge(number.get(u, number[wdba.initial]), part, 1))
         edges.append(row)
     aut = Automaton(alphabet, edges, initial=number[wdba.initial], num_sets=1)
-    return simulation_reduce(prune(merge_edges(aut)))
+    restarted = simulation_reduce(prune(merge_edges(aut)))
+    kept = ordered_attempts_dba(simplified(g.children[0].children[0], alphabet), alphabet, WDBA_LIMIT)
+    return kept if kept is not None and _size(kept) < _size(restarted) else restarted
 
 
 def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
