@@ -147,7 +147,9 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
     wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64))
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
-    dba = _gf_guarantee_dba(g, alphabet)
+    # (the attempts' automaton is tried up to a multiple of the TGBA's size: gf-equiv-xn's
+    # 2^n windows lose to the tableau's 2n + 1 states from n = 3 on, and cost 0.1 s at n = 7)
+    dba = _gf_guarantee_dba(g, alphabet, min(WDBA_LIMIT, ATTEMPTS_RATIO * smallest.num_states() + 16))
     if dba is not None:     # preferred on ties, after the WDBA: it is deterministic
         candidates.insert(1 if wdba is not None else 0,
                           simulation_reduce(prune(degeneralize(dba))) if type == "buchi" else dba)
@@ -270,7 +272,10 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakD
     return wdba
 
 
-def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
+ATTEMPTS_RATIO = 4
+
+
+def _gf_guarantee_dba(g: Formula, alphabet: Alphabet, attempts_limit: int = WDBA_LIMIT) -> Automaton | None:
     """For ``g = GF φ`` with ``φ`` a syntactic guarantee: a deterministic Büchi automaton
     (transition-based), from the minimal WDBA of ``F φ`` (Spot's ``gf_guarantee``
     translation, after Esparza, Křetínský & Sickert).  That WDBA finds a position
@@ -282,8 +287,8 @@ def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
     infinitely many occurrences, and conversely.  ``GF(a <-> X a)``: 2 states, as
     Spot, not the tableau's 3.  Where it is smaller, the automaton that keeps the
     younger attempts on a mark instead (:mod:`ltlmon.algorithms.attempts`:
-    ``GF(a <-> XX a)``, 4 states, not 5).  None for other formulas, or a subset
-    construction beyond :data:`WDBA_LIMIT` states."""
+    ``GF(a <-> XX a)``, 4 states, not 5; tried up to ``attempts_limit`` states).  None
+    for other formulas, or a subset construction beyond :data:`WDBA_LIMIT` states."""
     if g.op != fm.G_OP or g.children[0].op != fm.F_OP or not is_syntactic_guarantee(g.children[0].children[0]):
         return None
     eventually = simplified(g.children[0], alphabet)
@@ -308,7 +313,7 @@ def _gf_guarantee_dba(g: Formula, alphabet: Alphabet) -> Automaton | None:
         edges.append(row)
     aut = Automaton(alphabet, edges, initial=number[wdba.initial], num_sets=1)
     restarted = simulation_reduce(prune(merge_edges(aut)))
-    kept = ordered_attempts_dba(simplified(g.children[0].children[0], alphabet), alphabet, WDBA_LIMIT)
+    kept = ordered_attempts_dba(simplified(g.children[0].children[0], alphabet), alphabet, attempts_limit)
     return kept if kept is not None and _size(kept) < _size(restarted) else restarted
 
 
