@@ -60,23 +60,16 @@ def ordered_attempts_dba(phi: Formula, alphabet: Alphabet, limit: int) -> Automa
 def _row(attempts: Attempts, nfa: Automaton, universal: set[int], number) -> list[Edge]:
     """The edges of the result's state ``attempts[1:]`` (``attempts[0]`` is this step's new
     attempt): per class of letters that no guard of the attempts' states separates, one edge."""
-    involved = sorted(set().union(*attempts))
-    guards = [e.guard.node for q in involved for e in nfa.edges[q]]
-    targets = [e.dst for q in involved for e in nfa.edges[q]]
-    sources = [q for q in involved for _ in nfa.edges[q]]
+    edges = [(q, e) for q in sorted(set().union(*attempts)) for e in nfa.edges[q]]
     row = []
-    for part, members in _split_nodes(guards, nfa.alphabet.full.node):
+    for part, members in _split_nodes([e.guard.node for _, e in edges], nfa.alphabet.full.node):
         step: dict[int, set[int]] = {}
         for m in members:
-            step.setdefault(sources[m], set()).add(targets[m])
+            q, e = edges[m]
+            step.setdefault(q, set()).add(e.dst)
         after = [frozenset().union(*(step.get(q, ()) for q in attempt)) for attempt in attempts]
         done = next((k for k, s in enumerate(after) if s & universal), None)
         kept = after if done is None else after[:done]
-        seen: set[frozenset[int]] = set()
-        tuple_ = []
-        for s in kept:
-            if s and s not in seen:
-                seen.add(s)
-                tuple_.append(s)
-        row.append(Edge(number(tuple(tuple_)), Guard(part), 0 if done is None else 1))
+        # dead attempts go; of equal ones the youngest stays (their futures are the same)
+        row.append(Edge(number(tuple(dict.fromkeys(s for s in kept if s))), Guard(part), 0 if done is None else 1))
     return row

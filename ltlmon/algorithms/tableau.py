@@ -514,7 +514,8 @@ def tableau_variants(f: Formula, alphabet: Alphabet | None = None, ratio: int = 
 
     Both explorations share one :class:`Tableau` (its memos): a state's terms
     depend on its formula alone."""
-    tab = Tableau(alphabet or Alphabet(f.atoms()))
+    alphabet = alphabet or Alphabet(f.atoms())      # one alphabet for the tableau and both automata
+    tab = Tableau(alphabet)
     separate, shared = _tableau(f, alphabet, False, None, tab)
     if not shared:    # no two terms of a state with the same postponed set read a common letter
         return [separate]

@@ -115,6 +115,11 @@ class LabelInfoWrapper(gym.Wrapper):
         return obs, reward, terminated, truncated, {**info, "labels": self.labeler(self.env)}
 
 
+def _cost_vector(costs: dict[str, float]) -> np.ndarray:
+    """A step's per-rule costs (a dict in rule order) as an array, as ``info["cost_vector"]``."""
+    return np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
+
+
 class LTLCostWrapper(gym.Wrapper):
     """Emit per-rule LTL costs in ``info`` and optionally observe the monitors' states.
 
@@ -230,7 +235,7 @@ class LTLCostWrapper(gym.Wrapper):
         try:
             for k in range(steps):
                 costs = self._charge(labels, episode_ends and k == steps - 1)[1]
-                total += np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
+                total += _cost_vector(costs)
             return total
         finally:
             self.model.restore(saved)
@@ -242,7 +247,7 @@ class LTLCostWrapper(gym.Wrapper):
         if self.observe_automaton:
             observed = states if self._observed is None else self._observed.step_raw(labels)[3]
             self._states = list(observed.values())
-        vector = np.fromiter(costs.values(), dtype=np.float64, count=len(costs))
+        vector = _cost_vector(costs)
         self._episode_costs += vector
         for name in violations:
             self._episode_violated[self._index[name]] = True
