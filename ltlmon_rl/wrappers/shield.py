@@ -12,10 +12,10 @@ that cost is positive:
   action and ``samples`` random actions), keeping the proposal on ties:
   with ``choice="first"`` the first candidate predicted to cost nothing (for a
   Box the zero action, a stop, wherever stopping is safe), with
-  ``choice="nearest"`` the one nearest the proposal among the cheapest (every
-  candidate is looked ahead; for a Box the Euclidean distance, for a discrete
-  space the candidates' order), so that a policy steering into a zone is turned
-  aside rather than stopped;
+  ``choice="nearest"`` the one nearest the proposal among the cheapest (for a Box
+  the Euclidean distance, for a discrete space the candidates' order; looked
+  ahead nearest first, up to the first free one), so that a policy steering into
+  a zone is turned aside rather than stopped;
 * :class:`MaskWrapper` replaces it by a fixed fallback action (braking,
   stopping).
 
@@ -302,17 +302,22 @@ class ShieldWrapper(_LookaheadWrapper):
 
     def replacement(self, action: Any, cost: float,
                     stepped: _Stepped | None = None) -> tuple[Any, _Stepped | None]:
-        best, best_cost = action, cost     # a candidate must be strictly safer to replace it
-        best_distance = np.inf
+        candidates = self.candidates(action)
         nearest = self.choice == "nearest"
-        for candidate in self.candidates(action):
+        if nearest:
+            # nearest first (a stable sort keeps the candidates' order on ties): the first
+            # free one is then the nearest of the cheapest, and the rest need no lookahead
+            # (on Zones a steered-aside robot is looked ahead 1-3 times instead of 9)
+            distances = [_distance(c, action) for c in candidates]
+            order = sorted(range(len(candidates)), key=distances.__getitem__)
+            candidates = [candidates[i] for i in order]
+        best, best_cost = action, cost     # a candidate must be strictly safer to replace it
+        for candidate in candidates:
             predicted_costs, candidate_stepped = self._lookahead(candidate)
             predicted = float(predicted_costs.sum())
-            distance = _distance(candidate, action) if nearest else 0.0
-            if predicted < best_cost or (nearest and best is not action and predicted == best_cost
-                                         and distance < best_distance):
-                best, best_cost, best_distance, stepped = candidate, predicted, distance, candidate_stepped
-                if predicted == 0 and not nearest:
+            if predicted < best_cost:      # (in distance order: the nearest of equals stays)
+                best, best_cost, stepped = candidate, predicted, candidate_stepped
+                if predicted == 0:
                     break
         return best, stepped
 

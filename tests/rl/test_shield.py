@@ -336,7 +336,29 @@ def test_the_shield_picks_the_first_free_candidate_or_the_nearest_of_the_cheapes
     shield._lookahead = lookahead
     chosen, _ = shield.replacement(proposal, 1.0)
     assert chosen.tolist() == expected
-    # "first" stops at the first free candidate; "nearest" looks at every one
-    assert len(looked) == (1 if choice == "first" else len(costs))
+    # "first" stops at the first free candidate; "nearest" looks in distance order and stops
+    # at the first free one: (1, -0.1) (still costly), then (0.9, 0.3)
+    assert looked == ([(0.0, 0.0)] if choice == "first" else [(1.0, -0.1), (0.9, 0.3)])
     with pytest.raises(ValueError, match="shield choice must be one of first, nearest, not 'best'"):
         ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), choice="best")
+
+
+def test_the_nearest_choice_is_the_nearest_of_the_cheapest_candidates_whatever_their_costs():
+    """Looking in distance order and stopping at the first free candidate picks what a look at
+    every candidate would: the cheapest, and of those the nearest (costs with and without a
+    free candidate, ties in cost included)."""
+    import numpy as np
+
+    rng = np.random.default_rng(5)
+    shield = ShieldWrapper(LTLCostWrapper(GridWorldEnv(), RULES), choice="nearest")
+    for _ in range(200):
+        proposal = rng.uniform(-1, 1, 2)
+        points = [tuple(p) for p in rng.uniform(-1, 1, (6, 2)).round(3)]
+        costs = dict(zip(points, rng.choice([0.0, 1.0, 2.0], size=6, p=[0.3, 0.4, 0.3])))
+        shield.candidates = lambda action, points=points: [np.array(p) for p in points]
+        shield._lookahead = lambda action, costs=costs: (np.array([costs[tuple(action)]]), None)
+        chosen, _ = shield.replacement(proposal, 3.0)
+        cheapest = min(costs.values())
+        expected = min((p for p in points if costs[p] == cheapest),
+                       key=lambda p: np.linalg.norm(np.array(p) - proposal))
+        assert tuple(chosen) == expected
