@@ -269,6 +269,7 @@ class ZonesEnv(gymnasium.Env):
         self.resets = 0   # episodes started, so that scripted controllers see a new one begin
         self._labels: dict[str, bool] = dict.fromkeys(self.propositions, False)
         self._obs = np.zeros(start, dtype=np.float32)
+        self._observing = True          # False in a shield's lookahead twin (predict_only)
         self._bin_scale = lidar_bins / (2 * np.pi)
         self._rows = np.arange(self.n_zones + 1)
         self._renderer: Any = None
@@ -422,7 +423,8 @@ class ZonesEnv(gymnasium.Env):
         if self._labels["wall"]:
             reward += self.wall_penalty
             terminated = self.terminate_on_wall
-        self._write_obs(dist)
+        if self._observing:
+            self._write_obs(dist)
         info = {"labels": self.labels(), "goal_reached": goal_reached, "goal_distance": goal_distance}
         return self._obs.copy(), float(reward), terminated, False, info
 
@@ -514,6 +516,13 @@ class ZonesEnv(gymnasium.Env):
             colours = np.repeat([c in watched for c in self.colours], self.zones_per_colour)
             self._watch_cache[key] = np.append(colours, "goal" in watched)
         return self._watch_cache[key]
+
+    def predict_only(self) -> None:
+        """From now on this copy is stepped for its labels, rewards and episode ends only
+        (a shield's lookahead twin, :mod:`ltlmon_rl.wrappers.shield`): ``step`` leaves the
+        observation as it was instead of computing the lidar (8% of a shielded training
+        step on Zones); :meth:`restore` and ``reset`` still write it."""
+        self._observing = False
 
     def snapshot(self) -> tuple:
         """Everything another ``ZonesEnv`` with the same constructor arguments needs

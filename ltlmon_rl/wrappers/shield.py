@@ -44,9 +44,11 @@ shield adopts it as its environment instead of stepping the real one again
 (with a longer horizon, a copy of it taken after its first step; not where the
 environment renders), which
 halves the simulation on highway-env (where a copy takes 4 ms and a step
-19).  The copy stepped further only predicts: layers with ``predict_only()``
-(:class:`~ltlmon_rl.envs.driving.DrivingLabels`) then skip their
-observations, the larger part of a highway-env step.
+19).  The copy stepped further only predicts, as the persistent twin of a
+snapshotting chain always does: layers with ``predict_only()``
+(:class:`~ltlmon_rl.envs.driving.DrivingLabels`, :class:`~ltlmon_rl.envs.zones.ZonesEnv`)
+then skip their observations (the larger part of a highway-env step; the lidar
+of a Zones one).
 
 Shortcut: an environment whose ``labels_fixed_for(steps, propositions,
 action)`` says that its labels cannot change, nor the episode end, within
@@ -152,6 +154,7 @@ class _LookaheadWrapper(gym.Wrapper):
             if self._twin is None:
                 self._twin = copy.deepcopy(self.env)
                 self._twin_shortcut = _shortcut_layers(self._twin)
+                _predict_only(self._twin)         # it only ever predicts
             twin, shortcut = self._twin, self._twin_shortcut
             _restore(twin, states)
         adopt = states is None and self._may_adopt

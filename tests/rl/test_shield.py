@@ -73,6 +73,11 @@ def test_snapshot_lookahead_predicts_exactly_what_a_deep_copy_predicts():
         action[0] = abs(action[0])                   # drive, so zones, goals and walls happen
         reference = copy.deepcopy(env.env).step(action)
         assert env.predicted_cost(action) == reference[4]["cost"]
+        # the twin only predicts: it skips its observations (predict_only), turned back on
+        # here so that they are compared too
+        if _ == 0:
+            assert not env._twin.unwrapped._observing
+            env._twin.unwrapped._observing = True
         _restore(env._twin, _snapshots(env.env))     # the fast path is taken on Zones
         obs, reward, terminated, truncated, info = env._twin.step(action)
         assert np.array_equal(obs, reference[0]) and reward == reference[1]
