@@ -39,3 +39,35 @@ def test_a_loop_of_epsilon_jumps_alone_is_no_accepting_run():
     alpha = Alphabet(("a",))
     both = Automaton(alpha, [[Edge(0, alpha.full, 0)]], num_sets=0, epsilon=[[0]])
     assert both.accepts_letters([], [1]) and not both.is_empty()
+
+
+def test_lazy_state_names_render_when_read_and_survive_a_subset_and_a_pickle():
+    import pickle
+
+    from ltlmon.automata.automaton import LazyNames, pick_names
+
+    rendered = []
+
+    def render(item):
+        rendered.append(item)
+        return f"<{item}>"
+
+    names = LazyNames(["a", "b", "c"], render)
+    assert rendered == [] and len(names) == 3
+    assert names[1] == "<b>" and names[1] == "<b>" and rendered == ["b"]     # rendered once
+    subset = pick_names(names, [2, 0])
+    assert isinstance(subset, LazyNames) and rendered == ["b"]
+    assert list(subset) == ["<c>", "<a>"] and names[0:2] == ["<a>", "<b>"]
+    assert pickle.loads(pickle.dumps(names)) == ["<a>", "<b>", "<c>"]
+    assert pick_names(["x", "y"], [1]) == ["y"] and pick_names(None, [0]) is None
+
+
+def test_a_tableau_names_its_states_by_their_formulas_on_demand():
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.automata.automaton import LazyNames
+    from ltlmon.logic.parser import as_formula
+
+    aut = tableau_tgba(as_formula("a U (b & X G c)"))
+    assert isinstance(aut.state_names, LazyNames)
+    texts = list(aut.state_names)
+    assert texts[0] == "a U (b & XG c)" and "G c" in texts and len(set(texts)) == aut.num_states()

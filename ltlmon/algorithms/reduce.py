@@ -23,7 +23,7 @@ from collections import Counter
 from functools import lru_cache, reduce
 from operator import or_
 
-from ..automata.automaton import Automaton, Edge, facts, scc_numbers
+from ..automata.automaton import Automaton, Edge, facts, pick_names, scc_numbers
 from ..automata.guards import FALSE, Guard, cube_node
 
 
@@ -35,7 +35,7 @@ def _rebuild(aut: Automaton, keep: list[int], edges_of, initial: int,
     for q in keep:
         row = [Edge(number[e.dst], e.guard, e.marks) for e in edges_of(q) if e.dst in number]
         edges.append(row)
-    names = [aut.state_names[q] for q in keep] if aut.state_names is not None else None
+    names = pick_names(aut.state_names, keep)
     return Automaton(aut.alphabet, edges, initial=number[initial],
                      num_sets=aut.num_sets if num_sets is None else num_sets,
                      state_based=aut.state_based, state_names=names, name=aut.name)

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from bisect import bisect_left
 
-from ..automata.automaton import Automaton, Edge, scc_numbers
+from ..automata.automaton import Automaton, Edge, LazyNames, scc_numbers
 from ..automata.explore import Exploration
 from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..errors import TooLarge
@@ -450,7 +450,9 @@ def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
     state = tab.successors.get(memo_key)
     if state is None:
         key = tab.sort_key
-        conj = sorted({fm.And(*sorted(tab.without_implied(n), key=key)) for n in memo_key}, key=key)
+        conj = {fm.And(*sorted(tab.without_implied(n), key=key)) for n in memo_key}
+        if len(conj) > 1:       # (a key renders the whole state's text: not for one conjunction)
+            conj = sorted(conj, key=key)
         state = tab.successors[memo_key] = fm.Or(*conj)
     return state
 
@@ -569,7 +571,7 @@ def _tableau(f: Formula, alphabet: Alphabet | None, merge_successors: bool,
         edges.append(row)
     if sets:
         _suspend_eventual_states(states.keys, edges, alphabet)
-    names = [tab.sort_key(s) for s in states.keys]
+    names = LazyNames(list(states.keys), str)    # (rendered if ever read: HOA output, not a size count)
     return Automaton(alphabet, edges, num_sets=len(sets), name=str(f), state_names=names), shared
 
 

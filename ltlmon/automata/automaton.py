@@ -149,6 +149,48 @@ def facts(aut: Automaton) -> dict | None:
     return memo[1]
 
 
+class LazyNames(Sequence[str]):
+    """State names rendered when first read: ``render(item)`` for the state's item (a
+    tableau state's formula), kept once rendered.  A 10,000-state tableau of long
+    formulas spent a fifth of its time on names that a size count or a monitor never
+    reads (rv-counter n = 10); HOA, DOT and JSON output read them as they would a list.
+    :meth:`pick` keeps a subset lazy.  Pickled as the plain list of its texts."""
+
+    __slots__ = ("_items", "_render", "_texts")
+
+    def __init__(self, items: Sequence[object], render: Callable[[object], str]):
+        self._items = items
+        self._render = render
+        self._texts: dict[int, str] = {}
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __getitem__(self, q):
+        if isinstance(q, slice):
+            return [self[i] for i in range(*q.indices(len(self)))]
+        text = self._texts.get(q)
+        if text is None:
+            text = self._texts[q] = self._render(self._items[q])
+        return text
+
+    def pick(self, keep: Iterable[int]) -> LazyNames:
+        """The names of the states ``keep``, in that order, still unrendered."""
+        return LazyNames([self._items[q] for q in keep], self._render)
+
+    def __reduce__(self):
+        return (list, (list(self),))
+
+
+def pick_names(names: Sequence[str] | None, keep: Sequence[int]) -> Sequence[str] | None:
+    """``[names[q] for q in keep]``, lazy where ``names`` is (None stays None)."""
+    if names is None:
+        return None
+    if isinstance(names, LazyNames):
+        return names.pick(keep)
+    return [names[q] for q in keep]
+
+
 class Automaton(Writable):
     """A generalised Büchi automaton over the letters of ``alphabet``."""
 
@@ -168,7 +210,8 @@ class Automaton(Writable):
         self.initial = initial
         self.num_sets = num_sets
         self.state_based = state_based
-        self.state_names = list(state_names) if state_names is not None else None
+        self.state_names: Sequence[str] | None = (
+            state_names if state_names is None or isinstance(state_names, LazyNames) else list(state_names))
         self.name = name
         # ε-transitions (LDBA jumps): epsilon[q] lists the states q reaches
         # without reading a letter.  None for ordinary automata.
