@@ -483,7 +483,9 @@ class ZonesEnv(gymnasium.Env):
         ``d|v|/dt <= (F - c |v|) / m``, so it stays below ``u(t) = v_T + (v_0 - v_T)
         e^(-t/τ)`` (``v_T = F / c``, ``τ = m / c``) and the distance covered in ``t`` below
         the integral of ``u`` (plus 5% and 1 cm for the integrator); walls are the only
-        contacts and are kept out of that reach too.
+        contacts and are kept out of that reach too.  With no throttle at all (``action``
+        a stop) the reach is a segment along the velocity, not a disc: a robot coasting
+        past a zone keeps its labels.
         Every label boundary that matters (the circles of the zones of a watched colour
         and of the goal, the wall threshold; wall contact when it ends the episode)
         must lie farther away, and the stored labels must be what the geometry says now
@@ -498,12 +500,29 @@ class ZonesEnv(gymnasium.Env):
         x, y = qpos[0], qpos[1]
         rel = self._centres - (x, y)
         dist = np.sqrt(rel[:, 0] ** 2 + rel[:, 1] ** 2)
-        near = np.abs(dist - self._boundary_radii) <= reach
+        if thrust == 0.0 and v0 > 0.0:
+            # Coasting (the shields' stop): no force but the damping, which slows x and y
+            # alike, so the robot slides along a segment of its velocity's direction,
+            # ``reach`` long at most; a circle's label holds if the segment stays clear of
+            # it, or inside it (a disc is convex), by a margin for the integrator.
+            margin = 0.01 + 0.05 * reach
+            ux, uy = qvel[0] / v0, qvel[1] / v0
+            along = np.clip(rel[:, 0] * ux + rel[:, 1] * uy, 0.0, reach)
+            gap = np.hypot(rel[:, 0] - along * ux, rel[:, 1] - along * uy)   # centre to segment
+            end = np.hypot(rel[:, 0] - reach * ux, rel[:, 1] - reach * uy)   # centre to its far end
+            radii = self._boundary_radii
+            near = (gap <= radii + margin) & ~((dist < radii - margin) & (end < radii - margin))
+            ends = ((x, y), (x + reach * ux, y + reach * uy))
+            slack = margin
+        else:
+            near = np.abs(dist - self._boundary_radii) <= reach
+            ends, slack = ((x, y),), reach
         if np.any(near & self._watch_mask(watched)):
             return False
         if "wall" in watched or self.terminate_on_wall:
-            clearance = min(self.wall_size - abs(x), self.wall_size - abs(y))
-            if clearance - max(ROBOT_RADIUS, ROBOT_RADIUS + self.wall_margin) <= reach or self._labels["wall"]:
+            # (the arena is convex: a segment's least clearance is at one of its ends)
+            clearance = min(min(self.wall_size - abs(ex), self.wall_size - abs(ey)) for ex, ey in ends)
+            if clearance - max(ROBOT_RADIUS, ROBOT_RADIUS + self.wall_margin) <= slack or self._labels["wall"]:
                 return False
         inside = (dist[:-1] < self.zone_radius).reshape(len(self.colours), self.zones_per_colour).any(axis=1)
         now = dict(zip(self.colours, inside.tolist()), wall=False, goal=bool(dist[-1] <= self.goal_radius))

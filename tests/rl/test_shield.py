@@ -177,7 +177,8 @@ def test_labels_fixed_for_never_promises_what_some_actions_break(env_name):
     stop = np.zeros(2, dtype=np.float32)
     for env in _zones_states(env_name, 400):
         zones = env.unwrapped
-        for steps, watched, action in ((1, None, None), (5, ("blue", "green", "wall"), None), (10, ("blue",), stop)):
+        for steps, watched, action in ((1, None, None), (5, ("blue", "green", "wall"), None), (10, ("blue",), stop),
+                                      (20, None, stop)):   # coasting: the segment, not the disc
             if not zones.labels_fixed_for(steps, watched, action):
                 refused += 1
                 continue
