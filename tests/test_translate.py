@@ -130,3 +130,34 @@ def test_a_raw_larger_tableau_variant_above_simulation_small_is_not_reduced(monk
     assert sorted(a.num_states() for a in pipeline._tgbas(g, alphabet)) == [4, 8]
     monkeypatch.setattr(pipeline, "SIMULATION_SMALL", 4)
     assert [a.num_states() for a in pipeline._tgbas(g, alphabet)] == [4]
+
+
+def test_translations_pause_the_garbage_collector_and_restore_it():
+    """The public entry points run with the cyclic collector off (ltlmon.algorithms.collector)
+    and leave it as they found it, on or off, also when the translation fails."""
+    import gc
+
+    from ltlmon.algorithms import pipeline
+    from ltlmon.errors import LTLError
+
+    seen = []
+    inner = pipeline._translate
+
+    def spy(*args, **kwargs):
+        seen.append(gc.isenabled())
+        return inner(*args, **kwargs)
+
+    pipeline._translate = spy
+    try:
+        assert gc.isenabled()
+        translate("a U b", "tba")
+        assert seen == [False] and gc.isenabled()
+        gc.disable()
+        translate("G F a", "tgba")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+        pipeline._translate = inner
+    with pytest.raises(LTLError):
+        translate("a U (", "tba")
+    assert gc.isenabled()

@@ -40,6 +40,7 @@ from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..logic import formula as fm
 from ..logic.formula import Formula
 from ..logic.parser import as_formula
+from .collector import collector_paused
 from .ltlf_nnf import AND, G, LIT, N, OR, U, M, W, X, F, Nodes
 from .ltlf_nnf import FALSE as FALSE_NODE
 from .ltlf_nnf import TRUE as TRUE_NODE
@@ -306,6 +307,7 @@ def _progression_dfa(f: Formula, alphabet: Alphabet) -> tuple[list[list[tuple[Gu
     return delta, accepting
 
 
+@collector_paused
 def minimal_dfa(formula: Formula | str) -> DFA:
     """The minimal complete DFA of ``formula`` under LTLf (strong ``X``), over
     the formula's atoms in order of appearance.

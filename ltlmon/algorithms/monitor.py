@@ -28,6 +28,7 @@ from ..automata.guards import FALSE, Alphabet, Guard
 from ..automata.moore import MooreMachine
 from ..logic.formula import Formula, Not
 from ..logic.parser import as_formula
+from .collector import collector_paused
 from .ltlf import ltlf_dfa
 from .minimize import minimize_moore, quotient
 from .pipeline import omega_automaton
@@ -103,6 +104,7 @@ class MonitorAutomaton(MooreMachine, Writable):
         return self.to_str("hoa")
 
 
+@collector_paused
 def monitor_automaton(formula: Formula | str, *, finite: bool = False) -> MonitorAutomaton:
     """The minimal LTL3 monitor of ``formula``.
 

@@ -17,6 +17,7 @@ from ..logic.parser import as_formula
 from ..logic.simplify import simplify
 from ..logic.syntactic import is_syntactic_guarantee, is_syntactic_obligation
 from .attempts import ordered_attempts_dba
+from .collector import collector_paused
 from .containment import drop_nested_redundant_operands, drop_redundant_operands
 from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
@@ -30,6 +31,7 @@ from .wdba import WeakDBA, weak_dba
 TYPES = ("buchi", "tba", "tgba", "ldba")
 
 
+@collector_paused
 def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "letter") -> Automaton:
     """The ω-automaton of ``formula`` of ``type`` (one of :data:`TYPES`), built by the
     pipeline of this module; :func:`ltlmon.algorithms.translate.translate` documents the
