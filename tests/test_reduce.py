@@ -500,3 +500,12 @@ def test_fewer_sets_after_the_renumbering_let_the_simulations_merge_more():
     for prefix in [[], *([x] for x in letters)]:
         for loop in [*([x] for x in letters), *([x, y] for x in letters for y in letters)]:
             assert aut.accepts(prefix, loop) == holds(text, prefix, loop), (prefix, loop)
+
+
+def test_the_pair_checks_have_their_own_budget():
+    """kv-psi at n = 8 (Spot's genltl): the 3072-state tableau converges to Spot's 1279 states
+    after 13 rounds of few edge terms but many pair checks; with one budget shared by both
+    the refinement gave up at round 9 and kept all 3072 (2.40x Spot's)."""
+    gen = pytest.importorskip("spot.gen", reason="the formula comes from Spot's genltl")
+    text = str(gen.ltl_pattern(gen.LTL_KV_PSI, 8))
+    assert translate(text, "tgba").num_states() == 1279

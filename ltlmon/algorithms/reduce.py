@@ -266,8 +266,9 @@ def direct_simulation(aut: Automaton, relaxed: bool = True, budget: int | None =
     below the points of the classes that r' simulates.  Every term of q implies
     the disjunction of r's terms exactly when each letter of each q edge is read
     by an r edge with M ⊆ M' into a state simulating q' (take the valuation M
-    itself).  ``budget``: the most work (edge terms and pair checks) the refinement
-    may take, and then in at most :data:`SIMULATION_ROUNDS` rounds, beyond which it
+    itself).  ``budget``: the most edge terms the refinement may build (and
+    :data:`PAIR_CHECKS_PER_WORK` times as many pair checks), and then in at most
+    :data:`SIMULATION_ROUNDS` rounds, beyond which it
     gives up and returns the identity (a simulation too); with a budget, an automaton
     with a path through more than SIMULATION_ROUNDS transient states gets the
     identity at once.
@@ -336,9 +337,9 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
     edges = sum(len(out) for out in parts)
     if budget is not None and 2 * edges > budget:    # not even the two rounds of a fixpoint
         return [{q} for q in range(n)]
-    work = rounds = 0
+    work = checks = rounds = 0
     while True:
-        work += edges                  # the round's edge terms, then its pair checks below
+        work += edges                  # the round's edge terms; its pair checks below
         rounds += 1
         if rounds > SIMULATION_ROUNDS:
             if budget is not None:
@@ -386,8 +387,8 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
             # would go over the budget gives up at once, not after the BDD checks up
             # to it (the result, the identity, is the same)
             splits = [len(members) for members in members_of_old]
-            work += sum(splits[up] for old in olds for up in above[old])
-            if work > budget:
+            checks += sum(splits[up] for old in olds for up in above[old])
+            if checks > PAIR_CHECKS_PER_WORK * budget:
                 return [{q} for q in range(n)]
         new_above: list[set[int]] = []
         new_pairs = 0
@@ -519,8 +520,8 @@ FEW_PREDECESSORS = 4
 
 # Simulation-based reductions are skipped on automata larger than this (Spot's
 # simul-max); above SIMULATION_SMALL states the relation is given up (no
-# reduction) beyond SIMULATION_WORK edge terms and pair checks (direct_simulation's
-# budget) or SIMULATION_ROUNDS rounds: a round of the class refinement splits off
+# reduction) beyond SIMULATION_WORK edge terms or PAIR_CHECKS_PER_WORK times as many
+# pair checks (direct_simulation's budget) or SIMULATION_ROUNDS rounds: a round of the class refinement splits off
 # what one more step tells apart, so the long counter chains of bounded operators
 # (X[1000] a, which come out of the tableau with nothing left for simulation to
 # merge) take as many rounds as the chain is long, with ever more related pairs,
@@ -533,6 +534,13 @@ SIMULATION_LIMIT = 4096
 SIMULATION_SMALL = 256
 SIMULATION_WORK = 80_000
 SIMULATION_ROUNDS = 24
+# The pair checks (one AND of two BDDs each) have a budget of their own, this many times
+# the edge terms' (each a disjunction built per state and round): kv-psi n = 8's
+# 3072-state tableau converges to Spot's 1279 states after 13 rounds of 3584 edge terms
+# but 160k pair checks, where one shared budget of 80k gave up at round 9 (3072 states
+# kept); the dense automata that the budget is for spend it on edge terms (gh-q n = 9:
+# 59k per round).
+PAIR_CHECKS_PER_WORK = 3
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
