@@ -15,7 +15,8 @@ entropy temperature, target networks, saving).  What is added, the way
   through their gradients, which is where an accurate cost critic pays;
 * the multipliers (:mod:`ltlmon_rl.algos.lagrange`, the same classes) step every
   ``dual_every`` environment steps on the episode costs of the episodes that
-  ended since the last step;
+  ended since the last step, from the end of the warm-up on (``learning_starts``
+  steps of random actions, which say nothing about the policy);
 * :class:`CostReplayBuffer` keeps each transition's per-rule costs and its
   letter, and with ``counterfactual_costs`` relabels a fraction of every sampled
   batch: a random monitor state per rule replaces the one the env was in, and the
@@ -251,12 +252,17 @@ class SACLagrangian(SAC):
         wrapper = self._cost_wrapper
         replay_buffer.stage(np.asarray(wrapper.last_costs, dtype=np.float32), wrapper.last_letters,
                             np.asarray(dones, dtype=bool))
-        for i in np.flatnonzero(dones):
-            episode = infos[i]["ltl_episode"]
-            self._episodes.append((episode["costs"], episode["violated"]))
-        self._steps_since_dual += len(dones)
-        if self._steps_since_dual >= self.dual_every:
-            self._dual_update()
+        # SB3 acts at random until learning_starts (its _sample_action; num_timesteps already
+        # counts this step): those episodes say nothing about the policy, so the multipliers
+        # neither step nor count steps on them (before, zones-sac's 5000 warm-up steps gave
+        # two dual steps on a random policy's costs)
+        if self.num_timesteps - len(dones) >= self.learning_starts:
+            for i in np.flatnonzero(dones):
+                episode = infos[i]["ltl_episode"]
+                self._episodes.append((episode["costs"], episode["violated"]))
+            self._steps_since_dual += len(dones)
+            if self._steps_since_dual >= self.dual_every:
+                self._dual_update()
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
 
     def _dual_update(self) -> None:

@@ -276,3 +276,17 @@ def test_sac_needs_a_continuous_env_preset(tmp_path):
     config = RunConfig(env="gridworld", method="sac-ltl", spec="specs/gridworld.toml", steps=64)
     with pytest.raises(ValueError, match="SAC needs continuous actions"):
         train(config, tmp_path, quiet=True)
+
+
+def test_sac_lagrangian_takes_no_dual_step_on_the_random_warm_up(tmp_path):
+    """Until learning_starts SB3 acts at random: the episodes that end then are no evidence
+    about the policy, so the multipliers do not step on them; after it they do."""
+    pytest.importorskip("mujoco")
+    # 4 envs (the zones-sac preset) of 200-step episodes: the first 4 end at step 800, in the warm-up
+    config = RunConfig(env="zones-memory-10hz", method="sac-lag", spec="specs/zones-safety.toml", steps=1000,
+                       algo={**SAC_FAST, "learning_starts": 900, "dual_every": 8, "lambda_init": 1.0})
+    model = train(config, tmp_path, quiet=True)
+    assert model.n_envs == 4 and model.num_timesteps >= 1000
+    assert np.all(model.lagrange.values == 1.0) and model._episodes == []
+    model.learn(800, reset_num_timesteps=False)          # the next 4 episodes end at step 1600
+    assert np.all(model.lagrange.values != 1.0)
