@@ -58,7 +58,7 @@ def test_lazy_state_names_render_when_read_and_survive_a_subset_and_a_pickle():
     subset = pick_names(names, [2, 0])
     assert isinstance(subset, LazyNames) and rendered == ["b"]
     assert list(subset) == ["<c>", "<a>"] and names[0:2] == ["<a>", "<b>"]
-    assert pickle.loads(pickle.dumps(names)) == ["<a>", "<b>", "<c>"]
+    assert pickle.loads(pickle.dumps(names)) == ["<a>", "<b>", "<c>"] == names and names != ["<a>"]
     assert pick_names(["x", "y"], [1]) == ["y"] and pick_names(None, [0]) is None
 
 

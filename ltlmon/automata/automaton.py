@@ -174,6 +174,14 @@ class LazyNames(Sequence[str]):
             text = self._texts[q] = self._render(self._items[q])
         return text
 
+    def __eq__(self, other: object) -> bool:
+        """Equal to any list, tuple or LazyNames of the same texts (as a list would be)."""
+        if isinstance(other, (list, tuple, LazyNames)):
+            return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+        return NotImplemented
+
+    __hash__ = None     # (mutable in its cache, compared by value: like a list)
+
     def pick(self, keep: Iterable[int]) -> LazyNames:
         """The names of the states ``keep``, in that order, still unrendered."""
         return LazyNames([self._items[q] for q in keep], self._render)
