@@ -72,7 +72,7 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         # (without backward simulation: its merges make the TGBAs less deterministic, and
         # on the literature set never gave a smaller LDBA: 647 -> 652 states)
         tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet,
-                                  backward=False)  # more inputs, smaller LDBAs
+                                  backward=False, any_wdba=True)  # more inputs, smaller LDBAs
         fewest = min(a.num_states() for a in tbas)
         inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
         candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
@@ -102,14 +102,17 @@ def _distinct(automata: list[Automaton]) -> list[Automaton]:
 
 
 def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Alphabet | None = None,
-                backward: bool = True) -> tuple[list[Automaton], list[Automaton]]:
+                backward: bool = True, any_wdba: bool = False) -> tuple[list[Automaton], list[Automaton]]:
     """Correct automata of the requested type from the construction variants
     (the minimal WDBA, when there is one, first: preferred on ties), and the
     reduced TGBAs they came from.  ``every_variant``: reduce every degeneralised
     variant, not only those near the fewest states (:data:`DEGENERALIZED_RATIO`).
     ``alphabet``: the atoms of the automata, a superset of ``f``'s (default ``f``'s).
     ``backward``: reduce the TGBAs and the degeneralised automata by backward simulation
-    too (:func:`reduce_tgba`, :func:`reduce_degeneralized`)."""
+    too (:func:`reduce_tgba`, :func:`reduce_degeneralized`).  ``any_wdba``: the WDBA is a
+    candidate even with more states than the others (the LDBA's inputs: deterministic, it is
+    an LDBA as it is, where the others are semi-determinised); otherwise it is not checked
+    where it could not win."""
     alphabet = alphabet or Alphabet(f.atoms())
     g = simplified(f, alphabet)
     tgbas = _tgbas(g, alphabet, backward)
@@ -146,7 +149,8 @@ def _candidates(f: Formula, type: str, every_variant: bool = False, alphabet: Al
     # the TGBA's size: on the literature set no WDBA that was kept needed more
     # than 18x the TGBA's states in subsets, and 2^n subsets of an n-state
     # safety automaton (((p1 R p2) R ...) R p9) cost seconds for nothing.
-    wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64))
+    wdba = _checked_wdba(g, smallest, min(WDBA_LIMIT, WDBA_RATIO * smallest.num_states() + 64),
+                         fewest=None if any_wdba else min(a.num_states() for a in candidates))
     if wdba is not None:
         candidates.insert(0, _wdba_as(wdba, type))
     # (the attempts' automaton is tried up to a multiple of the TGBA's size: gf-equiv-xn's
@@ -255,10 +259,15 @@ def checked_wdba(formula: Formula | str) -> WeakDBA | None:
     return _checked_wdba(g, min(_tgbas(g, alphabet), key=_size))
 
 
-def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT) -> WeakDBA | None:
-    """The minimal WDBA of ``g`` when it provably recognises ``g``."""
+def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT,
+                  fewest: int | None = None) -> WeakDBA | None:
+    """The minimal WDBA of ``g`` when it provably recognises ``g``; None also when its
+    pruned automaton has more than ``fewest`` states (the checks by products, a seventh of
+    the literature set's translation time, are then skipped: it could not be chosen)."""
     wdba = weak_dba(tgba, limit=limit)
     if wdba is None or not wdba.is_weak():
+        return None
+    if fewest is not None and prune(wdba.to_automaton()).num_states() > fewest:
         return None
     if is_syntactic_obligation(g):
         return wdba
