@@ -6,7 +6,8 @@ reference cycles to reclaim.  The collector still walks them all at every full
 collection its allocation counters trigger: on rv-counter n = 10 (10,248 states)
 four full collections found nothing and cost 35% of the translation (0.77 s with
 the collector, 0.48 s without; the same peak memory; measured in one process, one
-formula).  :func:`collector_paused` wraps the public entry points; it is
+formula).  :func:`collector_paused` wraps the builders that ``translate`` and the monitors call
+(``omega_automaton``, ``monitor_automaton``, ``minimal_dfa``); it is
 reentrant (only the outermost call re-enables) and leaves a collector that the
 caller disabled alone.  (The collector is process-wide: other threads go without
 it while a translation runs.)

@@ -6,7 +6,6 @@ from ..automata.automaton import Automaton
 from ..automata.dfa import DFA
 from ..logic.formula import Formula
 from .ltlf import minimal_dfa
-from .collector import collector_paused
 from .monitor import MonitorAutomaton, monitor_automaton
 from .pipeline import TYPES as OMEGA_TYPES
 from .pipeline import omega_automaton
@@ -14,7 +13,6 @@ from .pipeline import omega_automaton
 TYPES = OMEGA_TYPES + ("monitor", "dfa")
 
 
-@collector_paused
 def translate(formula: Formula | str, type: str = "buchi",
               jumps: str = "letter") -> Automaton | MonitorAutomaton | DFA:
     """Translate an LTL formula (text or :class:`Formula`) to an automaton.
