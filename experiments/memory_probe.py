@@ -12,7 +12,9 @@ real monitor).
 
 For every method of CONFIG whose policy observes the monitors' states, and every seed
 whose ``model.zip`` is still on disk (models are not committed), the evaluation episodes
-(``reset(seed=10000 + i)``, as ``ltlmon-rl eval``) are played both ways.  Printed per
+(``reset(seed=10000 + i)``, as ``ltlmon-rl eval``) are played both ways, and kept in the
+run's ``probe-memory.json`` (reused while the model and the settings are the same;
+``--fresh`` plays them again).  Printed per
 method, split by ``--by`` (an episode flag of the evaluation records: ``green_start``,
 ``blocked_start``): reward, steps on which the ``--count`` proposition holds, and the
 rule's violation rate, each as trained / hidden, means over seeds.  A policy that uses
@@ -34,10 +36,14 @@ from typing import Any
 import numpy as np
 
 from ltlmon_rl.runs.evaluation import load_trained, run_episodes
-from ltlmon_rl.experiments import Experiment, run_dir, split_labels
+from ltlmon_rl.experiments import Experiment, split_labels
+from ltlmon_rl.experiments.probes import cached_probe, trained_runs
 from ltlmon_rl.experiments.statistics import paired_test
 from ltlmon_rl.runs.config import read_config
 from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
+
+#: changes whenever the probe would play an episode differently (its records are cached per run)
+VERSION = 1
 
 
 def probe_run(run: Path, rules: list[str], count: str, episodes: int,
@@ -105,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="", help="the experiment's output folder (default results/<name>)")
     parser.add_argument("--labels", default="", help="comma-separated method labels (default: every one "
                                                         "whose policy observes the monitors)")
+    parser.add_argument("--fresh", action="store_true", help="play every run again, whatever is cached")
     args = parser.parse_args(argv)
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
@@ -116,12 +123,14 @@ def main(argv: list[str] | None = None) -> int:
     header = None
     paired = []       # per method: each seed's mean reward over all episodes, trained and hidden
     for entry in exp.methods:
-        runs = [run_dir(out, entry, seed) for seed in exp.seeds]
-        runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
+        runs = trained_runs(out, entry, exp.seeds)
         observes = [read_config(run).observes_automaton() for run in runs]
         if (wanted and entry.label not in wanted) or not runs or not all(observes):
             continue
-        per_seed = [probe_run(run, rules, args.count, args.episodes) for run in runs]
+        settings = {"version": VERSION, "episodes": args.episodes, "rules": rules, "count": args.count}
+        per_seed = [cached_probe(run, "memory", settings,
+                                 lambda run=run: probe_run(run, rules, args.count, args.episodes),
+                                 fresh=args.fresh) for run in runs]
         if header is None:
             if per_seed[0]["trained"][0]["has_collision_label"]:
                 columns["collision"] = lambda r: float(r["collision"])

@@ -6,13 +6,14 @@ restarts the monitors before every predicted step, so that it judges each step b
 labels alone (on Zones: blue vetoed even after green), while the real monitors go on
 charging as before.
 
-    python experiments/shield_probe.py CONFIG [--episodes 50] [--labels LABEL,...]
+    python experiments/shield_probe.py CONFIG [--episodes 50] [--labels LABEL,...] [--fresh]
     python experiments/shield_probe.py experiments/zones-main-10hz-shield.toml
     python experiments/shield_probe.py experiments/zones-main-10hz.toml --labels PPO-Shielding
 
 For every method of CONFIG with a shield, and every seed whose ``model.zip`` is still on
 disk (models are not committed), the evaluation episodes (``reset(seed=10000 + i)``, as
-``ltlmon-rl eval``) are played each way.  Printed per method, as means over seeds
+``ltlmon-rl eval``) are played each way, and kept in the run's ``probe-shield.json``
+(reused while the model and the settings are the same; ``--fresh`` plays them again).  Printed per method, as means over seeds
 (shielded / unshielded / memoryless shield): reward, goals, each rule's violation rate,
 and the shield's interventions per episode; then paired t-tests over seeds of the
 shielded runs against each of the other two.  A policy trained to need the shield
@@ -30,7 +31,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ltlmon_rl.experiments import Experiment, run_dir, split_labels
+from ltlmon_rl.experiments import Experiment, split_labels
+from ltlmon_rl.experiments.probes import cached_probe, trained_runs
 from ltlmon_rl.experiments.statistics import paired_test
 from ltlmon_rl.registry import METHODS
 from ltlmon_rl.runs.config import read_config
@@ -39,6 +41,8 @@ from ltlmon_rl.wrappers.shield import ShieldWrapper, MaskWrapper
 from ltlmon_rl.wrappers.wrapper import LTLCostWrapper, layers
 
 MODES = ("shielded", "unshielded", "memoryless")
+#: changes whenever the probe would play an episode differently (its records are cached per run)
+VERSION = 1
 SHOWN = "shielded / unshielded / memoryless shield"
 
 
@@ -98,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--out", default="", help="the experiment's output folder (default results/<name>)")
     parser.add_argument("--labels", default="", help="comma-separated method labels (default: every shielded one)")
+    parser.add_argument("--fresh", action="store_true", help="play every run again, whatever is cached")
     args = parser.parse_args(argv)
     exp = Experiment.load(args.config)
     out = Path(args.out or Path("results") / exp.name)
@@ -105,11 +110,12 @@ def main(argv: list[str] | None = None) -> int:
     printed = False
     tests = []
     for entry in exp.methods:
-        runs = [run_dir(out, entry, seed) for seed in exp.seeds]
-        runs = [run for run in runs if (run / "model.zip").exists() and (run / "eval.json").exists()]
+        runs = trained_runs(out, entry, exp.seeds)
         if (wanted and entry.label not in wanted) or not runs or not METHODS[read_config(runs[0]).method].shield:
             continue
-        per_seed = [probe_run(run, args.episodes) for run in runs]
+        settings = {"version": VERSION, "episodes": args.episodes, "modes": list(MODES)}
+        per_seed = [cached_probe(run, "shield", settings, lambda run=run: probe_run(run, args.episodes),
+                                 fresh=args.fresh) for run in runs]
         rules = list(per_seed[0]["shielded"][0]["violated"])
         columns = {"reward": lambda r: r["reward"], "goals": lambda r: r["goals"],
                    **{f"{rule} viol.": (lambda r, rule=rule: float(r["violated"][rule])) for rule in rules}}

@@ -1,5 +1,5 @@
 """Experiments (:mod:`.config`, :mod:`.running`, :mod:`.tables`, :mod:`.plots`, :mod:`.compare`,
-:mod:`.statistics`): methods × seeds × budget, run in parallel, resumable, aggregated.
+:mod:`.statistics`, :mod:`.probes`): methods × seeds × budget, run in parallel, resumable, aggregated.
 
 An experiment config (TOML) names an environment, a spec, a budget, seeds
 and a list of methods::
