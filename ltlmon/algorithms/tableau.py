@@ -356,18 +356,19 @@ class Tableau:
             return [(Guard(u), n, p) for (n, p), u in grouped.items()]
         keys = list(grouped)
         # a dominating key is strictly smaller (equal keys were merged): look among those only
-        by_size = sorted(keys, key=_key_size)
-        sizes = [_key_size(k) for k in by_size]
+        size = [len(n) + len(p) for n, p in keys]
+        by_size = [keys[i] for i in sorted(range(len(keys)), key=size.__getitem__)]
+        sizes = sorted(size)
         # smaller[i]: the letters of the first i keys by size; a key whose letters miss
         # those of every smaller key has nothing dominated (no subset tests, no unions)
         smaller = [empty]
         for k in by_size:
             smaller.append(smaller[-1] | grouped[k])
         out: list[Term] = []
-        for key in keys:
+        for key, key_size in zip(keys, size):
             n1, p1 = key
             u = grouped[key]
-            below = bisect_left(sizes, _key_size(key))
+            below = bisect_left(sizes, key_size)
             if not below or u & smaller[below] == empty:
                 out.append((Guard(u), n1, p1))
                 continue
@@ -401,10 +402,6 @@ def _deepest_next(obligations: Obligations, key) -> Formula | None:
     if not nexts:
         return None
     return min(nexts, key=lambda f: (-_next_depth(f), key(f)))
-
-
-def _key_size(key: tuple[Obligations, Obligations]) -> int:
-    return len(key[0]) + len(key[1])
 
 
 def _universe(terms: list[Term]) -> set[Formula]:
