@@ -267,7 +267,7 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT,
     wdba = weak_dba(tgba, limit=limit)
     if wdba is None or not wdba.is_weak():
         return None
-    if fewest is not None and prune(wdba.to_automaton()).num_states() > fewest:
+    if fewest is not None and wdba.pruned_automaton.num_states() > fewest:
         return None
     if is_syntactic_obligation(g):
         return wdba
@@ -329,7 +329,7 @@ def _gf_guarantee_dba(g: Formula, alphabet: Alphabet, attempts_limit: int = WDBA
 
 
 def _wdba_as(wdba: WeakDBA, type: str) -> Automaton:
-    aut = prune(wdba.to_automaton())
+    aut = wdba.pruned_automaton
     if type == "buchi":
         return merge_edges(aut)
     edges = [[Edge(e.dst, e.guard, e.marks) for e in out] for out in aut.edges]

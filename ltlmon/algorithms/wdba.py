@@ -17,6 +17,7 @@ the negation, that it accepts the right language.
 from __future__ import annotations
 
 from collections import deque
+from functools import cached_property
 
 from ..automata.automaton import Automaton, Edge, scc_numbers
 from ..automata.guards import FALSE, Guard
@@ -24,6 +25,7 @@ from ..automata.moore import MooreMachine
 from ..errors import TooLarge
 from .minimize import minimize_moore
 from .powerset import subset_construction
+from .reduce import prune
 
 
 class WeakDBA(MooreMachine):
@@ -38,6 +40,12 @@ class WeakDBA(MooreMachine):
         scc_of = scc_numbers([[t for _, t in row] for row in self.delta])
         seen: dict[int, bool] = {}
         return all(seen.setdefault(c, self.accepting[q]) == self.accepting[q] for q, c in enumerate(scc_of))
+
+    @cached_property
+    def pruned_automaton(self) -> Automaton:
+        """:meth:`to_automaton` with its useless states pruned, built once (the pipeline
+        sizes a WDBA by it before its checks, then outputs it)."""
+        return prune(self.to_automaton())
 
     def to_automaton(self, complement: bool = False) -> Automaton:
         """As a state-based Büchi automaton (of the complement language if asked)."""
