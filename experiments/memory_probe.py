@@ -14,10 +14,10 @@ For every method of CONFIG whose policy observes the monitors' states, and every
 whose ``model.zip`` is still on disk (models are not committed), the evaluation episodes
 (``reset(seed=10000 + i)``, as ``ltlmon-rl eval``) are played both ways, and kept in the
 run's ``probe-memory.json`` (reused while the model and the settings are the same;
-``--fresh`` plays them again).  Printed per
-method, split by ``--by`` (an episode flag of the evaluation records: ``green_start``,
-``blocked_start``): reward, steps on which the ``--count`` proposition holds, and the
-rule's violation rate, each as trained / hidden, means over seeds.  A policy that uses
+``--fresh`` plays them again).  Printed per method, split by ``--by`` (an episode flag
+of the evaluation records: ``green_start``, ``blocked_start``): reward, steps on which
+the ``--count`` proposition holds, and the rule's violation rate, each as trained /
+hidden, means over seeds.  A policy that uses
 the memory on zones-memory-10hz goes through blue after green: in green starts it
 spends more steps in blue, and earns more, when it sees the state than when it is
 told that green is still to come.  Equal columns mean the state is ignored (on

@@ -13,10 +13,10 @@ charging as before.
 For every method of CONFIG with a shield, and every seed whose ``model.zip`` is still on
 disk (models are not committed), the evaluation episodes (``reset(seed=10000 + i)``, as
 ``ltlmon-rl eval``) are played each way, and kept in the run's ``probe-shield.json``
-(reused while the model and the settings are the same; ``--fresh`` plays them again).  Printed per method, as means over seeds
-(shielded / unshielded / memoryless shield): reward, goals, each rule's violation rate,
-and the shield's interventions per episode; then paired t-tests over seeds of the
-shielded runs against each of the other two.  A policy trained to need the shield
+(reused while the model and the settings are the same; ``--fresh`` plays them again).
+Printed per method, as means over seeds (shielded / unshielded / memoryless shield):
+reward, goals, each rule's violation rate, and the shield's interventions per episode;
+then paired t-tests over seeds of the shielded runs against each of the other two.  A policy trained to need the shield
 rarely (``ppo-ltl-shield``, charged for vetoes) should violate little without it; one
 that leans on it (``ppo-shield``) should violate about as often as plain PPO.  Where
 the memory is worth reward (``zones-memory-10hz``), a shield that reads it should earn
@@ -114,8 +114,9 @@ def main(argv: list[str] | None = None) -> int:
         if (wanted and entry.label not in wanted) or not runs or not METHODS[read_config(runs[0]).method].shield:
             continue
         settings = {"version": VERSION, "episodes": args.episodes, "modes": list(MODES)}
-        per_seed = [cached_probe(run, "shield", settings, lambda run=run: probe_run(run, args.episodes),
-                                 fresh=args.fresh) for run in runs]
+        per_seed = [cached_probe(run, "shield", settings,
+                                 lambda run=run: probe_run(run, args.episodes), fresh=args.fresh)
+                    for run in runs]
         rules = list(per_seed[0]["shielded"][0]["violated"])
         columns = {"reward": lambda r: r["reward"], "goals": lambda r: r["goals"],
                    **{f"{rule} viol.": (lambda r, rule=rule: float(r["violated"][rule])) for rule in rules}}

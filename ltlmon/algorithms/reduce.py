@@ -524,8 +524,8 @@ FEW_PREDECESSORS = 4
 # pair checks (direct_simulation's budget) or SIMULATION_ROUNDS rounds: a round of the
 # class refinement splits off what one more step tells apart, so the long counter
 # chains of bounded operators (X[1000] a, which come out of the tableau with nothing
-# left for simulation to merge) take as many rounds as the chain is long, with ever more related pairs,
-# and dense automata (ccj-alpha's 441 states with 53k edges) cost much per round,
+# left for simulation to merge) take as many rounds as the chain is long, with ever
+# more related pairs, and dense automata (ccj-alpha's 441 states with 53k edges) cost much per round,
 # where tableaux with many equivalent states take a dozen rounds (kv-psi at n = 7:
 # 1408 states down to Spot's 639 in 0.8 s all told; skipped above 256 states
 # before).  Up to SIMULATION_SMALL states the pair refinement finishes what

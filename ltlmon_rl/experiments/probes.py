@@ -34,11 +34,7 @@ def trained_runs(out: Path, entry: MethodEntry, seeds: Iterable[int]) -> list[Pa
 
 def model_digest(run: Path) -> str:
     """The sha256 (hex) of ``run``'s ``model.zip``."""
-    digest = hashlib.sha256()
-    with open(run / "model.zip", "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
+    return hashlib.sha256((run / "model.zip").read_bytes()).hexdigest()
 
 
 def cached_probe(run: Path, name: str, settings: dict[str, Any], play: Callable[[], Records],
@@ -53,6 +49,7 @@ def cached_probe(run: Path, name: str, settings: dict[str, Any], play: Callable[
             saved = read_json_object(path)
         except DamagedFile:
             saved = {}
+        # (compared as JSON reads it back: a tuple in the settings is a list in the file)
         if saved.get("key") == json.loads(json.dumps(key)) and isinstance(saved.get("records"), dict):
             return saved["records"]
     records = play()
