@@ -74,6 +74,8 @@ class Tableau:
         self.own_next: dict[Formula, Obligations] = {}
         self.deferred: dict[tuple[Obligations, Formula], Obligations] = {}
         self.hidden: dict[Formula, frozenset[Formula]] = {}
+        self.contradictions: dict[Obligations, bool] = {}
+        self.now_parts: dict[Formula, Obligations] = {}
         # whether any subformula is suspendable: set by _tableau from its formula (None: look)
         self.suspendables: bool | None = None
 
@@ -90,7 +92,7 @@ class Tableau:
         if cached is not None:
             return cached
         given = obligations
-        obligations = _without_reasserted(obligations)
+        obligations = _without_reasserted(obligations, self.now_parts)
         safety = self.safety
         safe = []
         for f in obligations:
@@ -99,27 +101,45 @@ class Tableau:
                 is_safe = safety[f] = is_syntactic_safety(f)
             if is_safe:
                 safe.append(f)
-        safe.sort(key=self.sort_key)
-        dropped = set()
+        dropped: set[Formula] = set()
         if len(safe) > 1:
             implies = self.implication.implies
             members = set(safe)
-            position = {f: i for i, f in enumerate(safe)}
-            for i, x in enumerate(safe):
-                tested = self.tested.setdefault(x, {x})
-                implied_by = self.implied_by.setdefault(x, set())
-                for y in members - tested:
-                    tested.add(y)
-                    if implies(y, x):
-                        implied_by.add(y)
-                # x goes if a stronger one stays, or an equivalent one that comes first
-                for y in implied_by & members:
-                    if y not in dropped and (position[y] < i or not implies(x, y)):
-                        dropped.add(x)
-                        break
+            tested_of, implied_of = self.tested, self.implied_by
+            doubtful = False        # does any obligation have an implier among the others?
+            for x in safe:
+                tested = tested_of.get(x)
+                if tested is None:
+                    tested = tested_of[x] = {x}
+                    implied_of[x] = set()
+                implied_by = implied_of[x]
+                if not members <= tested:
+                    for y in members - tested:
+                        tested.add(y)
+                        if implies(y, x):
+                            implied_by.add(y)
+                if implied_by and not doubtful and not implied_by.isdisjoint(members):
+                    doubtful = True
+            if doubtful:        # (most sets drop nothing: no order to set up)
+                safe.sort(key=self.sort_key)
+                position = {f: i for i, f in enumerate(safe)}
+                for i, x in enumerate(safe):
+                    # x goes if a stronger one stays, or an equivalent one that comes first
+                    for y in implied_of[x] & members:
+                        if y not in dropped and (position[y] < i or not implies(x, y)):
+                            dropped.add(x)
+                            break
         result = obligations - dropped if dropped else obligations
         self.reduced[given] = result
         return result
+
+    def contradictory(self, obligations: Obligations) -> bool:
+        """:func:`_contradictory`, remembered per set (the products meet the same
+        next-step sets again and again; a frozenset keeps its hash)."""
+        known = self.contradictions.get(obligations)
+        if known is None:
+            known = self.contradictions[obligations] = _contradictory(obligations)
+        return known
 
     def sort_key(self, f: Formula) -> str:
         """A deterministic order on formulas (hashes vary between runs): their
@@ -273,25 +293,40 @@ class Tableau:
             # smaller term reads it stays removed or the term dies alike in either
             # order: the smaller term dies only on letters or obligations that kill
             # the larger one), though not always in the same order, so the automaton
-            # is the same up to the numbering of its states.
-            guard, nxt, postponed = A.full, _EMPTY, _EMPTY
+            # is the same up to the numbering of its states.  The longest term lists
+            # come first: most of their terms die against the joined term's guard or
+            # the next short list's, where short lists first multiply into dozens of
+            # terms that each meet every term of the long one (kr-n n = 4: 8.8M pairs
+            # of terms, 90% of them without a common letter, against 0.6M).
+            # (on BDD nodes; the sets joined once, not one union per operand)
+            memo = self.memo
+            u = A.full.node
+            nexts: list[Obligations] = []
+            postponed_sets: list[Obligations] = []
             several = []
             for k in kids:
-                terms = self.terms(k)
+                terms = memo.get(k)
+                if terms is None:
+                    terms = self.terms(k)
                 if len(terms) != 1:
                     if not terms:
                         return []
                     several.append(terms)
                     continue
                 g, n, p = terms[0]
-                guard = guard & g
+                u = u & g.node
                 if n:
-                    nxt = nxt | n if nxt else n
+                    nexts.append(n)
                 if p:
-                    postponed = postponed | p if postponed else p
-            if not guard or _contradictory(nxt):
+                    postponed_sets.append(p)
+            if u == FALSE.node:
                 return []
+            nxt = _joined(nexts)
+            if self.contradictory(nxt):
+                return []
+            guard, postponed = Guard(u), _joined(postponed_sets)
             result = [(guard, nxt, postponed)]
+            several.sort(key=len, reverse=True)        # (stable: the operands' order on ties)
             for terms in several:
                 result = self._product(result, terms)
             return result
@@ -322,6 +357,7 @@ class Tableau:
         """The terms of the conjunction of two normalised term lists, normalised."""
         out: list[Term] = []
         empty = FALSE.node
+        contradictory = self.contradictory
         for g1, n1, p1 in left:
             u = g1.node     # (BDD nodes for the pairs, a guard for each term kept)
             for g2, n2, p2 in right:
@@ -329,10 +365,10 @@ class Tableau:
                 if g == empty:
                     continue
                 nxt = n1 | n2
-                if _contradictory(nxt):
+                if contradictory(nxt):
                     continue
                 out.append((Guard(g), nxt, p1 | p2))
-        if _universe(left).isdisjoint(_universe(right)):
+        if len(out) < 2 or _disjoint_universes(left, right):     # (one term: nothing to normalise)
             # Then (n1 ∪ n2, p1 ∪ p2) determines both factors, so no two keys are equal,
             # and one key is below another only if each factor is below the other's:
             # where a factor is strictly below, the normalised factor lists already
@@ -413,29 +449,55 @@ def _universe(terms: list[Term]) -> set[Formula]:
     return seen
 
 
-def _without_reasserted(obligations: Obligations) -> Obligations:
+def _disjoint_universes(left: list[Term], right: list[Term]) -> bool:
+    """Do no two terms, one of each list, share an obligation?  (One set of the right
+    list's, the left terms' sets tested against it: the first overlap ends it.)"""
+    seen = _universe(right)
+    return all(seen.isdisjoint(n) and seen.isdisjoint(p) for _, n, p in left)
+
+
+def _without_reasserted(obligations: Obligations, now_of: dict[Formula, Obligations]) -> Obligations:
     """Drop each obligation φ that is a conjunct of the part ``b`` that some
     ``G b``, ``a R b`` or ``a M b`` of the set must hold *now*.
 
     Such a formula's terms are those of ``b`` times others, and the product of
     φ's terms with themselves normalises to φ's terms (the cross terms are
     dominated), so the set with and without φ has the same terms: the two
-    states are identical, not merely equivalent."""
-    reasserted: set[Formula] = set()
+    states are identical, not merely equivalent.  ``now_of``: each formula's
+    ``b`` as a set of conjuncts (empty for other formulas), filled as met."""
+    reasserted: set[Formula] | None = None
     for f in obligations:
-        if f.op in (fm.G_OP, fm.R_OP, fm.M_OP):
-            now = conjuncts(f.children[-1])
-            if now:
-                reasserted |= now
+        now = now_of.get(f)
+        if now is None:
+            now = now_of[f] = (conjuncts(f.children[-1]) or _EMPTY) if f.op in _REASSERTING else _EMPTY
+        if now:
+            if reasserted is None:
+                reasserted = set(now)
+            else:
+                reasserted.update(now)
+    if reasserted is None:
+        return obligations
     reasserted &= obligations
     return obligations - reasserted if reasserted else obligations
 
 
+_REASSERTING = frozenset((fm.G_OP, fm.R_OP, fm.M_OP))
+
+
+def _joined(sets: list[Obligations]) -> Obligations:
+    """The union of ``sets``, built once."""
+    if not sets:
+        return _EMPTY
+    return sets[0] if len(sets) == 1 else sets[0].union(*sets[1:])
+
+
 def _contradictory(obligations: Obligations) -> bool:
+    """Does ``obligations`` hold ``false``, or an atom beside its negation?"""
+    if fm.FALSE in obligations:
+        return True
+    negation = fm.NOT
     for f in obligations:
-        if f.op == fm.NOT and f.children[0] in obligations:
-            return True
-        if f is fm.FALSE:
+        if f.op == negation and f.children[0] in obligations:
             return True
     return False
 
@@ -585,8 +647,19 @@ def _suspend_eventual_states(formulas: list[Formula], edges: list[list[Edge]], a
     for c in scc_of:
         size[c] += 1
     for q, f in enumerate(formulas):
-        if size[scc_of[q]] == 1 and all(e.dst != q for e in edges[q]) and f is not fm.TRUE and is_eventual(f):
+        if size[scc_of[q]] == 1 and all(e.dst != q for e in edges[q]) and f is not fm.TRUE and _eventual_state(f):
             edges[q].append(Edge(q, alphabet.full, 0))
+
+
+def _eventual_state(f: Formula) -> bool:
+    """:func:`~ltlmon.logic.syntactic.is_eventual` of a state formula, from its operands
+    where it is a conjunction or disjunction (eventual when all of them are, as the
+    syntactic classes say): the operands' classes are known from other states, and the
+    first one that is not eventual ends the test, with no traversal of the whole state
+    (kv-psi n = 10: 14k transient states of 15 conjuncts each)."""
+    if f.op == fm.AND or f.op == fm.OR:
+        return all(is_eventual(k) for k in f.children)
+    return is_eventual(f)
 
 
 def _share_letters(terms: list[Term]) -> bool:
