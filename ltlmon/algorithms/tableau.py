@@ -300,7 +300,8 @@ class Tableau:
             # of terms, 90% of them without a common letter, against 0.6M).
             # (on BDD nodes; the sets joined once, not one union per operand)
             memo = self.memo
-            u = A.full.node
+            full = A.full
+            u = full.node
             nexts: list[Obligations] = []
             postponed_sets: list[Obligations] = []
             several = []
@@ -314,7 +315,8 @@ class Tableau:
                     several.append(terms)
                     continue
                 g, n, p = terms[0]
-                u = u & g.node
+                if g is not full:       # (X f's term reads every letter: no conjunction)
+                    u = u & g.node
                 if n:
                     nexts.append(n)
                 if p:
