@@ -5,9 +5,9 @@ Prints per automaton type the total states, total edges and total seconds,
 then the formulas where ltlmon's Büchi automaton is larger than Spot's.
 
 Times: each (tool, type) pass over the whole set runs in a fresh process of its
-own, after one warm-up translation there, ``--repeats`` times; the least time
-counts (a pass takes about a second, and single passes here varied by 2x with
-the machine's noise).  A fresh process per pass keeps one pass's caches (parsed
+own, after one warm-up translation there, ``--repeats`` times, ltlmon's and Spot's
+passes alternating; the least time counts (a pass takes about a second, and single
+passes here varied by 2x with the machine's noise).  A fresh process per pass keeps one pass's caches (parsed
 and simplified formulas, interned subformulas) from speeding up the next.
 """
 
@@ -48,6 +48,8 @@ def main() -> None:
                 spot[str(parse(row["formula"]))] = row
     sizes: dict[str, dict[str, int]] = {}
     seconds: dict[str, float] = {}
+    spot_seconds: dict[str, float] = {}
+    with_spot = _has_spot()
     print(f"{len(formulas)} formulas from {args.formulas.name}")
     print(f"{'type':8} {'states':>8} {'edges':>8} {'seconds':>8}")
     for kind in ("tgba", "tba", "buchi"):
@@ -57,9 +59,10 @@ def main() -> None:
             states += aut.num_states()
             edges += aut.num_edges()
             sizes.setdefault(text, {})[kind] = aut.num_states()
-        seconds[kind] = elapsed = least_time("ltlmon", kind, args)
-        print(f"{kind:8} {states:8d} {edges:8d} {elapsed:8.2f}")
-    live_spot_times(formulas, seconds, args)
+        seconds[kind], spot_seconds[kind] = least_times(kind, args, with_spot)
+        print(f"{kind:8} {states:8d} {edges:8d} {seconds[kind]:8.2f}")
+    if with_spot:
+        live_spot_times(formulas, seconds, spot_seconds)
     if spot:
         # Spot's "BA" column is translate(f, "BA"): transition-based Büchi.
         ref = {"tgba": "tgba_states", "tba": "ba_states"}
@@ -105,26 +108,42 @@ def one_pass(tool: str, kind: str, formulas: list[str]) -> dict[str, float]:
     return {"seconds": time.perf_counter() - t0, "states": states}
 
 
-def least_time(tool: str, kind: str, args: argparse.Namespace) -> float:
-    """The least seconds of ``args.repeats`` passes, each in a fresh process."""
+def _pass_seconds(tool: str, kind: str, args: argparse.Namespace) -> float:
+    """The seconds of one pass of ``tool`` over the set, in a fresh process."""
     command = [sys.executable, __file__, "--formulas", str(args.formulas), "--one-pass", tool, kind]
-    passes = [subprocess.run(command, check=True, capture_output=True, text=True).stdout
-              for _ in range(max(1, args.repeats))]
-    return min(json.loads(out)["seconds"] for out in passes)
+    return json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)["seconds"]
 
 
-def live_spot_times(formulas: list[str], ours: dict[str, float], args: argparse.Namespace) -> None:
-    """Spot's states and translation time for the same formulas in this run, and ltlmon's
-    time as a multiple of Spot's; nothing when Spot is not installed."""
+def least_times(kind: str, args: argparse.Namespace, with_spot: bool) -> tuple[float, float]:
+    """The least seconds of ``args.repeats`` passes of ltlmon and of Spot (``nan`` without
+    it), each pass in a fresh process, the two tools' passes alternating: this machine's
+    speed drifts by up to 2x within minutes, and a drift then slows both tools' passes
+    alike instead of one tool's whole series."""
+    ours = spot = float("inf")
+    for _ in range(max(1, args.repeats)):
+        ours = min(ours, _pass_seconds("ltlmon", kind, args))
+        if with_spot:
+            spot = min(spot, _pass_seconds("spot", kind, args))
+    return ours, spot if with_spot else float("nan")
+
+
+def _has_spot() -> bool:
     try:
-        import spot as spot_lib
+        import spot  # noqa: F401
     except ImportError:
-        return
+        return False
+    return True
+
+
+def live_spot_times(formulas: list[str], ours: dict[str, float], theirs: dict[str, float]) -> None:
+    """Spot's states and translation time for the same formulas in this run, and ltlmon's
+    time as a multiple of Spot's."""
+    import spot as spot_lib
+
     for kind, options in SPOT_OPTIONS.items():
         states = sum(spot_lib.translate(t, *options).num_states() for t in formulas)
-        elapsed = least_time("spot", kind, args)
-        print(f"spot {kind:5} {states:6d} states {elapsed:8.2f} s   "
-              f"ltlmon time / spot = {ours[kind] / elapsed:.1f}")
+        print(f"spot {kind:5} {states:6d} states {theirs[kind]:8.2f} s   "
+              f"ltlmon time / spot = {ours[kind] / theirs[kind]:.1f}")
 
 
 if __name__ == "__main__":

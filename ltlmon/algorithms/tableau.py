@@ -32,12 +32,12 @@ from ..automata.automaton import Automaton, Edge, LazyNames, scc_numbers
 from ..automata.explore import Exploration
 from ..automata.guards import FALSE, TRUE, Alphabet, Guard
 from ..errors import TooLarge
-from .reduce import same_automaton
 from ..logic import formula as fm
 from ..logic.formula import Formula, TextMemo
-from ..logic.simplify import _Simplifier
 from ..logic.printer import to_spot
+from ..logic.simplify import _Simplifier
 from ..logic.syntactic import holds_suspendable, is_eventual, is_suspendable, is_syntactic_safety
+from .reduce import same_automaton
 
 Obligations = frozenset[Formula]
 Term = tuple[Guard, Obligations, Obligations]
@@ -504,7 +504,7 @@ def _contradictory(obligations: Obligations) -> bool:
     return False
 
 
-def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
+def _successor(obligation_sets: list[Obligations], tab: Tableau) -> Formula:
     """The state formula ``∨_i ∧ N_i`` in a canonical form (memoised: the merged
     variant asks for the same disjunctions over and over)."""
     memo_key = frozenset(obligation_sets)
@@ -518,7 +518,7 @@ def _successor(obligation_sets: list[Obligations], tab: "Tableau") -> Formula:
     return state
 
 
-def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
+def _combine(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obligations]]:
     """Per letter and postponed set, one successor: the disjunction of the
     obligations of all terms that read the letter (Couvreur's construction
     with "exprop", as in Spot).  Guards of the result are disjoint per
@@ -547,7 +547,7 @@ def _combine(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Ob
     return out
 
 
-def _separate(terms: list[Term], tab: "Tableau") -> list[tuple[Guard, Formula, Obligations]]:
+def _separate(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obligations]]:
     """One edge per term, to the conjunction of its obligations."""
     return [(g, _successor([n], tab), p) for g, n, p in terms]
 
