@@ -70,15 +70,13 @@ def main() -> None:
             total = sum(int(spot[str(parse(t))][col]) for t in formulas)
             ours = sum(sizes[t][kind] for t in formulas)
             print(f"spot {kind:4} states {total:6d}   ltlmon/spot = {ours / total:.3f}")
-        try:  # Spot's state-based Büchi sizes are not in the CSV; ask Spot if it is installed.
+        if with_spot:  # Spot's state-based Büchi sizes are not in the CSV; ask Spot itself
             import spot as spot_lib
 
             sba = sum(spot_lib.translate(t, "BA", "sbacc").num_states() for t in formulas)
             ours = sum(sizes[t]["buchi"] for t in formulas)
             print(f"spot buchi states {sba:6d}   ltlmon/spot = {ours / sba:.3f}   "
                   "(state-based, computed live)")
-        except ImportError:
-            pass
         gaps = sorted(((sizes[t]["tba"] - int(spot[str(parse(t))]["ba_states"]), t) for t in formulas),
                       reverse=True)
         better = sum(1 for g, _ in gaps if g < 0)

@@ -306,7 +306,7 @@ class Tableau:
             postponed_sets: list[Obligations] = []
             several = []
             for k in kids:
-                terms = memo.get(k)
+                terms = memo.get(k)     # (self.terms inlined: a dozen operands a state, 1% of rv-counter's time)
                 if terms is None:
                     terms = self.terms(k)
                 if len(terms) != 1:
@@ -649,19 +649,8 @@ def _suspend_eventual_states(formulas: list[Formula], edges: list[list[Edge]], a
     for c in scc_of:
         size[c] += 1
     for q, f in enumerate(formulas):
-        if size[scc_of[q]] == 1 and all(e.dst != q for e in edges[q]) and f is not fm.TRUE and _eventual_state(f):
+        if size[scc_of[q]] == 1 and all(e.dst != q for e in edges[q]) and f is not fm.TRUE and is_eventual(f):
             edges[q].append(Edge(q, alphabet.full, 0))
-
-
-def _eventual_state(f: Formula) -> bool:
-    """:func:`~ltlmon.logic.syntactic.is_eventual` of a state formula, from its operands
-    where it is a conjunction or disjunction (eventual when all of them are, as the
-    syntactic classes say): the operands' classes are known from other states, and the
-    first one that is not eventual ends the test, with no traversal of the whole state
-    (kv-psi n = 10: 14k transient states of 15 conjuncts each)."""
-    if f.op == fm.AND or f.op == fm.OR:
-        return all(is_eventual(k) for k in f.children)
-    return is_eventual(f)
 
 
 def _share_letters(terms: list[Term]) -> bool:

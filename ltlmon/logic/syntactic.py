@@ -67,7 +67,13 @@ def is_eventual(f: Formula) -> bool:
     """Syntactic check that ``f`` is equivalent to ``F f`` (a "pure eventuality"):
     ``true``, ``false``, ``F a``, ``&``/``|``/``X``/``G`` of eventual formulas,
     ``a U e`` and ``e M e'`` for eventual ``e``, ``e'``."""
-    return bool(_class_bits(f) & _EVENTUAL)
+    bits = _classes.get(f)
+    if bits is None and (f.op == fm.AND or f.op == fm.OR):
+        # A junction not met yet (a tableau's state, thousands of them, each of a dozen
+        # conjuncts met before): the rule of _node_classes on its operands' classes, the
+        # first operand that is not eventual ending it, with no traversal and no entry.
+        return all(_class_bits(k) & _EVENTUAL for k in f.children)
+    return bool((_class_bits(f) if bits is None else bits) & _EVENTUAL)
 
 
 def is_universal(f: Formula) -> bool:
