@@ -509,3 +509,63 @@ def test_the_pair_checks_have_their_own_budget():
     gen = pytest.importorskip("spot.gen", reason="the formula comes from Spot's genltl")
     text = str(gen.ltl_pattern(gen.LTL_KV_PSI, 8))
     assert translate(text, "tgba").num_states() == 1279
+
+
+def _transient_marks(aut: Automaton) -> list[int]:
+    """The marks of ``aut``'s edges between SCCs, edge by edge."""
+    scc_of, _ = reduce.scc_info(aut)
+    return [e.marks for q, out in enumerate(aut.edges) for e in out if scc_of[e.dst] != scc_of[q]]
+
+
+def _chain() -> Automaton:
+    """0 -a{0}-> 1 (an accepting loop on b{0}), 0 -!a{0}-> 2 (a loop on b, no mark,
+    then into 1 on !b{0}): one transient edge into an accepting SCC from each of 0
+    and 2, one into the non-accepting SCC {2}."""
+    A = Alphabet(("a", "b"))
+    a, b = A.literal("a"), A.literal("b")
+    edges = [[Edge(1, a, 1), Edge(2, ~a, 1)], [Edge(1, b, 1)], [Edge(2, b, 0), Edge(1, ~b, 1)]]
+    return Automaton(A, edges, num_sets=1)
+
+
+def test_prune_keeps_the_marks_of_transient_edges_into_accepting_sccs_only():
+    from ltlmon.algorithms.reduce import prune
+    pruned = prune(_chain())
+    assert [[e.marks for e in out] for out in pruned.edges] == [[1, 0], [1], [0, 1]]
+    assert prune(pruned) is pruned
+
+
+def test_transient_marks_cleared_makes_prune_clear_every_transient_edge():
+    from ltlmon.algorithms.reduce import prune, transient_marks_cleared
+    with transient_marks_cleared():
+        cleared = prune(_chain())
+    assert [[e.marks for e in out] for out in cleared.edges] == [[0, 0], [1], [0, 0]]
+    assert [[e.marks for e in out] for out in prune(_chain()).edges] == [[1, 0], [1], [0, 1]]
+
+
+def test_clear_transient_marks_keeps_the_language_and_the_marks_inside_sccs():
+    from ltlmon.algorithms.reduce import clear_transient_marks
+    aut = _chain()
+    cleared = clear_transient_marks(aut)
+    assert [[e.marks for e in out] for out in cleared.edges] == [[0, 0], [1], [0, 0]]
+    assert clear_transient_marks(cleared) is cleared
+    letters = [frozenset(), frozenset({"a"}), frozenset({"b"}), frozenset({"a", "b"})]
+    words = [([first, second], [loop]) for first in letters for second in letters for loop in letters]
+    accepted = [w for w in words if aut.accepts(*w)]
+    assert 0 < len(accepted) < len(words)
+    assert accepted == [w for w in words if cleared.accepts(*w)]
+
+
+@pytest.mark.parametrize("text", ["G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & X(!p2 U p4)))) U (p2 | G(p1 -> (p3 & XFp4)))))",
+                                  "a U (b & GF c)", "F(a & X G b) | G F c", "(a U b) & G F c & F G d"])
+@pytest.mark.parametrize("kind", ["tgba", "tba"])
+def test_a_translation_has_no_marks_on_edges_between_sccs(text, kind):
+    assert not any(_transient_marks(translate(text, kind)))
+
+
+def test_marks_kept_on_transient_edges_let_the_start_state_simulate_the_one_it_enters():
+    """dac-patterns 50 (Dwyer et al.'s response chain, globally after p0, until p2): with
+    the marks of the start state's transient edges kept, it simulates the state it enters,
+    and one state of the response's wait goes as a little brother: 6 states, as Spot, not 7."""
+    text = "G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & X(!p2 U p4)))) U (p2 | G(p1 -> (p3 & XFp4)))))"
+    assert translate(text, "tgba").num_states() == 6
+    assert translate(text, "tba").num_states() == 6

@@ -23,8 +23,8 @@ from .degeneralize import degeneralize
 from .ldba import semi_determinize_best
 from .past import abstract_past, omega_product
 from .product import intersection_is_empty
-from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, merge_edges, prune, same_automaton,
-                     scc_acceptance_sets, simulation_reduce)
+from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, clear_transient_marks, merge_edges, prune,
+                     same_automaton, scc_acceptance_sets, simulation_reduce, transient_marks_cleared)
 from .tableau import tableau_tgba, tableau_variants
 from .wdba import WeakDBA, weak_dba
 
@@ -41,9 +41,9 @@ def omega_automaton(formula: Formula | str, type: str = "buchi", jumps: str = "l
     f = as_formula(formula)
     try:
         with remembering_facts():    # the reductions ask the same automata's SCCs again and again
-            if f.has_past:
-                return _with_past(f, type, jumps)
-            return _translate(f, type, jumps)
+            aut = _with_past(f, type, jumps) if f.has_past else _translate(f, type, jumps)
+            # (the reductions keep marks on edges between SCCs, where they cost nothing)
+            return aut if type == "ldba" else clear_transient_marks(aut)
     except RecursionError:
         raise TranslationError(f"formula nested too deeply to translate (size {f.size})") from None
 
@@ -71,11 +71,12 @@ def _translate(f: Formula, type: str, jumps: str, alphabet: Alphabet | None = No
         # never gave the smallest LDBA).
         # (without backward simulation: its merges make the TGBAs less deterministic, and
         # on the literature set never gave a smaller LDBA: 647 -> 652 states)
-        tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet,
-                                  backward=False, any_wdba=True)  # more inputs, smaller LDBAs
-        fewest = min(a.num_states() for a in tbas)
-        inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
-        candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
+        with transient_marks_cleared():
+            tbas, tgbas = _candidates(f, "tba", every_variant=True, alphabet=alphabet,
+                                      backward=False, any_wdba=True)  # more inputs, smaller LDBAs
+            fewest = min(a.num_states() for a in tbas)
+            inputs = tbas + [a for a in tgbas if a.num_sets > 1 and a.num_states() < fewest]
+            candidates = [semi_determinize_best(_distinct(inputs), jumps=jumps)]
     else:
         candidates, _ = _candidates(f, type, alphabet=alphabet)
     result = _preferred(candidates)

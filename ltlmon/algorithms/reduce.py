@@ -2,8 +2,9 @@
 
 * :func:`prune` removes unreachable states and states from which no
   accepting cycle can be reached (SCC analysis), and clears
-  acceptance marks that cannot matter (edges between SCCs, edges inside
-  SCCs that are not accepting).
+  acceptance marks that cannot matter (edges inside SCCs that are not
+  accepting, edges between SCCs into those); :func:`clear_transient_marks`
+  clears those of every edge between SCCs.
 * :func:`merge_edges` joins the guards of parallel edges with equal marks.
 * :func:`simulation_reduce` merges states that simulate each other (direct
   simulation), redirects transient states into language-equivalent states,
@@ -20,6 +21,9 @@
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from functools import lru_cache, reduce
 from operator import or_
 
@@ -90,7 +94,8 @@ def _idempotent(aut: Automaton, key: str, make) -> Automaton:
 
 def prune(aut: Automaton) -> Automaton:
     """Drop states that are unreachable or cannot reach an accepting cycle, and clear
-    the marks that no accepting run depends on (``aut`` itself when nothing changes:
+    the marks of the edges inside SCCs that are not accepting and of the edges into
+    them (``aut`` itself when nothing changes:
     three in four calls of a translation).  Automata with ε-jumps are not taken.
     Where :func:`~ltlmon.automata.automaton.facts` are remembered, an automaton that
     prune returned is returned at once (half the calls of a translation: prune is
@@ -117,6 +122,7 @@ def _prune(aut: Automaton) -> Automaton:
     keep.insert(0, aut.initial)
 
     full = aut.all_marks
+    keep_transient = _transient_marks_kept.get()
     # (a state-based automaton keeps its marks: no SCC's weakness to look for)
     weak = set() if aut.state_based else _weak_accepting_sccs(aut, scc_of, accepting)
 
@@ -124,7 +130,15 @@ def _prune(aut: Automaton) -> Automaton:
         out = []
         for e in aut.edges[q]:
             if scc_of[e.dst] != scc_of[q]:
-                marks = 0  # a run takes a transient edge once: its marks are irrelevant
+                # A run takes a transient edge once: its marks change no language, so
+                # they are chosen for the simulations.  Into an accepting SCC the edge
+                # keeps the marks it has, so that it can match the accepting edges of
+                # the states it should simulate (as Spot's scc_filter keeps them):
+                # dac-patterns 50's start state then simulates the state it enters,
+                # 7 -> 6 states.  Elsewhere none: such an edge has nothing to match.
+                # (Unless transient_marks_cleared; and cleared on the result of a
+                # translation: clear_transient_marks.)
+                marks = e.marks & full if keep_transient and accepting[scc_of[e.dst]] else 0
             elif not accepting[scc_of[q]]:
                 marks = 0
             elif scc_of[q] in weak:
@@ -143,6 +157,36 @@ def _prune(aut: Automaton) -> Automaton:
         return Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
                          state_names=aut.state_names, name=aut.name)
     return _rebuild(aut, keep, edges_of, aut.initial)
+
+
+_transient_marks_kept: ContextVar[bool] = ContextVar("transient_marks_kept", default=True)
+
+
+@contextmanager
+def transient_marks_cleared() -> Iterator[None]:
+    """Within this block :func:`prune` clears the marks of every edge between SCCs
+    (the LDBA construction's inputs and reductions: with the marks kept, the LDBAs of
+    the size set were 6734 -> 6766 states, one of them 60 -> 89)."""
+    token = _transient_marks_kept.set(False)
+    try:
+        yield
+    finally:
+        _transient_marks_kept.reset(token)
+
+
+def clear_transient_marks(aut: Automaton) -> Automaton:
+    """``aut`` without marks on its edges between SCCs (``aut`` itself where none has
+    any): a run takes such an edge once, so the language is the same.  :func:`prune`
+    keeps them for the simulations; a translation's result goes without them."""
+    if aut.state_based or aut.num_sets == 0:
+        return aut
+    scc_of, _ = scc_info(aut)
+    if all(not e.marks or scc_of[e.dst] == scc_of[q] for q, out in enumerate(aut.edges) for e in out):
+        return aut
+    edges = [[e if not e.marks or scc_of[e.dst] == scc_of[q] else Edge(e.dst, e.guard, 0) for e in out]
+             for q, out in enumerate(aut.edges)]
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
+                     state_based=False, state_names=aut.state_names, name=aut.name)
 
 
 def _no_jumps(aut: Automaton, what: str) -> None:
