@@ -4,10 +4,10 @@ from itertools import cycle
 
 import pytest
 
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from ltlmon import Automaton, translate
+from ltlmon import Automaton, parse, translate
 from ltlmon.algorithms import reduce
 from ltlmon.algorithms.reduce import (SIMULATION_ROUNDS, _bisimulation, _quotient, _transient_depth,
                                       backward_reduce, backward_simulation, direct_simulation,
@@ -312,6 +312,81 @@ def test_backward_reduce_merges_states_with_the_same_past():
         assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop) == accepted
 
 
+def test_backward_reduce_prunes_edges_a_strictly_backward_simulating_state_also_has():
+    """0 -a-> 1 and 0 -(a | b)-> 2, then 1 -c-> 3 and 2 -c-> 3, with 3 accepting anything:
+    2 strictly backward-simulates 1 (every prefix into 1 also leads into 2, not
+    conversely), so 1 -c-> 3 is a little brother of 2 -c-> 3; without it 1 has an empty
+    language and goes.  Neither pair of states has the same past, so nothing merges:
+    the pruning alone takes 4 states to 3, and the language (a | b) & Xc stays."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    true = a | ~a
+    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a | b, 0)], [Edge(3, c, 0)], [Edge(3, c, 0)],
+                               [Edge(3, true, 1)]])
+    sim = backward_simulation(aut)
+    assert 2 in sim[1] and 1 not in sim[2]
+    reduced = backward_reduce(aut)
+    assert reduced.num_states() == 3
+    for prefix, loop, accepted in [([{"a"}, {"c"}], [set()], True), ([{"b"}, {"c"}], [set()], True),
+                                   ([{"a"}, set()], [set()], False), ([{"c"}, {"c"}], [set()], False)]:
+        assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop) == accepted
+
+
+def test_backward_pruning_needs_the_marks_of_the_pruned_edge():
+    """As above, but 1 -c-> 3 carries a mark that 2 -c-> 3 lacks: a prefix through 1
+    is not matched step by step, marks included, by the one through 2, so the edge stays."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    true = a | ~a
+    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a | b, 0)], [Edge(3, c, 1)], [Edge(3, c, 0)],
+                               [Edge(3, true, 1)]])
+    sim = backward_simulation(aut)
+    assert 2 in sim[1] and 1 not in sim[2]
+    assert reduce._prune_backward_little_brothers(aut, backward_simulation(aut)) is aut
+
+
+@settings(max_examples=150, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=12), st.lists(lassos(("p0", "p1", "p2")), min_size=6, max_size=6))
+def test_backward_pruning_keeps_the_language(f, ws):
+    """The pruned raw tableau adds no word (its product with the negation's tableau is
+    empty) and loses none of the sampled lassos."""
+    from ltlmon.algorithms.product import product
+    from ltlmon.algorithms.tableau import tableau_tgba
+    from ltlmon.logic.nnf import negate
+    from ltlmon.logic.semantics import holds
+    from ltlmon.logic.simplify import simplify
+
+    negation = tableau_tgba(negate(simplify(f)), merge_successors=False)
+    for aut in _raw_tableaux(f):
+        pruned = reduce._prune_backward_little_brothers(aut, backward_simulation(aut))
+        if pruned.alphabet != negation.alphabet:
+            pruned = Automaton(negation.alphabet, pruned.edges, initial=pruned.initial, num_sets=pruned.num_sets)
+        assert product(pruned, negation).is_empty(), str(f)
+        for prefix, loop in ws:
+            assert pruned.accepts(prefix, loop) == holds(f, prefix, loop), (str(f), prefix, loop)
+
+
+DAC_55 = "G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & !p4 & X((!p2 & !p4) U p5)))) U (p2 | G(p1 -> (p3 & !p4 & X(!p4 U p5))))))"
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=14))
+@example(parse(DAC_55))
+def test_backward_pruning_on_the_pairs_it_needs_is_the_pruning_with_the_whole_relation(f):
+    """Where no two states can have the same past, backward_reduce computes the relation
+    only on the pairs the pruning needs: the result is the whole relation's (on the raw
+    tableaux and after direct simulation, where dac-patterns 55 prunes)."""
+    raw = _raw_tableaux(f)
+    for aut in raw + [reduce.cleanup_acceptance(simulation_reduce(reduce.cleanup_acceptance(a))) for a in raw]:
+        entries = reduce._entry_letters(aut)
+        others = [entries[q] for q in aut.states() if q != aut.initial]
+        if len(set(others)) != len(others):
+            continue
+        whole = reduce._prune_backward_little_brothers(aut, backward_simulation(aut))
+        expected = aut if whole is aut else reduce.prune(whole)
+        assert reduce.same_automaton(reduce._prune_backward_brothers_locally(aut, entries), expected), str(f)
+
+
 def _ab_automaton(rows: list[list[tuple[int, str, int]]]) -> Automaton:
     """An automaton over a, b, c from rows of (target, atom, marks)."""
     alphabet = Alphabet(("a", "b", "c"))
@@ -352,6 +427,8 @@ def test_backward_reduce_leaves_deterministic_automata_as_they_are():
      "F(c & X(!c & (((a1 & F(d & Fa1)) | (b1 & F(d & Fb1))) U c))) & G((c | d) -> !(a1 | b1)) & G(c -> !d) & "
      "G(a1 -> !b1)", 9),
     ("G((p0 & Fp1) -> (((p2 & X(!p1 U p3)) -> X(!p1 U (p3 & Fp4))) U p1))", 10),
+    # the dac pattern 55: Spot's 6 with the pruning of backward little brothers, 7 without
+    ("G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & !p4 & X((!p2 & !p4) U p5)))) U (p2 | G(p1 -> (p3 & !p4 & X(!p4 U p5))))))", 6),
 ])
 def test_backward_simulation_brings_tgbas_to_spot_s_size(text, states):
     assert translate(text, "tgba").num_states() == states

@@ -861,14 +861,19 @@ def backward_simulation(aut: Automaton, budget: int | None = None) -> list[set[i
     n = aut.num_states()
     if budget is not None and _transient_depth(aut) > SIMULATION_ROUNDS:
         return [{q} for q in range(n)]      # (as direct_simulation: a round per chain state)
-    into: list[list[Edge]] = [[] for _ in range(n)]
+    reversed_aut, marks = _reversed(aut)
+    return _signature_simulation(reversed_aut, marks, marks, budget, alone=aut.initial)
+
+
+def _reversed(aut: Automaton) -> tuple[Automaton, list[list[int]]]:
+    """``aut`` with its edges reversed, and the marks of each reversed edge; in a
+    state-based automaton a step into ``q`` visits ``q``'s marks (Spot's cosimulation of an SBA)."""
+    into: list[list[Edge]] = [[] for _ in aut.edges]
     for p, out in enumerate(aut.edges):
         for e in out:
-            # state-based: a step into q visits q's marks (Spot's cosimulation of an SBA)
             into[e.dst].append(Edge(p, e.guard, aut.state_marks(e.dst) if aut.state_based else e.marks))
     reversed_aut = Automaton(aut.alphabet, into, initial=aut.initial, num_sets=aut.num_sets)
-    marks = [[e.marks for e in row] for row in into]
-    return _signature_simulation(reversed_aut, marks, marks, budget, alone=aut.initial)
+    return reversed_aut, [[e.marks for e in row] for row in into]
 
 
 def backward_reduce(aut: Automaton) -> Automaton:
@@ -890,17 +895,20 @@ def backward_reduce(aut: Automaton) -> Automaton:
     n = aut.num_states()
     if n <= 1 or n > SIMULATION_LIMIT or aut.is_deterministic():
         return aut
-    # states that backward-simulate each other are entered on the same letters: where no
-    # two are, there is no relation to compute (3 in 4 calls on the literature set)
+    # states that backward-simulate each other are entered on the same letters, and a
+    # state that backward-simulates another is entered on at least its letters: where
+    # neither can be, there is no relation to compute (most calls on the literature set)
     entries = _entry_letters(aut)
     others = [entries[q] for q in range(n) if q != aut.initial]
     if len(set(others)) == len(others):
-        return aut
+        return _prune_backward_brothers_locally(aut, entries) if n <= SIMULATION_SMALL else aut
     sim = backward_simulation(aut, None if n <= SIMULATION_SMALL else SIMULATION_WORK)
+    pruned = _prune_backward_little_brothers(aut, sim)
     rep = [min(r for r in sim[q] if q in sim[r]) for q in range(n)]   # mutual: an equivalence
     classes = sorted(set(rep), key=lambda c: (c != rep[aut.initial], c))
     if len(classes) == n:
-        return aut
+        return aut if pruned is aut else prune(pruned)
+    aut = pruned
     number = {c: i for i, c in enumerate(classes)}
     rows: list[list[Edge]] = [[] for _ in classes]
     names: list[list[str]] = [[] for _ in classes]
@@ -914,6 +922,139 @@ def backward_reduce(aut: Automaton) -> Automaton:
     merged = Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
                        state_names=labels, name=aut.name)
     return prune(merge_edges(merged))
+
+
+def _prune_backward_brothers_locally(aut: Automaton, entries: list) -> Automaton:
+    """:func:`_prune_backward_little_brothers` where no two states can backward-simulate
+    each other (no two non-initial states are entered on the same letters), with the
+    backward simulation computed only on the pairs of states it needs: those of edges
+    into a common state that could be little brothers, and, from each pair, the pairs
+    of sources of their incoming edges that could match (a pair's justification needs
+    no other), each kept only where ``r`` is entered on every letter of every edge
+    into ``p`` by an edge with at least its marks (as a state that backward-simulates
+    ``p`` is).  Those candidates hold every pair of the relation they are about, so the
+    greatest simulation within them (:func:`_pair_refinement`) is the relation there.
+    dac-patterns 55 needs it (7 states against Spot's 6).  On the literature set's
+    TGBA pass it runs 76 times, 42 of them refine pairs with BDDs and 9 prune; it
+    costs 4% of the pass's instructions (the whole relation each time cost 5%)."""
+    empty = FALSE.node
+    n = aut.num_states()
+    into: list[list[tuple[int, object, int]]] = [[] for _ in range(n)]     # (source, letters, marks)
+    sources: list[set[int]] = [set() for _ in range(n)]
+    for p, out in enumerate(aut.edges):
+        for e in out:
+            into[e.dst].append((p, e.guard.node, aut.state_marks(e.dst) if aut.state_based else e.marks))
+            sources[e.dst].add(p)
+    initial = aut.initial
+    shared = {(s, t) for row in sources if len(row) > 1 for s in row if s != initial for t in row if t != s}
+    if not shared:
+        return aut
+    lacking = [~u for u in entries]
+    possible: dict[tuple[int, int], bool] = {}
+
+    def could_simulate(p: int, r: int) -> bool:
+        """Whether ``r`` may backward-simulate ``p`` (a necessary condition)."""
+        known = possible.get((p, r))
+        if known is None:
+            # (an unmarked edge's letters are among p's entries, so the first test covers it)
+            known = possible[p, r] = p != initial and entries[p] & lacking[r] == empty and all(
+                not m or u & ~_disjunction([v for _, v, k in into[r] if not m & ~k], empty) == empty
+                for _, u, m in into[p])
+        return known
+
+    def matching(p: int, r: int) -> Iterator[tuple[int, int]]:
+        """The pairs of sources of edges into ``p`` and ``r`` where the second could
+        backward-simulate the first and its edge match the other's (tests by cost)."""
+        for s, u, m in into[p]:
+            for t, v, k in into[r]:
+                if t != s and not m & ~k and could_simulate(s, t) and u & v != empty:
+                    yield s, t
+    # the pairs of states that share a target and might be related, before any edge
+    # is looked at (most automata have none)
+    if not any(could_simulate(s, t) for s, t in shared):
+        return aut
+    work = [pair for q in range(n) if len(sources[q]) > 1 for pair in matching(q, q)]
+    if not work:
+        return aut
+    seen = set(work)
+    while work:
+        for pair in matching(*work.pop()):
+            if pair not in seen:
+                seen.add(pair)
+                work.append(pair)
+    # the refinement without letters first, on sets alone: a pair needs, for each edge
+    # into p, an edge into r with at least its marks from the same source or from one
+    # of a pair still in (most pairs go here, with no BDD operation)
+    alive = seen
+    changed = True
+    while changed and alive:
+        changed = False
+        for p, r in list(alive):
+            if not all(any(not m & ~k and (t == s or (s, t) in alive) for t, _, k in into[r]) for s, _, m in into[p]):
+                alive.discard((p, r))
+                changed = True
+    if not alive:
+        return aut
+    candidates = [{q} for q in range(n)]
+    for p, r in alive:
+        candidates[p].add(r)
+    reversed_aut, marks = _reversed(aut)
+    sim = _pair_refinement(reversed_aut, marks, marks, candidates)
+    if all(len(above) == 1 for above in sim):
+        return aut
+    pruned = _prune_backward_little_brothers(aut, sim)
+    return aut if pruned is aut else prune(pruned)
+
+
+def _prune_backward_little_brothers(aut: Automaton, sim: list[set[int]]) -> Automaton:
+    """Remove letters of an edge ``p -(g, M)-> q`` that an edge ``p' -(g', M')-> q`` into
+    the same state also reads, with ``M ⊆ M'`` and ``p'`` strictly backward-simulating
+    ``p`` (``sim``: :func:`backward_simulation`'s relation): Clemente & Mayr's pruning
+    with backward simulation, which Spot's cosimulation does as it builds its quotient.
+    Every run prefix that ends in ``q`` is matched, step by step with at least its marks,
+    by one of the pruned automaton that ends in ``q`` (by induction on the length, taking
+    among the edges into ``q`` that dominate the last one a maximal one, which is kept;
+    the relation is strict, so one exists), and such prefixes of an accepting run hold an
+    accepting run (König).  dac-patterns 55: Spot's 6 states, not 7.  ``aut`` itself when
+    nothing is pruned."""
+    empty = FALSE.node
+    into: list[list[tuple[int, int]]] = [[] for _ in aut.edges]     # (source, index in its row)
+    for p, out in enumerate(aut.edges):
+        for i, e in enumerate(out):
+            into[e.dst].append((p, i))
+    # state-based: every edge into q visits q's marks, so marks never tell edges into q apart
+    marks_matter = not aut.state_based
+    removed: dict[tuple[int, int], object] = {}     # (source, index) -> the letters to remove
+    for row in into:
+        if len(row) < 2:
+            continue
+        for p, i in row:
+            e = aut.edges[p][i]
+            better = empty
+            for r, j in row:
+                if r == p or r not in sim[p] or p in sim[r]:
+                    continue
+                f = aut.edges[r][j]
+                if marks_matter and e.marks & ~f.marks:
+                    continue
+                better = better | f.guard.node
+            if better != empty and e.guard.node & better != empty:
+                removed[p, i] = better
+    if not removed:
+        return aut
+    edges = []
+    for p, out in enumerate(aut.edges):
+        row = []
+        for i, e in enumerate(out):
+            if (p, i) not in removed:
+                row.append(e)
+                continue
+            guard = e.guard.node & ~removed[p, i]
+            if guard != empty:
+                row.append(Edge(e.dst, Guard(guard), e.marks))
+        edges.append(row)
+    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
+                     state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
 
 
 def _entry_letters(aut: Automaton) -> list:
