@@ -646,3 +646,16 @@ def test_marks_kept_on_transient_edges_let_the_start_state_simulate_the_one_it_e
     text = "G(p0 -> ((p1 -> (!p2 U (!p2 & p3 & X(!p2 U p4)))) U (p2 | G(p1 -> (p3 & XFp4)))))"
     assert translate(text, "tgba").num_states() == 6
     assert translate(text, "tba").num_states() == 6
+
+
+@settings(max_examples=200)
+@given(st.lists(st.integers(0, 63), min_size=1, max_size=80))
+def test_edges_by_marks_finds_every_edge_with_at_least_the_marks(marks):
+    """The index of a row's marks (little-brother pruning on long rows) gives exactly the
+    edges whose marks contain the asked ones, by enumeration of supersets or by a scan."""
+    alphabet = Alphabet(("a",))
+    a = alphabet.literal("a")
+    out = [Edge(0, a, m) for m in marks]
+    with_marks = reduce._edges_by_marks(out)
+    for m in set(marks):
+        assert sorted(with_marks(m)) == [j for j, n in enumerate(marks) if not m & ~n]

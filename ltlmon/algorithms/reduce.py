@@ -553,6 +553,11 @@ def _disjunction(nodes: list, empty):
     return nodes[0]
 
 
+# _prune_little_brothers finds the edges of a row with at least an edge's marks by a
+# scan up to this many edges, by an index of the row's marks beyond
+MARKS_SCAN = 32
+
+
 # _disjunction joins up to this many nodes in a chain, more in a balanced tree
 CHAINED_DISJUNCTION = 16
 
@@ -818,6 +823,8 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         row = []
         nodes = [e.guard.node for e in out]     # (BDD nodes: a row's unions and tests)
         others = _others_nodes(nodes, empty)
+        # a row's edges with at least some marks: by a scan where the row is short (most)
+        with_marks = _edges_by_marks(out) if len(out) > MARKS_SCAN else None
         for i, e in enumerate(out):
             u = nodes[i]
             if u & others[i] == empty:     # no other edge reads its letters: nothing to prune
@@ -825,8 +832,9 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
                 continue
             better = empty  # the letters of strictly better edges (set tests before BDD ones)
             above = sim[e.dst]
-            for j, f in enumerate(out):
-                if i == j or e.marks & ~f.marks:
+            for j in (with_marks(e.marks) if with_marks else range(len(out))):
+                f = out[j]
+                if j == i or e.marks & ~f.marks:
                     continue
                 if f.dst == e.dst:  # more marks, or an identical edge (keep the first)
                     if f.marks != e.marks or j < i:
@@ -844,6 +852,37 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         return aut
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def _edges_by_marks(out: list[Edge]):
+    """A function giving, for the marks ``M`` of an edge of ``out``, the indices of the
+    edges of ``out`` with at least ``M``: from the supersets of ``M`` among the row's
+    marks where they are fewer than its distinct marks, else from a scan of those.
+    (The TGBA of ``GFp1 & ... & GFpn`` has a row of 2^n edges with 2^n distinct marks:
+    3^n pairs of edges with comparable marks, against 4^n pairs in all; go-theta
+    n = 9 spent half its translation time on those pairs.)"""
+    by_marks: dict[int, list[int]] = {}
+    union = 0
+    for j, f in enumerate(out):
+        by_marks.setdefault(f.marks, []).append(j)
+        union |= f.marks
+    if len(by_marks) == 1:
+        everything = list(range(len(out)))
+        return lambda marks: everything
+    keys = list(by_marks)
+
+    def with_marks(marks: int) -> list[int]:
+        free = union & ~marks
+        if 1 << free.bit_count() >= len(keys):
+            return [j for key in keys if not marks & ~key for j in by_marks[key]]
+        found: list[int] = []
+        sub = free
+        while True:             # the submasks of free, each with the marks added
+            found.extend(by_marks.get(marks | sub, ()))
+            if not sub:
+                return found
+            sub = (sub - 1) & free
+    return with_marks
 
 
 def backward_simulation(aut: Automaton, budget: int | None = None) -> list[set[int]]:
