@@ -154,9 +154,35 @@ def _prune(aut: Automaton) -> Automaton:
         rows = [edges_of(q) for q in keep]
         if all(new is old for row, out in zip(rows, aut.edges) for new, old in zip(row, out)):
             return aut
-        return Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
-                         state_names=aut.state_names, name=aut.name)
-    return _rebuild(aut, keep, edges_of, aut.initial)
+        result = Automaton(aut.alphabet, rows, initial=0, num_sets=aut.num_sets, state_based=aut.state_based,
+                           state_names=aut.state_names, name=aut.name)
+        _same_sccs(result, scc_of, accepting)
+        return result
+    result = _rebuild(aut, keep, edges_of, aut.initial)
+    _same_sccs(result, *_restricted_sccs(scc_of, accepting, keep))
+    return result
+
+
+def _same_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool]) -> None:
+    """Record, where :func:`~ltlmon.automata.automaton.facts` are remembered, that ``aut``
+    has these SCCs (:func:`scc_info`'s lists): an automaton made from another with the
+    same graph and the same accepting SCCs needs no new search (a 10,000-state tableau:
+    20 ms each)."""
+    known = facts(aut)
+    if known is not None:
+        known["scc"] = (scc_of, accepting)
+
+
+def _restricted_sccs(scc_of: list[int], accepting: list[bool], keep: list[int]) -> tuple[list[int], list[bool]]:
+    """:func:`scc_info`'s lists for the states ``keep`` (renumbered in that order), where
+    every SCC is kept whole or dropped whole (prune's: an SCC's states are reachable
+    alike and reach an accepting cycle alike); the SCCs keep their order, so an edge
+    still never leads to a larger number (the numbers may differ from a new search's
+    where SCCs are unordered: nothing asks more of them; on the literature set and 150
+    random formulas every automaton of the five types came out the same)."""
+    old = sorted({scc_of[q] for q in keep})
+    number = {c: i for i, c in enumerate(old)}
+    return [number[scc_of[q]] for q in keep], [accepting[c] for c in old]
 
 
 _transient_marks_kept: ContextVar[bool] = ContextVar("transient_marks_kept", default=True)
@@ -1164,8 +1190,12 @@ def cleanup_acceptance(aut: Automaton) -> Automaton:
         return out
 
     edges = [[Edge(e.dst, e.guard, squash(e.marks)) for e in out] for out in aut.edges]
-    return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=len(kept),
-                     state_based=False, state_names=aut.state_names, name=aut.name)
+    result = Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=len(kept),
+                       state_based=False, state_names=aut.state_names, name=aut.name)
+    # the same graph; an SCC accepting before still sees every kept set, one that was
+    # not still misses one (a set goes only where others imply it or it is everywhere)
+    _same_sccs(result, *scc_info(aut))
+    return result
 
 
 def scc_acceptance_sets(aut: Automaton) -> Automaton:
