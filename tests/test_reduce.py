@@ -659,3 +659,32 @@ def test_edges_by_marks_finds_every_edge_with_at_least_the_marks(marks):
     with_marks = reduce._edges_by_marks(out)
     for m in set(marks):
         assert sorted(with_marks(m)) == [j for j, n in enumerate(marks) if not m & ~n]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 2), st.integers(0, 15), st.integers(1, 15)), min_size=33, max_size=70))
+def test_little_brothers_of_long_rows_are_those_of_the_plain_scan(row):
+    """Rows of more than MARKS_SCAN edges look only at edges with at least the marks, into
+    targets with a common letter: the pruning is the plain scan's."""
+    alphabet = Alphabet(("a", "b", "c", "d"))
+    literals = [alphabet.literal(x) for x in "abcd"]
+
+    def guard(bits: int):
+        g = alphabet.full
+        for k, lit in enumerate(literals):
+            g = g & (lit if bits >> k & 1 else ~lit)
+        return g | (literals[0] & literals[1] if bits % 3 == 0 else alphabet.full & ~alphabet.full)
+
+    true = alphabet.full
+    edges = [[Edge(dst, guard(bits), marks) for dst, marks, bits in row],
+             [Edge(1, true, 15)], [Edge(1, true, 15), Edge(2, literals[2], 3)]]
+    aut = Automaton(alphabet, edges, num_sets=4)
+    sim = direct_simulation(aut, relaxed=False)
+    indexed = reduce._prune_little_brothers(aut, sim)
+    saved = reduce.MARKS_SCAN
+    try:
+        reduce.MARKS_SCAN = 1 << 30
+        scanned = reduce._prune_little_brothers(aut, sim)
+    finally:
+        reduce.MARKS_SCAN = saved
+    assert reduce.same_automaton(indexed, scanned)

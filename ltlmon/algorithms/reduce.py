@@ -849,8 +849,12 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         row = []
         nodes = [e.guard.node for e in out]     # (BDD nodes: a row's unions and tests)
         others = _others_nodes(nodes, empty)
-        # a row's edges with at least some marks: by a scan where the row is short (most)
-        with_marks = _edges_by_marks(out) if len(out) > MARKS_SCAN else None
+        # a long row's edges with at least some marks (an index), and those of each target
+        # with a common letter (where a row of 2^n edges into two states has the edges
+        # into one state disjoint, GF(p1) & ... & GF(pn)'s, most edges have none)
+        long_row = len(out) > MARKS_SCAN
+        with_marks = _edges_by_marks(out) if long_row else None
+        near = _near_targets(out, nodes, empty) if long_row else None
         for i, e in enumerate(out):
             u = nodes[i]
             if u & others[i] == empty:     # no other edge reads its letters: nothing to prune
@@ -858,7 +862,12 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
                 continue
             better = empty  # the letters of strictly better edges (set tests before BDD ones)
             above = sim[e.dst]
-            for j in (with_marks(e.marks) if with_marks else range(len(out))):
+            if long_row:
+                targets = near(i, [d for d in above if e.dst not in sim[d]])
+                candidates = [j for j in with_marks(e.marks) if out[j].dst in targets] if targets else ()
+            else:
+                candidates = range(len(out))
+            for j in candidates:
                 f = out[j]
                 if j == i or e.marks & ~f.marks:
                     continue
@@ -878,6 +887,29 @@ def _prune_little_brothers(aut: Automaton, sim: list[set[int]] | None = None,
         return aut
     return Automaton(aut.alphabet, edges, initial=aut.initial, num_sets=aut.num_sets,
                      state_based=aut.state_based, state_names=aut.state_names, name=aut.name)
+
+
+def _near_targets(out: list[Edge], nodes: list, empty):
+    """A function giving, for edge ``i`` of ``out`` and states ``strictly_above`` its
+    target, the targets whose edges can prune it: its own target where another edge
+    into it shares a letter with it, and each of ``strictly_above`` that an edge of
+    ``out`` into it does."""
+    by_target: dict[int, list[int]] = {}
+    for j, f in enumerate(out):
+        by_target.setdefault(f.dst, []).append(j)
+    union = {d: _disjunction([nodes[j] for j in js], empty) for d, js in by_target.items()}
+    others_into_own: dict[int, object] = {}
+    for js in by_target.values():
+        for j, other in zip(js, _others_nodes([nodes[j] for j in js], empty)):
+            others_into_own[j] = other
+
+    def near(i: int, strictly_above: list[int]) -> set[int]:
+        u = nodes[i]
+        found = {d for d in strictly_above if d in union and u & union[d] != empty}
+        if u & others_into_own[i] != empty:
+            found.add(out[i].dst)
+        return found
+    return near
 
 
 def _edges_by_marks(out: list[Edge]):
