@@ -688,3 +688,19 @@ def test_little_brothers_of_long_rows_are_those_of_the_plain_scan(row):
     finally:
         reduce.MARKS_SCAN = saved
     assert reduce.same_automaton(indexed, scanned)
+
+
+@settings(max_examples=100, deadline=None)
+@given(formulas(("p0", "p1", "p2"), max_size=14))
+def test_signature_terms_joined_per_target_give_the_same_relations(f):
+    """The simulation joins a row's terms per target (beyond JOINED_TERMS edges): with
+    every row joined, the direct and backward relations are the unjoined ones."""
+    for aut in _raw_tableaux(f):
+        expected = (direct_simulation(aut, relaxed=False), direct_simulation(aut), backward_simulation(aut))
+        saved = reduce.JOINED_TERMS
+        try:
+            reduce.JOINED_TERMS = 0
+            joined = (direct_simulation(aut, relaxed=False), direct_simulation(aut), backward_simulation(aut))
+        finally:
+            reduce.JOINED_TERMS = saved
+        assert joined == expected, str(f)

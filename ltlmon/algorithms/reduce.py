@@ -395,8 +395,7 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
     bits = max(1, (n - 1).bit_length())
     marks_at, num_sets = atoms + bits, aut.num_sets
     empty = FALSE.node
-    parts = [[(e.dst, e.guard.node & _down(marks_at, num_sets, lo), e.guard.node & _down(marks_at, num_sets, hi))
-              for e, lo, hi in zip(out, low[q], high[q])] for q, out in enumerate(aut.edges)]
+    parts = [_terms_by_target(out, low[q], high[q], marks_at, num_sets) for q, out in enumerate(aut.edges)]
     klass = [0] * n
     above: list[set[int]] = [{0}]          # above[c]: the classes that simulate class c (c too)
     pairs = 1
@@ -404,7 +403,7 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
         klass[alone] = 1
         above = [{0, 1}, {1}]
         pairs = 3
-    edges = sum(len(out) for out in parts)
+    edges = sum(len(out) for out in aut.edges)     # (the budget's unit: an edge, joined or not)
     if budget is not None and 2 * edges > budget:    # not even the two rounds of a fixpoint
         return [{q} for q in range(n)]
     work = checks = rounds = 0
@@ -474,6 +473,24 @@ def _signature_simulation(aut: Automaton, low: list[list[int]], high: list[list[
         if done:
             break
     return _states_above(klass, above)
+
+
+def _terms_by_target(out: list[Edge], low: list[int], high: list[int], marks_at: int, num_sets: int) -> list[tuple]:
+    """A row's terms of :func:`_signature_simulation`, ``(target, ask term, offer term)``,
+    joined per target: a round multiplies each with its target's class point, and
+    ``(g1 & P) | (g2 & P)`` is ``(g1 | g2) & P``, so a round costs one conjunction per
+    target, not per edge (GF(p1) & ... & GF(pn)'s rows of 2^n edges into two states)."""
+    terms = [(e.dst, e.guard.node & _down(marks_at, num_sets, lo), e.guard.node & _down(marks_at, num_sets, hi))
+             for e, lo, hi in zip(out, low, high)]
+    if len(terms) <= JOINED_TERMS or len({dst for dst, _, _ in terms}) == len(terms):
+        return terms
+    asks: dict[int, list] = {}
+    offers: dict[int, list] = {}
+    for dst, ask, offer in terms:
+        asks.setdefault(dst, []).append(ask)
+        offers.setdefault(dst, []).append(offer)
+    empty = FALSE.node
+    return [(dst, _disjunction(asks[dst], empty), _disjunction(offers[dst], empty)) for dst in asks]
 
 
 def _states_above(klass: list[int], above: list[set[int]]) -> list[set[int]]:
@@ -582,6 +599,11 @@ def _disjunction(nodes: list, empty):
 # _prune_little_brothers finds the edges of a row with at least an edge's marks by a
 # scan up to this many edges, by an index of the row's marks beyond
 MARKS_SCAN = 32
+
+
+# _signature_simulation joins the terms of a row per target beyond this many edges
+# (below, the joins cost about what they save)
+JOINED_TERMS = 8
 
 
 # _disjunction joins up to this many nodes in a chain, more in a balanced tree
