@@ -1052,10 +1052,11 @@ def _prune_backward_brothers_locally(aut: Automaton, entries: list) -> Automaton
     no other), each kept only where ``r`` is entered on every letter of every edge
     into ``p`` by an edge with at least its marks (as a state that backward-simulates
     ``p`` is).  Those candidates hold every pair of the relation they are about, so the
-    greatest simulation within them (:func:`_pair_refinement`) is the relation there.
+    greatest fixpoint within them, refined on sets first and then letter by letter, is
+    the relation there.
     dac-patterns 55 needs it (7 states against Spot's 6).  On the literature set's
-    TGBA pass it runs 76 times, 42 of them refine pairs with BDDs and 9 prune; it
-    costs 4% of the pass's instructions (the whole relation each time cost 5%)."""
+    TGBA pass it runs 76 times and prunes in 9; with it the pass takes 3% more
+    instructions (the whole relation each time: 5%)."""
     empty = FALSE.node
     n = aut.num_states()
     into: list[list[tuple[int, object, int]]] = [[] for _ in range(n)]     # (source, letters, marks)
@@ -1112,15 +1113,24 @@ def _prune_backward_brothers_locally(aut: Automaton, entries: list) -> Automaton
             if not all(any(not m & ~k and (t == s or (s, t) in alive) for t, _, k in into[r]) for s, _, m in into[p]):
                 alive.discard((p, r))
                 changed = True
+    # then with letters, on the pairs left alone: each letter of each edge into p needs
+    # an edge into r with at least its marks from the same source or one of a pair still in
+    # (the definition; no other pair can justify one, so this is the relation there)
+    changed = True
+    while changed and alive:
+        changed = False
+        for p, r in list(alive):
+            for s, u, m in into[p]:
+                cover = _disjunction([v for t, v, k in into[r] if not m & ~k and (t == s or (s, t) in alive)], empty)
+                if u & ~cover != empty:
+                    alive.discard((p, r))
+                    changed = True
+                    break
     if not alive:
         return aut
-    candidates = [{q} for q in range(n)]
+    sim = [{q} for q in range(n)]
     for p, r in alive:
-        candidates[p].add(r)
-    reversed_aut, marks = _reversed(aut)
-    sim = _pair_refinement(reversed_aut, marks, marks, candidates)
-    if all(len(above) == 1 for above in sim):
-        return aut
+        sim[p].add(r)
     pruned = _prune_backward_little_brothers(aut, sim)
     return aut if pruned is aut else prune(pruned)
 
