@@ -312,17 +312,22 @@ def test_backward_reduce_merges_states_with_the_same_past():
         assert reduced.accepts(prefix, loop) == aut.accepts(prefix, loop) == accepted
 
 
+def _brothers_automaton(marks_from_1: int) -> Automaton:
+    """0 -a-> 1 and 0 -(a | b)-> 2, then 1 -c-> 3 (with ``marks_from_1``) and 2 -c-> 3,
+    with 3 looping on every letter in the acceptance set."""
+    alphabet = Alphabet(("a", "b", "c"))
+    a, b, c = (alphabet.literal(x) for x in "abc")
+    return Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a | b, 0)], [Edge(3, c, marks_from_1)], [Edge(3, c, 0)],
+                                [Edge(3, a | ~a, 1)]])
+
+
 def test_backward_reduce_prunes_edges_a_strictly_backward_simulating_state_also_has():
     """0 -a-> 1 and 0 -(a | b)-> 2, then 1 -c-> 3 and 2 -c-> 3, with 3 accepting anything:
     2 strictly backward-simulates 1 (every prefix into 1 also leads into 2, not
     conversely), so 1 -c-> 3 is a little brother of 2 -c-> 3; without it 1 has an empty
     language and goes.  Neither pair of states has the same past, so nothing merges:
     the pruning alone takes 4 states to 3, and the language (a | b) & Xc stays."""
-    alphabet = Alphabet(("a", "b", "c"))
-    a, b, c = (alphabet.literal(x) for x in "abc")
-    true = a | ~a
-    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a | b, 0)], [Edge(3, c, 0)], [Edge(3, c, 0)],
-                               [Edge(3, true, 1)]])
+    aut = _brothers_automaton(marks_from_1=0)
     sim = backward_simulation(aut)
     assert 2 in sim[1] and 1 not in sim[2]
     reduced = backward_reduce(aut)
@@ -335,14 +340,10 @@ def test_backward_reduce_prunes_edges_a_strictly_backward_simulating_state_also_
 def test_backward_pruning_needs_the_marks_of_the_pruned_edge():
     """As above, but 1 -c-> 3 carries a mark that 2 -c-> 3 lacks: a prefix through 1
     is not matched step by step, marks included, by the one through 2, so the edge stays."""
-    alphabet = Alphabet(("a", "b", "c"))
-    a, b, c = (alphabet.literal(x) for x in "abc")
-    true = a | ~a
-    aut = Automaton(alphabet, [[Edge(1, a, 0), Edge(2, a | b, 0)], [Edge(3, c, 1)], [Edge(3, c, 0)],
-                               [Edge(3, true, 1)]])
+    aut = _brothers_automaton(marks_from_1=1)
     sim = backward_simulation(aut)
     assert 2 in sim[1] and 1 not in sim[2]
-    assert reduce._prune_backward_little_brothers(aut, backward_simulation(aut)) is aut
+    assert reduce._prune_backward_little_brothers(aut, sim) is aut
 
 
 @settings(max_examples=150, deadline=None)

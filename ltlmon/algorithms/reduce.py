@@ -985,14 +985,21 @@ def backward_simulation(aut: Automaton, budget: int | None = None) -> list[set[i
 
 
 def _reversed(aut: Automaton) -> tuple[Automaton, list[list[int]]]:
-    """``aut`` with its edges reversed, and the marks of each reversed edge; in a
-    state-based automaton a step into ``q`` visits ``q``'s marks (Spot's cosimulation of an SBA)."""
+    """``aut`` with its edges reversed (:func:`_incoming`), and the marks of each reversed edge."""
+    into = _incoming(aut)
+    reversed_aut = Automaton(aut.alphabet, into, initial=aut.initial, num_sets=aut.num_sets)
+    return reversed_aut, [[e.marks for e in row] for row in into]
+
+
+def _incoming(aut: Automaton) -> list[list[Edge]]:
+    """Per state ``q``, its incoming edges as ``Edge(source, guard, marks)``, with the marks
+    a step into ``q`` visits: the edge's, or in a state-based automaton ``q``'s (Spot's
+    cosimulation of an SBA)."""
     into: list[list[Edge]] = [[] for _ in aut.edges]
     for p, out in enumerate(aut.edges):
         for e in out:
             into[e.dst].append(Edge(p, e.guard, aut.state_marks(e.dst) if aut.state_based else e.marks))
-    reversed_aut = Automaton(aut.alphabet, into, initial=aut.initial, num_sets=aut.num_sets)
-    return reversed_aut, [[e.marks for e in row] for row in into]
+    return into
 
 
 def backward_reduce(aut: Automaton) -> Automaton:
@@ -1059,12 +1066,9 @@ def _prune_backward_brothers_locally(aut: Automaton, entries: list) -> Automaton
     instructions (the whole relation each time: 5%)."""
     empty = FALSE.node
     n = aut.num_states()
-    into: list[list[tuple[int, object, int]]] = [[] for _ in range(n)]     # (source, letters, marks)
-    sources: list[set[int]] = [set() for _ in range(n)]
-    for p, out in enumerate(aut.edges):
-        for e in out:
-            into[e.dst].append((p, e.guard.node, aut.state_marks(e.dst) if aut.state_based else e.marks))
-            sources[e.dst].add(p)
+    # (source, letters as a BDD node, marks) per state: tuples for the loops below
+    into = [[(e.dst, e.guard.node, e.marks) for e in row] for row in _incoming(aut)]
+    sources = [{s for s, _, _ in row} for row in into]
     initial = aut.initial
     shared = {(s, t) for row in sources if len(row) > 1 for s in row if s != initial for t in row if t != s}
     if not shared:
@@ -1225,7 +1229,7 @@ def cleanup_acceptance(aut: Automaton) -> Automaton:
     """
     if aut.num_sets <= 1 or aut.state_based:
         return aut
-    scc_of, _ = scc_info(aut)
+    scc_of, accepting = scc_info(aut)
     internal: list[list[int]] = {}
     for q, out in enumerate(aut.edges):
         for e in out:
@@ -1258,7 +1262,7 @@ def cleanup_acceptance(aut: Automaton) -> Automaton:
                        state_based=False, state_names=aut.state_names, name=aut.name)
     # the same graph; an SCC accepting before still sees every kept set, one that was
     # not still misses one (a set goes only where others imply it or it is everywhere)
-    _same_sccs(result, *scc_info(aut))
+    _same_sccs(result, scc_of, accepting)
     return result
 
 
