@@ -26,7 +26,7 @@ from .product import intersection_is_empty
 from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, clear_transient_marks, merge_edges, prune,
                      same_automaton, scc_acceptance_sets, simulation_reduce, transient_marks_cleared)
 from .tableau import tableau_tgba, tableau_variants
-from .wdba import WeakDBA, weak_dba
+from .wdba import WeakDBA, shows_no_obligation, weak_dba
 
 TYPES = ("buchi", "tba", "tgba", "ldba")
 
@@ -265,12 +265,15 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT,
     """The minimal WDBA of ``g`` when it provably recognises ``g``; None also when its
     pruned automaton has more than ``fewest`` states (the checks by products, a seventh of
     the literature set's translation time, are then skipped: it could not be chosen)."""
+    obligation = is_syntactic_obligation(g)
+    if not obligation and shows_no_obligation(tgba):      # (38 of the literature's 164)
+        return None
     wdba = weak_dba(tgba, limit=limit)
     if wdba is None or not wdba.is_weak():
         return None
     if fewest is not None and wdba.pruned_automaton.num_states() > fewest:
         return None
-    if is_syntactic_obligation(g):
+    if obligation:
         return wdba
     # Not syntactically an obligation: keep the WDBA only if it is exact.
     # L(tgba) ⊆ L(wdba) needs no other automaton, so it is checked first; the

@@ -124,7 +124,7 @@ def _prune(aut: Automaton) -> Automaton:
     full = aut.all_marks
     keep_transient = _transient_marks_kept.get()
     # (a state-based automaton keeps its marks: no SCC's weakness to look for)
-    weak = set() if aut.state_based else _weak_accepting_sccs(aut, scc_of, accepting)
+    weak = set() if aut.state_based else weak_accepting_sccs(aut, scc_of, accepting)
 
     def edges_of(q: int) -> list[Edge]:
         out = []
@@ -235,7 +235,7 @@ def _closure(step: list[list[int]], start: set[int]) -> set[int]:
     return seen
 
 
-def _weak_accepting_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool]) -> set[int]:
+def weak_accepting_sccs(aut: Automaton, scc_of: list[int], accepting: list[bool]) -> set[int]:
     """Accepting SCCs in which every cycle is accepting: for each acceptance
     set, the SCC without that set's edges has no cycle."""
     internal: dict[int, list[tuple[int, int, int]]] = {}

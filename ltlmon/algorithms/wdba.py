@@ -25,7 +25,7 @@ from ..automata.moore import MooreMachine
 from ..errors import TooLarge
 from .minimize import minimize_moore
 from .powerset import subset_construction
-from .reduce import prune
+from .reduce import prune, scc_info, weak_accepting_sccs
 
 
 class WeakDBA(MooreMachine):
@@ -54,6 +54,22 @@ class WeakDBA(MooreMachine):
             mark = 1 if self.accepting[q] != complement else 0
             edges.append([Edge(t, g, mark) for g, t in row])
         return Automaton(self.alphabet, edges, num_sets=1, state_based=True)
+
+
+def shows_no_obligation(aut: Automaton) -> bool:
+    """Whether the deterministic, transition-based ``aut`` shows by its shape that its
+    language is no obligation (so that no WDBA recognises it): a reachable SCC with an
+    accepting cycle and a rejecting one.  The rejecting cycle then lies inside an
+    accepting loop (the SCC's edges all together), and in a deterministic automaton
+    that makes the language not recognisable by a deterministic co-Büchi automaton
+    (Landweber 1969), while obligations are recognised by deterministic weak ones,
+    which are both.  ``GF a``, ``G(a -> F b)``: no subset construction, no products.
+    False where the shape proves nothing (and for automata that are not deterministic)."""
+    if aut.state_based or not aut.num_sets or not aut.is_deterministic():
+        return False
+    aut = prune(aut)        # (only reachable states count)
+    scc_of, accepting = scc_info(aut)
+    return len(weak_accepting_sccs(aut, scc_of, accepting)) < sum(accepting)
 
 
 def _cycle_word(sub: MooreMachine, scc: set[int], paths_from_start) -> tuple[list[int], list[int]]:
