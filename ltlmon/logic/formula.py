@@ -94,7 +94,8 @@ class Formula:
     """An LTL formula node.  Build formulas with the constructor functions
     (:func:`Atom`, :func:`And`, :func:`U`, ...) or with :func:`ltlmon.parse`."""
 
-    __slots__ = ("op", "children", "name", "_size", "_text", "__weakref__")
+    # (_classes: the syntactic class bits of ltlmon.logic.syntactic, computed on first use)
+    __slots__ = ("op", "children", "name", "_size", "_text", "_classes", "__weakref__")
 
     op: str
     children: tuple["Formula", ...]
@@ -117,6 +118,7 @@ class Formula:
             size = 1 + sum(c._size for c in children)
         object.__setattr__(node, "_size", size)
         object.__setattr__(node, "_text", None)    # str(), rendered on first use
+        object.__setattr__(node, "_classes", None)
         _interned[key] = weakref.KeyedRef(node, _forget, key)
         return node
 

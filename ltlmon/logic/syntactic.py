@@ -10,8 +10,6 @@
 
 from __future__ import annotations
 
-import weakref
-
 from . import formula as fm
 from .formula import Formula
 from .traversal import fill_bottom_up
@@ -19,10 +17,34 @@ from .traversal import fill_bottom_up
 _EVENTUAL, _UNIVERSAL, _SAFETY, _GUARANTEE, _OBLIGATION = 1, 2, 4, 8, 16
 _HOLDS_SUSPENDABLE = 32    # a subformula other than true and false is suspendable
 
-# Classes of every formula seen, computed once per node from its children's:
-# bounded operators expand into chains thousands of X deep, which a recursive
-# check per call would walk again (quadratic) and overflow the stack on.
-_classes: "weakref.WeakKeyDictionary[Formula, int]" = weakref.WeakKeyDictionary()
+# Classes of every formula seen, computed once per node from its children's and kept in
+# the node's own slot (a weak-keyed dictionary's lookups were Python-level calls, asked
+# tens of thousands of times a translation): bounded operators expand into chains
+# thousands of X deep, which a recursive check per call would walk again (quadratic)
+# and overflow the stack on.
+
+
+class _ClassSlots:
+    """The class bits in the formulas' slots, as the mapping that
+    :func:`~ltlmon.logic.traversal.fill_bottom_up` fills."""
+
+    __slots__ = ()
+
+    def get(self, f: Formula, default: int | None = None) -> int | None:
+        bits = f._classes
+        return default if bits is None else bits
+
+    def __contains__(self, f: Formula) -> bool:
+        return f._classes is not None
+
+    def __getitem__(self, f: Formula) -> int:
+        return f._classes
+
+    def __setitem__(self, f: Formula, bits: int) -> None:
+        object.__setattr__(f, "_classes", bits)
+
+
+_classes = _ClassSlots()
 
 
 def _node_classes(f: Formula, kids: list[int]) -> int:
@@ -56,18 +78,18 @@ def _node_classes(f: Formula, kids: list[int]) -> int:
 
 
 def _class_bits(f: Formula) -> int:
-    bits = _classes.get(f)
+    bits = f._classes
     if bits is not None:        # (most calls: no traversal to set up)
         return bits
     return fill_bottom_up(f, _classes, lambda node: node.children,
-                          lambda node: _node_classes(node, [_classes[c] for c in node.children]))
+                          lambda node: _node_classes(node, [c._classes for c in node.children]))
 
 
 def is_eventual(f: Formula) -> bool:
     """Syntactic check that ``f`` is equivalent to ``F f`` (a "pure eventuality"):
     ``true``, ``false``, ``F a``, ``&``/``|``/``X``/``G`` of eventual formulas,
     ``a U e`` and ``e M e'`` for eventual ``e``, ``e'``."""
-    bits = _classes.get(f)
+    bits = f._classes
     if bits is None and (f.op == fm.AND or f.op == fm.OR):
         # A junction not met yet (a tableau's state, thousands of them, each of a dozen
         # conjuncts met before): the rule of _node_classes on its operands' classes, the
