@@ -68,6 +68,7 @@ class Tableau:
         self.tested: dict[Formula, set[Formula]] = {}
         self.implied_by: dict[Formula, set[Formula]] = {}
         self.successors: dict[frozenset[Obligations], Formula] = {}
+        self.conjunctions: dict[Obligations, Formula] = {}     # (the successor of one set)
         self.safety: dict[Formula, bool] = {}
         self.state_memo: dict[Formula, list[Term]] = {}
         self.postponable: dict[Formula, Obligations] = {}
@@ -548,8 +549,16 @@ def _combine(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obli
 
 
 def _separate(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obligations]]:
-    """One edge per term, to the conjunction of its obligations."""
-    return [(g, _successor([n], tab), p) for g, n, p in terms]
+    """One edge per term, to the conjunction of its obligations (:func:`_successor` of
+    the one set, memoised by the set itself: no disjunction to build)."""
+    memo = tab.conjunctions
+    out = []
+    for g, n, p in terms:
+        state = memo.get(n)
+        if state is None:
+            state = memo[n] = fm.And(*sorted(tab.without_implied(n), key=tab.sort_key))
+        out.append((g, state, p))
+    return out
 
 
 def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors: bool = True,
