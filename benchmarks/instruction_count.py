@@ -1,6 +1,6 @@
 """Count the CPU instructions of the literature pass, for A/B comparisons on a noisy machine.
 
-Usage: python benchmarks/instruction_count.py [--type tgba] [TREE ...]
+Usage: python benchmarks/instruction_count.py [--type tgba] [--spot] [TREE ...]
 
 Wall-clock passes of ``benchmarks/literature.py`` vary by up to 1.6x here with the
 machine's load, more than most single changes gain.  Valgrind's instruction count
@@ -13,7 +13,11 @@ under valgrind with ``PYTHONHASHSEED=0``:
   before it times a pass;
 * ``pass``: the same, then every formula of the literature set translated once.
 
-and prints both counts, and the pass's own (``pass - setup``).  Instructions are not
+and prints both counts, and the pass's own (``pass - setup``); with ``--spot``, Spot's
+pass first (``spot.translate`` with literature.py's options per type) and each tree's
+ratio to it: a proxy, steady under any load, for literature.py's time ratio (on the
+thirteenth session's tree 3.2x Spot's instructions where the wall-clock runs gave
+2.4-3.2x its time).  Instructions are not
 time (cache misses and the BDD library's memory traffic are not counted alike), so a
 wall-clock run of literature.py still gives the figures against Spot.  Needs valgrind
 (``apt-get install valgrind``); a pass takes about 35 s under it.
@@ -44,12 +48,28 @@ if run:
 """
 
 
-def instructions(tree: Path, kind: str, what: str) -> int:
-    """The instructions (callgrind's Ir) of one child process on ``tree``."""
+# Spot's pass, with benchmarks/literature.py's options per type
+_SPOT_CHILD = """
+import sys
+import spot
+kind, path, run = sys.argv[1], sys.argv[2], sys.argv[3] == "pass"
+options = {"tgba": ("TGBA",), "tba": ("BA",), "buchi": ("BA", "sbacc")}[kind]
+formulas = [line.strip() for line in open(path) if line.strip()]
+spot.translate("G(a -> F b)", *options)
+if run:
+    for text in formulas:
+        spot.translate(text, *options)
+"""
+
+
+def instructions(tree: Path | None, kind: str, what: str) -> int:
+    """The instructions (callgrind's Ir) of one child process on ``tree`` (None: Spot's)."""
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "child.py"
-        script.write_text(_CHILD)
-        env = dict(os.environ, PYTHONPATH=str(tree), PYTHONHASHSEED="0")
+        script.write_text(_CHILD if tree is not None else _SPOT_CHILD)
+        env = dict(os.environ, PYTHONHASHSEED="0")
+        if tree is not None:
+            env["PYTHONPATH"] = str(tree)
         done = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
                                str(script), kind, str(FORMULAS), what],
                               cwd=tmp, env=env, capture_output=True, text=True, check=True)
@@ -63,13 +83,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("trees", nargs="*", type=Path, default=[ROOT], help="source trees to count (default: this one)")
     ap.add_argument("--type", default="tgba", choices=("tgba", "tba", "buchi", "ldba", "monitor"))
+    ap.add_argument("--spot", action="store_true",
+                    help="count Spot's pass too (tgba, tba, buchi; needs spot) and each tree's ratio to it")
     args = ap.parse_args()
+    if args.spot and args.type not in ("tgba", "tba", "buchi"):
+        ap.error(f"--spot: Spot has no pass of type {args.type}")
     print(f"literature pass ({FORMULAS.name}), type {args.type}, instructions (valgrind callgrind Ir)")
     print(f"{'tree':40} {'setup':>15} {'pass':>15} {'pass - setup':>15}")
+    reference = None
+    if args.spot:
+        setup, whole = instructions(None, args.type, "setup"), instructions(None, args.type, "pass")
+        reference = whole - setup
+        print(f"{'Spot ' + _spot_version():40} {setup:15,} {whole:15,} {reference:15,}", flush=True)
     for tree in args.trees:
         setup = instructions(tree.resolve(), args.type, "setup")
         whole = instructions(tree.resolve(), args.type, "pass")
-        print(f"{str(tree):40} {setup:15,} {whole:15,} {whole - setup:15,}", flush=True)
+        ratio = f"   {(whole - setup) / reference:.2f}x Spot's" if reference else ""
+        print(f"{tree!s:40} {setup:15,} {whole:15,} {whole - setup:15,}{ratio}", flush=True)
+
+
+def _spot_version() -> str:
+    import spot
+
+    return spot.version()
 
 
 if __name__ == "__main__":
