@@ -1,12 +1,12 @@
 """ltlmon.algorithms.wdba: the minimal weak deterministic Büchi automaton."""
 
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlmon import translate
+from ltlmon import parse, translate
 from ltlmon.algorithms.product import intersection_is_empty
-from ltlmon.algorithms.wdba import shows_no_obligation, weak_dba
+from ltlmon.algorithms.wdba import obligation_by_shape, weak_dba
 from ltlmon.logic.formula import Not
 from ltlmon.logic.semantics import holds
 from ltlmon.logic.simplify import simplify
@@ -38,28 +38,41 @@ def test_wdba_is_minimal_on_known_cases():
     assert weak_dba(translate("G a | F b", "tgba")).num_states() == 3
 
 
-def test_the_shape_of_a_deterministic_automaton_shows_no_obligation():
+def test_the_shape_of_a_deterministic_automaton_decides_whether_it_is_an_obligation():
     # an accepting SCC with a rejecting cycle: GF a's one state, G(a -> F b)'s two
     for f in ("GF a", "G(a -> F b)", "GF a & G b"):
         aut = translate(f, "tgba")
-        assert aut.is_deterministic() and shows_no_obligation(aut), f
-    # obligations; FG a's automaton is not deterministic (it proves nothing)
-    for f in ("a U b", "G a | F b", "G(a -> X b)", "FG a"):
-        assert not shows_no_obligation(translate(f, "tgba")), f
+        assert aut.is_deterministic() and obligation_by_shape(aut) is False, f
+    # weak deterministic automata
+    for f in ("a U b", "G(a -> X b)", "F(a & X b) | G c"):
+        aut = translate(f, "tgba")
+        assert aut.is_deterministic() and obligation_by_shape(aut) is True, f
+    # FG a's automaton is not deterministic: its shape proves nothing
+    assert obligation_by_shape(translate("FG a", "tgba")) is None
 
 
 @settings(max_examples=200, deadline=None)
 @given(formulas(("p0", "p1", "p2"), max_size=12))
-def test_no_wdba_is_exact_where_the_shape_shows_no_obligation(f):
-    """Where :func:`shows_no_obligation` holds, the products the pipeline would otherwise
-    run reject every weak DBA of the subset construction (Landweber's theorem, checked)."""
+# (random formulas are mostly obligations: a few of each answer for certain)
+@example(parse("GF p0"))
+@example(parse("G(p0 -> F p1)"))
+@example(parse("GF p0 & G(p1 | X p2)"))
+@example(parse("p0 U (p1 & X p2)"))
+@example(parse("G(p0 -> X p1)"))
+@example(parse("F G p0"))
+def test_the_wdba_is_exact_exactly_where_the_shape_says_obligation(f):
+    """Where :func:`obligation_by_shape` decides, the products the pipeline would otherwise
+    run agree: they reject every weak DBA of the subset construction where it says no
+    (Landweber's theorem, checked), and accept the WDBA where it says yes."""
     tgba = translate(f, "tgba")
-    if not shows_no_obligation(tgba):
+    shape = obligation_by_shape(tgba)
+    if shape is None:
         return
     wdba = weak_dba(tgba)
     if wdba is None or not wdba.is_weak():
+        assert shape is False
         return
     negation = translate(Not(f), "tgba")
     exact = (intersection_is_empty(tgba, wdba.to_automaton(complement=True))
              and intersection_is_empty(wdba.to_automaton(), negation))
-    assert not exact
+    assert exact == shape

@@ -26,7 +26,7 @@ from .product import intersection_is_empty
 from .reduce import (SIMULATION_SMALL, backward_reduce, cleanup_acceptance, clear_transient_marks, merge_edges, prune,
                      same_automaton, scc_acceptance_sets, simulation_reduce, transient_marks_cleared)
 from .tableau import tableau_tgba, tableau_variants
-from .wdba import WeakDBA, shows_no_obligation, weak_dba
+from .wdba import WeakDBA, obligation_by_shape, weak_dba
 
 TYPES = ("buchi", "tba", "tgba", "ldba")
 
@@ -266,8 +266,11 @@ def _checked_wdba(g: Formula, tgba: Automaton, limit: int = WDBA_LIMIT,
     pruned automaton has more than ``fewest`` states (the checks by products, a seventh of
     the literature set's translation time, are then skipped: it could not be chosen)."""
     obligation = is_syntactic_obligation(g)
-    if not obligation and shows_no_obligation(tgba):      # (38 of the literature's 164)
-        return None
+    if not obligation:      # a deterministic TGBA decides it by its shape (41 of the literature's 164)
+        shape = obligation_by_shape(tgba)
+        if shape is False:
+            return None
+        obligation = shape is True
     wdba = weak_dba(tgba, limit=limit)
     if wdba is None or not wdba.is_weak():
         return None

@@ -56,20 +56,25 @@ class WeakDBA(MooreMachine):
         return Automaton(self.alphabet, edges, num_sets=1, state_based=True)
 
 
-def shows_no_obligation(aut: Automaton) -> bool:
-    """Whether the deterministic, transition-based ``aut`` shows by its shape that its
-    language is no obligation (so that no WDBA recognises it): a reachable SCC with an
-    accepting cycle and a rejecting one.  The rejecting cycle then lies inside an
-    accepting loop (the SCC's edges all together), and in a deterministic automaton
-    that makes the language not recognisable by a deterministic co-Büchi automaton
-    (Landweber 1969), while obligations are recognised by deterministic weak ones,
-    which are both.  ``GF a``, ``G(a -> F b)``: no subset construction, no products.
-    False where the shape proves nothing (and for automata that are not deterministic)."""
-    if aut.state_based or not aut.num_sets or not aut.is_deterministic():
-        return False
+def obligation_by_shape(aut: Automaton) -> bool | None:
+    """Whether the language of ``aut``, a deterministic transition-based automaton, is an
+    obligation, as its shape decides (None where it does not: ``aut`` is not
+    deterministic, or state-based).
+
+    False where a reachable SCC has both an accepting cycle and a rejecting one: the
+    rejecting cycle lies inside an accepting loop (the SCC's edges all together), and in a
+    deterministic automaton that makes the language not recognisable by a deterministic
+    co-Büchi automaton (Landweber 1969), while obligations are recognised by deterministic
+    weak automata, which are both (``GF a``, ``G(a -> F b)``).  True otherwise: every SCC's
+    cycles then all accept or all reject, so ``aut`` is itself a weak DBA, and the WDBA of
+    any automaton of its language is exact (Dax, Eisinger & Klaedtke)."""
+    if aut.state_based or not aut.is_deterministic():
+        return None
+    if not aut.num_sets:      # every run accepts: a safety language
+        return True
     aut = prune(aut)        # (only reachable states count)
     scc_of, accepting = scc_info(aut)
-    return len(weak_accepting_sccs(aut, scc_of, accepting)) < sum(accepting)
+    return len(weak_accepting_sccs(aut, scc_of, accepting)) == sum(accepting)
 
 
 def _cycle_word(sub: MooreMachine, scc: set[int], paths_from_start) -> tuple[list[int], list[int]]:
