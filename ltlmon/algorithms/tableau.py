@@ -68,7 +68,7 @@ class Tableau:
         self.tested: dict[Formula, set[Formula]] = {}
         self.implied_by: dict[Formula, set[Formula]] = {}
         self.successors: dict[frozenset[Obligations], Formula] = {}
-        self.conjunctions: dict[Obligations, Formula] = {}     # (the successor of one set)
+        self.conjunctions: dict[Obligations, Formula] = {}     # (_conjunction's memo)
         self.safety: dict[Formula, bool] = {}
         self.state_memo: dict[Formula, list[Term]] = {}
         self.postponable: dict[Formula, Obligations] = {}
@@ -511,11 +511,19 @@ def _successor(obligation_sets: list[Obligations], tab: Tableau) -> Formula:
     memo_key = frozenset(obligation_sets)
     state = tab.successors.get(memo_key)
     if state is None:
-        key = tab.sort_key
-        conj = {fm.And(*sorted(tab.without_implied(n), key=key)) for n in memo_key}
+        conj = {_conjunction(n, tab) for n in memo_key}
         if len(conj) > 1:       # (a key renders the whole state's text: not for one conjunction)
-            conj = sorted(conj, key=key)
+            conj = sorted(conj, key=tab.sort_key)
         state = tab.successors[memo_key] = fm.Or(*conj)
+    return state
+
+
+def _conjunction(obligations: Obligations, tab: Tableau) -> Formula:
+    """The state formula ``∧ N`` of one obligation set, less its implied obligations, in
+    a canonical order (memoised per set: both variants meet the same sets again)."""
+    state = tab.conjunctions.get(obligations)
+    if state is None:
+        state = tab.conjunctions[obligations] = fm.And(*sorted(tab.without_implied(obligations), key=tab.sort_key))
     return state
 
 
@@ -549,16 +557,9 @@ def _combine(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obli
 
 
 def _separate(terms: list[Term], tab: Tableau) -> list[tuple[Guard, Formula, Obligations]]:
-    """One edge per term, to the conjunction of its obligations (:func:`_successor` of
-    the one set, memoised by the set itself: no disjunction to build)."""
-    memo = tab.conjunctions
-    out = []
-    for g, n, p in terms:
-        state = memo.get(n)
-        if state is None:
-            state = memo[n] = fm.And(*sorted(tab.without_implied(n), key=tab.sort_key))
-        out.append((g, state, p))
-    return out
+    """One edge per term, to the conjunction of its obligations (no one-set disjunction
+    to build, as :func:`_successor` would)."""
+    return [(g, _conjunction(n, tab), p) for g, n, p in terms]
 
 
 def tableau_tgba(f: Formula, alphabet: Alphabet | None = None, merge_successors: bool = True,
