@@ -33,6 +33,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from literature import SPOT_OPTIONS
+
 ROOT = Path(__file__).resolve().parent.parent
 FORMULAS = ROOT / "tests" / "data" / "literature.ltl"
 
@@ -48,12 +50,11 @@ if run:
 """
 
 
-# Spot's pass, with benchmarks/literature.py's options per type
+# Spot's pass, with benchmarks/literature.py's options for the type (after the pass's arguments)
 _SPOT_CHILD = """
 import sys
 import spot
-kind, path, run = sys.argv[1], sys.argv[2], sys.argv[3] == "pass"
-options = {"tgba": ("TGBA",), "tba": ("BA",), "buchi": ("BA", "sbacc")}[kind]
+path, run, options = sys.argv[2], sys.argv[3] == "pass", sys.argv[4:]
 formulas = [line.strip() for line in open(path) if line.strip()]
 spot.translate("G(a -> F b)", *options)
 if run:
@@ -71,7 +72,7 @@ def instructions(tree: Path | None, kind: str, what: str) -> int:
         if tree is not None:
             env["PYTHONPATH"] = str(tree)
         done = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
-                               str(script), kind, str(FORMULAS), what],
+                               str(script), kind, str(FORMULAS), what, *(SPOT_OPTIONS[kind] if tree is None else ())],
                               cwd=tmp, env=env, capture_output=True, text=True, check=True)
     found = re.search(r"Collected : (\d+)", done.stderr)
     if found is None:
@@ -86,7 +87,7 @@ def main() -> None:
     ap.add_argument("--spot", action="store_true",
                     help="count Spot's pass too (tgba, tba, buchi; needs spot) and each tree's ratio to it")
     args = ap.parse_args()
-    if args.spot and args.type not in ("tgba", "tba", "buchi"):
+    if args.spot and args.type not in SPOT_OPTIONS:
         ap.error(f"--spot: Spot has no pass of type {args.type}")
     print(f"literature pass ({FORMULAS.name}), type {args.type}, instructions (valgrind callgrind Ir)")
     print(f"{'tree':40} {'setup':>15} {'pass':>15} {'pass - setup':>15}")
